@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.18)
+project(sievedem VERSION 0.1 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(SIEVEDEM_OPENMP "Parallelise the force loop with OpenMP" ON)
+option(SIEVEDEM_BENCH "Build the Google Benchmark kernels in bench/" OFF)
+option(SIEVEDEM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+if(SIEVEDEM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Every dependency comes from Debian's packages (see scripts/install-deps.sh).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GSL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(toml11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(GTest REQUIRED)
+if(SIEVEDEM_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
+
+add_subdirectory(theory)
+add_subdirectory(src)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(verification)
+if(SIEVEDEM_BENCH)
+  add_subdirectory(bench)
+endif()

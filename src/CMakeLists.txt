@@ -1,0 +1,28 @@
+# The simulator: library `sievedem` (every folder but cli/) and the `sievedem` command.
+file(GLOB SIEVEDEM_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/contact/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/motion/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/integrate/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/procedure/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/diagnose/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+add_library(sievedem ${SIEVEDEM_SOURCES})
+target_include_directories(sievedem PUBLIC ${PROJECT_SOURCE_DIR}/src ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(sievedem PUBLIC
+  Eigen3::Eigen sievedem_theory
+  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+  ${HDF5_C_LIBRARIES} toml11::toml11 fmt::fmt)
+target_compile_options(sievedem PRIVATE -Wall -Wextra)
+if(SIEVEDEM_OPENMP AND OpenMP_CXX_FOUND)
+  target_link_libraries(sievedem PUBLIC OpenMP::OpenMP_CXX)
+  target_compile_definitions(sievedem PUBLIC SIEVEDEM_HAVE_OPENMP=1)
+endif()
+
+file(GLOB SIEVEDEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(sievedem_cli ${SIEVEDEM_CLI_SOURCES})
+set_target_properties(sievedem_cli PROPERTIES OUTPUT_NAME sievedem RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(sievedem_cli PRIVATE sievedem CLI11::CLI11)
+target_compile_options(sievedem_cli PRIVATE -Wall -Wextra)

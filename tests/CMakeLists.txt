@@ -1,0 +1,9 @@
+# Unit tests (label `unit`): one *_test.cpp per source file, mirroring src/ and theory/.
+include(GoogleTest)
+file(GLOB_RECURSE SIEVEDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(sievedem_tests ${SIEVEDEM_TEST_SOURCES})
+target_link_libraries(sievedem_tests PRIVATE sievedem sievedem_theory GTest::gtest_main)
+target_compile_definitions(sievedem_tests PRIVATE
+  SIEVEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SIEVEDEM_BINARY="$<TARGET_FILE:sievedem_cli>")
+add_dependencies(sievedem_tests sievedem_cli)
+gtest_discover_tests(sievedem_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
