@@ -1,0 +1,14 @@
+// The `sievedem` subcommands; each registers itself on the CLI11 app.
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace sievedem::cli {
+
+void register_run_commands(CLI::App& app);    // run, info (run_command.cpp)
+void register_theory_command(CLI::App& app);  // theory ... (theory_command.cpp)
+
+// Exit codes: 0 success, 1 run-time failure (I/O, numerical fault), 2 bad input.
+constexpr int kExitFailure = 1;
+constexpr int kExitBadInput = 2;
+
+}  // namespace sievedem::cli

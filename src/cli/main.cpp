@@ -1,0 +1,31 @@
+// sievedem: soft-sphere DEM of granular sieving, after Yung (1996), with the Richman–Wang theory.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <exception>
+
+#include "cli/commands.hpp"
+#include "io/scene_error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"sievedem: soft-sphere DEM of spheres on a vibrating sieve mesh, and the theory it is compared with"};
+  app.require_subcommand(1);
+  sievedem::cli::register_run_commands(app);
+  sievedem::cli::register_theory_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : sievedem::cli::kExitBadInput;
+  } catch (const sievedem::SceneError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return sievedem::cli::kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return sievedem::cli::kExitBadInput;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return sievedem::cli::kExitFailure;
+  }
+  return 0;
+}

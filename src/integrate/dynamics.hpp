@@ -1,0 +1,105 @@
+// Forces and torques from the state: the one force evaluation both integrators call.
+// It owns the contact lists and their histories (keyed by particle ids, so they survive
+// neighbour rebuilds and particle removal) and evaluates only the terms the model has.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "contact/contact_law.hpp"
+#include "geometry/neighbor_list.hpp"
+#include "model/model.hpp"
+#include "model/particles.hpp"
+
+namespace sievedem {
+
+enum class NeighborRule { safe, thesis };
+
+struct NeighborSettings {
+  double skin = 0.0;              // m; 0 = one tenth of the smallest diameter
+  NeighborRule rule = NeighborRule::safe;
+  bool brute_force = false;       // all-pairs build (small N, and the reference in tests)
+};
+
+struct ContactEvent {
+  enum Kind { pair, bump, wall } kind;
+  int i, j;  // particle i; particle j, bump j or wall j
+};
+
+struct Forces {
+  std::vector<double> force;   // N, 3 per particle
+  std::vector<double> torque;  // N m, 3 per particle
+};
+
+struct EvaluationStats {
+  std::vector<ContactEvent> started;  // contacts that began at this evaluation
+  double elastic_energy = 0.0;        // J, springs of all contacts
+  int contacts = 0;                   // touching now
+  double max_overlap_ratio = 0.0;     // largest α / (smaller diameter)
+  int max_overlap_particle = -1;
+};
+
+class Dynamics {
+ public:
+  Dynamics(Model model, Particles particles, NeighborSettings neighbors);
+
+  const Model& model() const { return model_; }
+  const Particles& particles() const { return particles_; }
+  bool rotation() const { return rotation_; }
+  double skin() const { return skin_; }
+
+  // Forces at time t on state s. The tangential springs advance by the relative displacement
+  // since the previous evaluation, ds = (relative contact-point velocity in s)·dt_increment with
+  // boundary velocities taken at t_mid (both fixed-step schemes move positions by exactly these
+  // velocities, so ds equals the true displacement). Updates contact histories.
+  void evaluate(double t, double t_mid, double dt_increment, const State& s, Forces& out,
+                EvaluationStats* stats = nullptr);
+
+  // Neighbour list upkeep: call after each step; rebuilds (and wraps positions) when needed.
+  // Returns true when it rebuilt.
+  bool maintain_neighbors(State& s, double t, double dt);
+  void rebuild_neighbors(State& s, double t);
+  long rebuilds() const { return rebuilds_; }
+
+  // Removes particle k (state, constants, contact histories), keeping the others' order.
+  void remove_particle(State& s, std::size_t k);
+
+  // Contact lists and histories, for checkpoints and tests.
+  const std::vector<IndexPair>& pairs() const { return pairs_; }
+  const std::vector<ContactHistory>& pair_history() const { return pair_hist_; }
+  const std::vector<IndexPair>& bumps() const { return bump_pairs_; }
+  const std::vector<ContactHistory>& bump_history() const { return bump_hist_; }
+  const std::vector<ContactHistory>& wall_history() const { return wall_hist_; }
+  std::vector<ContactHistory>& wall_history() { return wall_hist_; }
+  // Restores histories by key (from a checkpoint) into the current lists.
+  void restore_histories(const std::vector<uint64_t>& pair_keys, const std::vector<ContactHistory>& ph,
+                         const std::vector<uint64_t>& bump_keys, const std::vector<ContactHistory>& bh,
+                         const std::vector<ContactHistory>& wh);
+  const std::vector<Vec3>& bump_centres() const { return bump_centre_; }
+  double last_rebuild_time() const { return last_build_t_; }
+  void set_last_rebuild_time(double t) { last_build_t_ = t; }
+
+ private:
+  Model model_;
+  Particles particles_;
+  NeighborSettings settings_;
+  bool rotation_ = false;
+  double skin_ = 0.0;
+  double bump_radius_ = 0.0;
+  double bump_margin_ = 0.0;
+  std::vector<Vec3> bump_centre_;
+
+  std::vector<IndexPair> pairs_;
+  std::vector<ContactHistory> pair_hist_;
+  std::vector<IndexPair> bump_pairs_;
+  std::vector<ContactHistory> bump_hist_;
+  std::vector<ContactHistory> wall_hist_;  // particles × walls
+  std::vector<double> x_at_build_;
+  double last_build_t_ = 0.0;
+  long rebuilds_ = 0;
+};
+
+// Kinetic energy of translation and rotation (J).
+double kinetic_energy(const State& s, const Particles& p);
+double rotational_energy(const State& s, const Particles& p);
+
+}  // namespace sievedem

@@ -1,0 +1,100 @@
+#include "integrate/fixed_step.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sievedem {
+
+const char* to_string(Scheme s) {
+  return s == Scheme::symplectic_euler ? "symplectic_euler" : "velocity_verlet";
+}
+
+void FixedStep::kick(const Dynamics& dyn, State& s, double h) const {
+  const Particles& p = dyn.particles();
+  const std::size_t n = s.size();
+  double* v = s.vel_ptr();
+  const double* F = forces_.force.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = h * p.inv_mass[i];
+    for (int c = 0; c < 3; ++c) v[3 * i + c] += a * F[3 * i + c];
+  }
+  if (dyn.rotation()) {
+    double* w = s.omega_ptr();
+    const double* T = forces_.torque.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = h * p.inv_inertia[i];
+      for (int c = 0; c < 3; ++c) w[3 * i + c] += a * T[3 * i + c];
+    }
+  }
+}
+
+void FixedStep::step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats) {
+  const double dt = dt_;
+  if (scheme_ == Scheme::symplectic_euler) {
+    // Forces at (x_n, v_n); the springs advance by v_n·dt, the drift that brought x_{n−1} to x_n.
+    dyn.evaluate(t, t - 0.5 * dt, primed_ ? dt : 0.0, s, forces_, &stats);
+    primed_ = true;
+    kick(dyn, s, dt);
+    double* x = s.pos_ptr();
+    const double* v = s.vel_ptr();
+    for (std::size_t k = 0; k < 3 * s.size(); ++k) x[k] += v[k] * dt;
+    t += dt;
+    ++counters_.force_evaluations;
+    if (dyn.maintain_neighbors(s, t, dt)) ++counters_.neighbor_rebuilds;
+  } else {
+    if (!primed_) {
+      dyn.evaluate(t, t, 0.0, s, forces_, &stats);
+      ++counters_.force_evaluations;
+      primed_ = true;
+    }
+    kick(dyn, s, 0.5 * dt);
+    double* x = s.pos_ptr();
+    const double* v = s.vel_ptr();
+    for (std::size_t k = 0; k < 3 * s.size(); ++k) x[k] += v[k] * dt;
+    t += dt;
+    if (dyn.maintain_neighbors(s, t, dt)) ++counters_.neighbor_rebuilds;
+    // The springs advance by v_{n+½}·dt, exactly the drift just made.
+    dyn.evaluate(t, t - 0.5 * dt, dt, s, forces_, &stats);
+    ++counters_.force_evaluations;
+    kick(dyn, s, 0.5 * dt);
+  }
+  ++counters_.steps;
+}
+
+double walton_contact_time(double k1, double k2, double m) {
+  return 0.5 * M_PI * (std::sqrt(m / k1) + std::sqrt(m / k2));
+}
+
+double thesis_steps_per_collision(double dt, double e, double d, double rho, double k1) {
+  return M_PI * e / dt * std::sqrt(M_PI * d * d * d * rho / (12.0 * k1));
+}
+
+StabilityBound stability_bound(const Model& m, const Particles& p) {
+  StabilityBound b;
+  if (p.size() == 0) return b;
+  // The lightest particle against its partners: sphere–sphere (m* = m/2) and sphere–boundary
+  // (m* = m). The tangential spring acts on the contact-point motion, whose effective inverse
+  // mass for a solid sphere is (1 + R²m/I)/m = 3.5/m per body.
+  double omega2 = 0;
+  auto consider = [&](double w2, const std::string& what) {
+    if (w2 > omega2) omega2 = w2, b.which = what;
+  };
+  std::size_t lightest = std::min_element(p.mass.begin(), p.mass.end()) - p.mass.begin();
+  const double mass = p.mass[lightest];
+  const int ma = p.material[lightest];
+  auto visit = [&](const ContactLaw& law, double inv_m_normal, double inv_m_tangential,
+                   const std::string& what) {
+    consider(law.normal.k2 * inv_m_normal, what + " normal unloading spring K2");
+    if (law.tangential_model != TangentialModel::none)
+      consider(law.tangential.k0 * inv_m_tangential, what + " tangential spring K0");
+  };
+  for (std::size_t b2 = 0; b2 < m.materials.size(); ++b2)
+    visit(m.law(ma, b2), 2.0 / mass, 7.0 / mass, "sphere-sphere");
+  for (const auto& w : m.walls) visit(m.law(ma, w.material), 1.0 / mass, 3.5 / mass, "sphere-wall");
+  if (m.sieve) visit(m.law(ma, m.sieve->material), 1.0 / mass, 3.5 / mass, "sphere-bump");
+  b.omega = std::sqrt(omega2);
+  b.dt_max = b.omega > 0 ? 2.0 / b.omega : HUGE_VAL;
+  return b;
+}
+
+}  // namespace sievedem

@@ -1,0 +1,64 @@
+// Fixed, collision-resolved time stepping on the state vector.
+//   symplectic_euler (thesis 2.6.6, Integ1/Integ2): v ← v + (F/m)·dt, then x ← x + v·dt
+//   velocity_verlet (LAMMPS, LIGGGHTS): half kick, drift, force, half kick
+// Both are first order in the restitution error of a contact (the force law has kinks), both
+// are stable for an isolated contact while ω·dt < 2 with ω the stiffest contact frequency.
+#pragma once
+#include <string>
+
+#include "integrate/dynamics.hpp"
+
+namespace sievedem {
+
+enum class Scheme { symplectic_euler, velocity_verlet };
+const char* to_string(Scheme s);
+
+struct RunCounters {
+  long steps = 0;
+  long force_evaluations = 0;
+  long neighbor_rebuilds = 0;
+};
+
+class FixedStep {
+ public:
+  FixedStep(Scheme scheme, double dt) : scheme_(scheme), dt_(dt) {}
+  Scheme scheme() const { return scheme_; }
+  double dt() const { return dt_; }
+
+  // One step from t to t + dt. Returns the stats of the force evaluation it made.
+  void step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats);
+  const RunCounters& counters() const { return counters_; }
+  RunCounters& counters() { return counters_; }
+
+  // Verlet carries the last forces between steps: part of a checkpoint.
+  bool primed() const { return primed_; }
+  const Forces& last_forces() const { return forces_; }
+  void restore(bool primed, Forces f) { primed_ = primed; forces_ = std::move(f); }
+
+ private:
+  void kick(const Dynamics& dyn, State& s, double h) const;
+  Scheme scheme_;
+  double dt_;
+  bool primed_ = false;
+  Forces forces_;
+  RunCounters counters_;
+};
+
+// Exact duration of a head-on Walton contact between two spheres of mass m each (m* = m/2):
+// t_c = (π/2)(1 + e)·√(m*/K1), e = √(K1/K2): a loading and an unloading quarter period.
+double walton_contact_time(double k1, double k2, double reduced_mass);
+
+// The thesis's eq. 2-3-1, dt = (π e/n)·√(π d³ ρ/(12 K1)), solved for the n a dt corresponds to
+// (d the diameter). It uses π·e where the exact duration has (π/2)(1 + e), so it counts fewer
+// steps per collision than there are (72 instead of 76 for the thesis's own numbers).
+double thesis_steps_per_collision(double dt, double e, double d, double rho, double k1);
+
+// Largest stable fixed step for the stiffest isolated contact of the model: 2/ω_max.
+struct StabilityBound {
+  double dt_max = 0;   // s
+  double omega = 0;    // rad/s
+  std::string which;   // the contact and spring that set it
+};
+StabilityBound stability_bound(const Model& m, const Particles& p);
+
+}  // namespace sievedem

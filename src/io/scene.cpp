@@ -1,0 +1,587 @@
+#include "io/scene.hpp"
+
+#include <toml.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "io/scene_keys.hpp"
+#include "theory/vibration.hpp"
+
+namespace sievedem {
+
+namespace {
+
+std::string show(const toml::value& v) {
+  std::ostringstream os;
+  if (v.is_table()) return "a table";
+  if (v.is_array() && v.as_array().size() > 8) return "an array of " + std::to_string(v.as_array().size());
+  os << v;
+  std::string s = os.str();
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+int line_of(const toml::value& v) {
+  const auto loc = v.location();
+  return static_cast<int>(loc.line());
+}
+
+struct Range {
+  double lo = -HUGE_VAL, hi = HUGE_VAL;
+  bool lo_open = false, hi_open = false;
+  std::string unit;
+  bool contains(double x) const {
+    if (!std::isfinite(x)) return false;
+    if (lo_open ? !(x > lo) : !(x >= lo)) return false;
+    if (hi_open ? !(x < hi) : !(x <= hi)) return false;
+    return true;
+  }
+  std::string text() const {
+    std::ostringstream os;
+    os.precision(6);
+    if (std::isfinite(lo)) os << lo << (lo_open ? " < " : " <= ");
+    os << "value";
+    if (std::isfinite(hi)) os << (hi_open ? " < " : " <= ") << hi;
+    if (!unit.empty()) os << " (" << unit << ")";
+    return os.str();
+  }
+};
+Range positive(const std::string& unit) { return {0, HUGE_VAL, true, false, unit}; }
+Range nonnegative(const std::string& unit) { return {0, HUGE_VAL, false, false, unit}; }
+Range between(double lo, double hi, const std::string& unit, bool lo_open = false, bool hi_open = false) {
+  return {lo, hi, lo_open, hi_open, unit};
+}
+
+// A table being read: remembers which keys were used, so the rest can be refused by name.
+class Table {
+ public:
+  Table(const toml::value& v, std::string path, std::string file)
+      : v_(v), path_(std::move(path)), file_(std::move(file)) {}
+
+  const std::string& file() const { return file_; }
+  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
+  bool has(const std::string& k) const { return v_.as_table().count(k) > 0; }
+  const toml::value& raw(const std::string& k) {
+    used_.insert(k);
+    return v_.as_table().at(k);
+  }
+  [[noreturn]] void fail(const std::string& k, const std::string& found, const std::string& allowed) const {
+    const int line = has(k) ? line_of(v_.as_table().at(k)) : line_of(v_);
+    throw SceneError(file_, line, key(k), found, allowed);
+  }
+  [[noreturn]] void fail_missing(const std::string& k, const std::string& allowed) const {
+    throw SceneError(file_, line_of(v_), key(k), "missing", allowed);
+  }
+
+  double number(const std::string& k, const Range& r) {
+    if (!has(k)) fail_missing(k, r.text());
+    const toml::value& x = raw(k);
+    double d;
+    if (x.is_floating()) d = x.as_floating();
+    else if (x.is_integer()) d = static_cast<double>(x.as_integer());
+    else fail(k, show(x) + " is not a number", r.text());
+    if (!r.contains(d)) fail(k, show(x), r.text());
+    return d;
+  }
+  double number(const std::string& k, const Range& r, double fallback) {
+    return has(k) ? number(k, r) : fallback;
+  }
+  long integer(const std::string& k, long lo, long hi) {
+    const std::string allowed = "integer " + std::to_string(lo) + " <= value <= " + std::to_string(hi);
+    if (!has(k)) fail_missing(k, allowed);
+    const toml::value& x = raw(k);
+    if (!x.is_integer()) fail(k, show(x) + " is not an integer", allowed);
+    const long i = static_cast<long>(x.as_integer());
+    if (i < lo || i > hi) fail(k, show(x), allowed);
+    return i;
+  }
+  long integer(const std::string& k, long lo, long hi, long fallback) {
+    return has(k) ? integer(k, lo, hi) : fallback;
+  }
+  bool boolean(const std::string& k, bool fallback) {
+    if (!has(k)) return fallback;
+    const toml::value& x = raw(k);
+    if (!x.is_boolean()) fail(k, show(x) + " is not a boolean", "true or false");
+    return x.as_boolean();
+  }
+  std::string string(const std::string& k, const std::string& allowed) {
+    if (!has(k)) fail_missing(k, allowed);
+    const toml::value& x = raw(k);
+    if (!x.is_string()) fail(k, show(x) + " is not a string", allowed);
+    return x.as_string().str;
+  }
+  std::string string(const std::string& k, const std::string& allowed, const std::string& fallback) {
+    return has(k) ? string(k, allowed) : fallback;
+  }
+  template <class E>
+  E choice(const std::string& k, const std::vector<std::pair<std::string, E>>& options, E fallback) {
+    if (!has(k)) return fallback;
+    std::string allowed;
+    for (const auto& o : options) allowed += (allowed.empty() ? "" : " | ") + ("\"" + o.first + "\"");
+    const std::string s = string(k, allowed);
+    for (const auto& o : options)
+      if (o.first == s) return o.second;
+    fail(k, "\"" + s + "\"", allowed);
+  }
+  Vec3 vec3(const std::string& k, const Range& r) {
+    const std::string allowed = "array of 3 numbers, each " + r.text();
+    if (!has(k)) fail_missing(k, allowed);
+    const toml::value& x = raw(k);
+    if (!x.is_array() || x.as_array().size() != 3) fail(k, show(x), allowed);
+    Vec3 out;
+    for (int c = 0; c < 3; ++c) {
+      const toml::value& e = x.as_array()[c];
+      if (e.is_floating()) out[c] = e.as_floating();
+      else if (e.is_integer()) out[c] = static_cast<double>(e.as_integer());
+      else fail(k, show(x), allowed);
+      if (!r.contains(out[c])) fail(k, show(x), allowed);
+    }
+    return out;
+  }
+  Vec3 vec3(const std::string& k, const Range& r, const Vec3& fallback) {
+    return has(k) ? vec3(k, r) : fallback;
+  }
+  Table table(const std::string& k) {
+    const toml::value& x = raw(k);
+    if (!x.is_table()) fail(k, show(x) + " is not a table", "a table");
+    return Table(x, key(k), file_);
+  }
+  std::vector<Table> tables(const std::string& k) {
+    std::vector<Table> out;
+    if (!has(k)) return out;
+    const toml::value& x = raw(k);
+    if (!x.is_array()) fail(k, show(x), "an array of tables ([[" + k + "]])");
+    const auto& a = x.as_array();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (!a[i].is_table()) fail(k, show(a[i]), "an array of tables ([[" + k + "]])");
+      out.emplace_back(a[i], key(k) + "[" + std::to_string(i) + "]", file_);
+    }
+    return out;
+  }
+  // Refuses keys nobody read, suggesting the nearest valid one.
+  void finish(const std::vector<std::string>& valid) const {
+    for (const auto& kv : v_.as_table()) {
+      if (used_.count(kv.first)) continue;
+      const std::string near = nearest_name(kv.first, valid);
+      std::string allowed;
+      for (const auto& s : valid) allowed += (allowed.empty() ? "" : ", ") + s;
+      throw SceneError(file_, line_of(kv.second), key(kv.first),
+                       "unknown key" + (near.empty() ? std::string() : " (did you mean '" + near + "'?)"),
+                       "one of " + allowed);
+    }
+  }
+
+ private:
+  const toml::value& v_;
+  std::string path_, file_;
+  std::set<std::string> used_;
+};
+
+BoundaryMotion read_motion(Table t, const std::string& kind_of, double sigma) {
+  BoundaryMotion m;
+  if (t.has("alpha") || t.has("vn2") || t.has("gamma")) {
+    // The thesis's parameters (section 3.0): velocity intensity α, normal share Vn², Γ = aω²/g.
+    const double alpha = t.number("alpha", positive("1"));
+    const double vn2 = t.number("vn2", between(0, 3, "1"));
+    const double gamma = t.number("gamma", positive("1"));
+    const double g = t.number("g", positive("m/s^2"), 9.81);
+    const theory::BoundaryMotion a = theory::boundary_motion(alpha, vn2, gamma, sigma, g);
+    for (int k = 0; k < 3; ++k) {
+      m.velocity_amplitude[k] = a.vamp[k];
+      m.frequency[k] = a.frequency[k];
+    }
+    const Vec3 ph = t.vec3("phase", between(-2 * M_PI, 2 * M_PI, "rad"), Vec3::Zero());
+    for (int k = 0; k < 3; ++k) m.phase[k] = ph[k];
+    t.finish({"alpha", "vn2", "gamma", "g", "phase"});
+    (void)kind_of;
+    return m;
+  }
+  const Vec3 a = t.vec3("velocity_amplitude", between(-100, 100, "m/s"), Vec3::Zero());
+  const Vec3 f = t.vec3("frequency", between(0, 1e6, "Hz"), Vec3::Zero());
+  const Vec3 ph = t.vec3("phase", between(-2 * M_PI, 2 * M_PI, "rad"), Vec3::Zero());
+  for (int k = 0; k < 3; ++k) {
+    m.velocity_amplitude[k] = a[k];
+    m.frequency[k] = f[k];
+    m.phase[k] = ph[k];
+  }
+  t.finish({"velocity_amplitude", "frequency", "phase", "alpha", "vn2", "gamma"});
+  return m;
+}
+
+void apply_set(toml::value& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError("--set", 0, assignment, "not of the form key.path=value", "key.path=TOML value");
+  const std::string path = assignment.substr(0, eq);
+  std::istringstream in("v = " + assignment.substr(eq + 1));
+  toml::value parsed;
+  try {
+    parsed = toml::parse(in, "--set " + path);
+  } catch (const std::exception& e) {
+    throw SceneError("--set", 0, path, "value is not TOML: " + assignment.substr(eq + 1),
+                     "a TOML value, e.g. 0.5, \"text\" or [0.0, 1.0, 0.0]");
+  }
+  toml::value* node = &root;
+  std::stringstream ps(path);
+  std::string part, walked;
+  std::vector<std::string> parts;
+  while (std::getline(ps, part, '.')) parts.push_back(part);
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    walked += (walked.empty() ? "" : ".") + p;
+    const bool last = i + 1 == parts.size();
+    if (node->is_array()) {
+      char* end = nullptr;
+      const long idx = std::strtol(p.c_str(), &end, 10);
+      auto& arr = node->as_array();
+      if (*end != '\0' || idx < 0 || idx >= static_cast<long>(arr.size()))
+        throw SceneError("--set", 0, walked, "no such array element",
+                         "an index 0.." + std::to_string(static_cast<long>(arr.size()) - 1));
+      node = &arr[idx];
+    } else if (node->is_table()) {
+      auto& tab = node->as_table();
+      if (!tab.count(p)) tab[p] = last ? toml::value() : toml::value(toml::table{});
+      node = &tab[p];
+    } else {
+      throw SceneError("--set", 0, walked, "is not a table", "a path through tables");
+    }
+    if (last) *node = parsed.as_table().at("v");
+  }
+}
+
+}  // namespace
+
+std::string nearest_name(const std::string& key, const std::vector<std::string>& valid) {
+  auto dist = [](const std::string& a, const std::string& b) {
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      cur[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j)
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      prev.swap(cur);
+    }
+    return prev[b.size()];
+  };
+  std::string best;
+  std::size_t bd = std::max<std::size_t>(3, key.size() / 2) + 1;
+  for (const auto& v : valid) {
+    const std::size_t d = dist(key, v);
+    if (d < bd) bd = d, best = v;
+  }
+  return best;
+}
+
+Scene parse_scene(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
+  toml::value root;
+  try {
+    std::istringstream in(text);
+    root = toml::parse(in, name);
+  } catch (const toml::syntax_error& e) {
+    throw SceneError(name, 0, "(file)", std::string("TOML syntax error: ") + e.what(), "TOML 1.0");
+  }
+  for (const auto& s : sets) apply_set(root, s);
+
+  Scene sc;
+  sc.path = name;
+  {
+    std::ostringstream os;
+    os << root;
+    sc.text = sets.empty() ? text : os.str();
+  }
+  Table top(root, "", name);
+  Model& m = sc.model;
+
+  if (top.has("gravity")) m.gravity = top.vec3("gravity", between(-1e3, 1e3, "m/s^2"));
+
+  // Materials.
+  std::map<std::string, int> material_index;
+  for (Table t : top.tables("material")) {
+    Material mat;
+    mat.name = t.string("name", "a unique name");
+    if (material_index.count(mat.name)) t.fail("name", "\"" + mat.name + "\" used twice", "a unique name");
+    mat.density = t.number("density", between(1, 1e5, "kg/m^3"));
+    mat.stiffness = t.number("stiffness", between(1, 1e12, "N/m"));
+    mat.restitution = t.number("restitution", between(0, 1, "1", true, false));
+    mat.friction = t.number("friction", between(0, 10, "1"), 0.0);
+    mat.tangential_stiffness_ratio =
+        t.number("tangential_stiffness_ratio", between(0, 10, "1"), kDefaultTangentialStiffnessRatio);
+    mat.normal_model = t.choice<NormalModel>(
+        "normal_model", {{"walton", NormalModel::walton}, {"walton_thesis_reset", NormalModel::walton_thesis_reset}},
+        NormalModel::walton);
+    t.finish(keys::material);
+    material_index[mat.name] = static_cast<int>(m.materials.size());
+    m.materials.push_back(mat);
+  }
+  if (m.materials.empty()) top.fail_missing("material", "at least one [[material]] table");
+  auto material_of = [&](Table& t, const std::string& k) {
+    std::string allowed;
+    for (const auto& kv : material_index) allowed += (allowed.empty() ? "" : " | ") + ("\"" + kv.first + "\"");
+    const std::string nm = t.string(k, allowed);
+    auto it = material_index.find(nm);
+    if (it == material_index.end()) t.fail(k, "\"" + nm + "\" is not a [[material]] name", allowed);
+    return it->second;
+  };
+  auto default_material = [&](Table& t, const std::string& k) {
+    return t.has(k) ? material_of(t, k) : 0;
+  };
+
+  // Box.
+  if (top.has("box")) {
+    Table t = top.table("box");
+    std::array<bool, 3> per{false, false, false};
+    if (t.has("periodic")) {
+      const toml::value& p = t.raw("periodic");
+      const std::string allowed = "array of axis names from \"x\", \"y\", \"z\"";
+      if (!p.is_array()) t.fail("periodic", show(p), allowed);
+      for (const auto& e : p.as_array()) {
+        if (!e.is_string()) t.fail("periodic", show(p), allowed);
+        const std::string ax = e.as_string().str;
+        if (ax != "x" && ax != "y" && ax != "z") t.fail("periodic", show(p), allowed);
+        per[ax[0] - 'x'] = true;
+      }
+    }
+    m.box.periodic = per;
+    m.box.lo = t.vec3("lo", between(-1e6, 1e6, "m"), Vec3::Zero());
+    m.box.hi = t.vec3("hi", between(-1e6, 1e6, "m"), Vec3::Zero());
+    for (int k = 0; k < 3; ++k)
+      if (per[k] && !(m.box.hi[k] > m.box.lo[k]))
+        t.fail("hi", "hi <= lo on periodic axis " + std::string(1, char('x' + k)), "hi > lo on each periodic axis");
+    t.finish(keys::box);
+  }
+
+  // Sieve mesh.
+  double sigma_hint = 0.01;  // σ for the thesis's motion parameters: the pour or the first particle
+  if (top.has("pour") && root.as_table().at("pour").as_table().count("diameter")) {
+    const auto& d = root.as_table().at("pour").as_table().at("diameter");
+    if (d.is_floating() && d.as_floating() > 0) sigma_hint = d.as_floating();
+  }
+  if (top.has("sieve")) {
+    Table t = top.table("sieve");
+    SieveMesh sv;
+    sv.lattice = t.choice<Lattice>("lattice", {{"rectangular", Lattice::rectangular}, {"triangular", Lattice::triangular}},
+                                   Lattice::rectangular);
+    sv.pitch = t.number("pitch", between(1e-6, 10, "m"));
+    sv.apertures = static_cast<int>(t.integer("apertures", 1, 1000));
+    if (sv.lattice == Lattice::triangular && sv.apertures % 2)
+      t.fail("apertures", std::to_string(sv.apertures), "an even count for a triangular lattice (periodic rows)");
+    const double factor = SieveMesh::aperture_factor(sv.lattice);
+    if (t.has("aperture") && t.has("bump_diameter"))
+      t.fail("bump_diameter", "given together with aperture", "aperture or bump_diameter, not both");
+    if (t.has("aperture")) {
+      const double s2 = t.number("aperture", between(0, factor * sv.pitch, "m", true, true));
+      sv.bump_diameter = factor * sv.pitch - s2;
+      sc.notes.push_back("sieve: aperture S2 = " + std::to_string(s2) + " m gives bump diameter db2 = " +
+                         std::to_string(sv.bump_diameter) + " m");
+    } else {
+      sv.bump_diameter = t.number("bump_diameter", between(0, factor * sv.pitch, "m", true, true));
+      sc.notes.push_back("sieve: bump diameter db2 = " + std::to_string(sv.bump_diameter) +
+                         " m gives aperture S2 = " + std::to_string(sv.aperture()) + " m");
+    }
+    if (sv.bump_diameter > sv.pitch)
+      t.fail(t.has("aperture") ? "aperture" : "bump_diameter", "bumps of diameter " + std::to_string(sv.bump_diameter) +
+             " m overlap at pitch " + std::to_string(sv.pitch) + " m",
+             "bump diameter <= pitch, i.e. aperture >= (factor - 1)·pitch");
+    sv.floor_y = t.number("floor_y", between(-1e6, 1e6, "m"), 0.0);
+    sv.material = default_material(t, "material");
+    if (t.has("motion")) sv.motion = read_motion(t.table("motion"), "sieve.motion", sigma_hint);
+    t.finish(keys::sieve);
+    // The mesh fills the periodic cell in x and z.
+    m.box.periodic[0] = m.box.periodic[2] = true;
+    m.box.lo[0] = m.box.lo[2] = 0;
+    m.box.hi[0] = sv.cell_x();
+    m.box.hi[2] = sv.cell_z();
+    m.sieve = sv;
+  }
+
+  // Walls.
+  for (Table t : top.tables("wall")) {
+    PlaneWall w;
+    t.choice<int>("kind", {{"plane", 0}}, 0);
+    w.point = t.vec3("point", between(-1e6, 1e6, "m"));
+    const Vec3 nrm = t.vec3("normal", between(-1e6, 1e6, "1"));
+    if (nrm.norm() < 1e-12) t.fail("normal", "zero vector", "a non-zero direction");
+    w.normal = nrm.normalized();
+    w.material = default_material(t, "material");
+    if (t.has("motion")) w.motion = read_motion(t.table("motion"), "wall.motion", sigma_hint);
+    t.finish(keys::wall);
+    m.walls.push_back(w);
+  }
+
+  // Explicit particles.
+  int64_t next_id = 0;
+  std::vector<Vec3> x0, v0, w0;
+  for (Table t : top.tables("particle")) {
+    const int mat = default_material(t, "material");
+    const double d = t.number("diameter", between(1e-9, 100, "m", true));
+    int64_t pid = t.integer("id", 0, (1L << 31) - 1, next_id);
+    for (auto existing : sc.particles.id)
+      if (existing == pid) t.fail("id", std::to_string(pid) + " used twice", "unique ids");
+    next_id = std::max(next_id, pid + 1);
+    sc.particles.add(pid, mat, d, m.materials[mat].density);
+    x0.push_back(t.vec3("position", between(-1e6, 1e6, "m")));
+    v0.push_back(t.vec3("velocity", between(-1e4, 1e4, "m/s"), Vec3::Zero()));
+    w0.push_back(t.vec3("angular_velocity", between(-1e7, 1e7, "rad/s"), Vec3::Zero()));
+    t.finish(keys::particle);
+  }
+  sc.state = State(x0.size());
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    sc.state.pos().col(i) = x0[i];
+    sc.state.vel().col(i) = v0[i];
+    sc.state.omega().col(i) = w0[i];
+  }
+
+  // Pour.
+  if (top.has("pour")) {
+    Table t = top.table("pour");
+    PourSettings p;
+    p.count = static_cast<int>(t.integer("count", 1, 10000000));
+    p.diameter = t.number("diameter", between(1e-9, 100, "m", true));
+    p.material = default_material(t, "material");
+    p.seed = static_cast<uint64_t>(t.integer("seed", 0, (1L << 62), 1));
+    p.aperture = t.number("aperture", between(0, p.diameter, "m (below the pour diameter)", true, true), 0.0);
+    p.height = t.number("height", nonnegative("m"), 0.0);
+    p.kinetic_energy_threshold = t.number("kinetic_energy_threshold", nonnegative("J per particle"), 0.0);
+    p.max_time = t.number("max_time", nonnegative("s"), 0.0);
+    p.growth_time = t.number("growth_time", nonnegative("s"), 0.0);
+    t.finish(keys::pour);
+    if (!m.sieve && m.walls.empty())
+      t.fail("count", "pouring without a floor", "a [sieve] or a [[wall]] to pour onto");
+    if (m.sieve && p.aperture == 0) {
+      // The thesis pours onto a closed mesh (S2 < σ): default to 0.9 σ.
+      p.aperture = 0.9 * p.diameter;
+    }
+    if (m.sieve) {
+      const double factor = SieveMesh::aperture_factor(m.sieve->lattice);
+      if (factor * m.sieve->pitch - p.aperture > m.sieve->pitch)
+        t.fail("aperture", std::to_string(p.aperture) + " m makes the pouring bumps overlap at pitch " +
+                           std::to_string(m.sieve->pitch) + " m",
+               ">= " + std::to_string((factor - 1) * m.sieve->pitch) + " m");
+    }
+    sc.pour = p;
+  }
+
+  // Integrator.
+  if (top.has("integrator")) {
+    Table t = top.table("integrator");
+    IntegratorSettings& ig = sc.integrator;
+    ig.kind = t.choice<IntegratorKind>("kind", {{"fixed", IntegratorKind::fixed}, {"cvode", IntegratorKind::cvode}},
+                                       IntegratorKind::fixed);
+    if (ig.kind == IntegratorKind::fixed) {
+      ig.scheme = t.choice<Scheme>("scheme", {{"symplectic_euler", Scheme::symplectic_euler},
+                                              {"velocity_verlet", Scheme::velocity_verlet}},
+                                   Scheme::velocity_verlet);
+      if (t.has("dt") && t.has("steps_per_collision"))
+        t.fail("dt", "given together with steps_per_collision", "dt or steps_per_collision, not both");
+      if (t.has("dt")) ig.dt = t.number("dt", between(0, 1, "s", true));
+      else ig.steps_per_collision = t.number("steps_per_collision", between(1, 1e8, "1"), 50.0);
+      t.finish(keys::integrator_fixed);
+    } else {
+      ig.method = t.choice<CvodeMethod>("method", {{"adams", CvodeMethod::adams}, {"bdf", CvodeMethod::bdf}},
+                                        CvodeMethod::adams);
+      ig.rtol = t.number("rtol", between(1e-14, 1e-1, "1"), 1e-6);
+      ig.atol = t.number("atol", between(1e-20, 1, "state units (m, m/s, rad/s, N)", true), 1e-9);
+      ig.max_step = t.number("max_step", nonnegative("s"), 0.0);
+      ig.events = t.boolean("events", true);
+      t.finish(keys::integrator_cvode);
+    }
+  } else {
+    sc.integrator.steps_per_collision = 50.0;
+  }
+
+  // Neighbour search.
+  if (top.has("neighbor")) {
+    Table t = top.table("neighbor");
+    sc.neighbor.skin = t.number("skin", between(0, 100, "m", true), 0.0);
+    sc.neighbor.rule = t.choice<NeighborRule>("rule", {{"safe", NeighborRule::safe}, {"thesis", NeighborRule::thesis}},
+                                              NeighborRule::safe);
+    sc.neighbor.brute_force = t.choice<bool>("search", {{"cells", false}, {"all_pairs", true}}, false);
+    t.finish(keys::neighbor);
+  }
+
+  // Run.
+  {
+    std::string procedure = sc.pour ? "pour_and_shake" : "run";
+    if (top.has("run")) {
+      Table t = top.table("run");
+      sc.duration = t.number("duration", between(0, 1e7, "s"), 0.0);
+      procedure = t.string("procedure", "\"run\" | \"pour\" | \"shake\" | \"pour_and_shake\"", procedure);
+      if (procedure != "run" && procedure != "pour" && procedure != "shake" && procedure != "pour_and_shake")
+        t.fail("procedure", "\"" + procedure + "\"", "\"run\" | \"pour\" | \"shake\" | \"pour_and_shake\"");
+      sc.packing = t.string("packing", "a packing CSV path, relative to the scene file", "");
+      t.finish(keys::run);
+      if ((procedure == "pour" || procedure == "pour_and_shake") && !sc.pour)
+        t.fail("procedure", "\"" + procedure + "\" without a [pour] table", "a [pour] table for pouring");
+      if (procedure != "pour" && sc.duration <= 0)
+        t.fail("duration", "0", "duration > 0 (s) for procedure \"" + procedure + "\"");
+    } else if (!sc.pour) {
+      top.fail_missing("run", "a [run] table with duration (s)");
+    }
+    sc.shake = procedure != "pour";
+    if (procedure == "shake" || procedure == "run") sc.pour.reset();
+  }
+
+  // Output.
+  if (top.has("output")) {
+    Table t = top.table("output");
+    OutputSettings& o = sc.output;
+    o.interval = t.number("interval", nonnegative("s"), 0.0);
+    o.checkpoint_interval = t.number("checkpoint_interval", nonnegative("s"), 0.0);
+    o.snapshot_interval = t.number("snapshot_interval", nonnegative("s"), 0.0);
+    o.zones = static_cast<int>(t.integer("zones", 0, 10000, 0));
+    o.zone_height = t.number("zone_height", nonnegative("m"), 0.0);
+    o.progress = t.string("progress", "\"auto\" | \"bar\" | \"lines\" | \"none\"", "auto");
+    if (o.progress != "auto" && o.progress != "bar" && o.progress != "lines" && o.progress != "none")
+      t.fail("progress", "\"" + o.progress + "\"", "\"auto\" | \"bar\" | \"lines\" | \"none\"");
+    t.finish(keys::output);
+  }
+
+  top.finish(keys::top);
+
+  // Consistency across tables.
+  if (sc.particles.size() == 0 && !sc.pour && sc.packing.empty())
+    throw SceneError(name, 0, "particle", "no particles", "[[particle]] entries, a [pour] table or run.packing");
+  const double dmax = std::max(2 * sc.particles.max_radius(), sc.pour ? sc.pour->diameter : 0.0);
+  for (int k = 0; k < 3; ++k)
+    if (m.box.periodic[k] && m.box.length(k) <= 2 * dmax)
+      throw SceneError(name, 0, "box", "periodic length " + std::to_string(m.box.length(k)) + " m along " +
+                                           std::string(1, char('x' + k)),
+                       "more than two largest diameters (" + std::to_string(2 * dmax) + " m)");
+  m.build_laws();
+  if (sc.particles.size() > 0) resolve_time_step(sc);
+  return sc;
+}
+
+void resolve_time_step(Scene& sc) {
+  IntegratorSettings& ig = sc.integrator;
+  const Particles& p = sc.particles;
+  if (p.size() == 0) return;
+  // t_c of the two smallest equal spheres of the lightest particle's material (eq. 2-3-1's intent).
+  const std::size_t k = std::min_element(p.mass.begin(), p.mass.end()) - p.mass.begin();
+  const ContactLaw& law = sc.model.law(p.material[k], p.material[k]);
+  ig.contact_time = walton_contact_time(law.normal.k1, law.normal.k2, 0.5 * p.mass[k]);
+  if (ig.kind != IntegratorKind::fixed) return;
+  if (ig.dt > 0) ig.steps_per_collision = ig.contact_time / ig.dt;
+  else ig.dt = ig.contact_time / ig.steps_per_collision;
+  const StabilityBound b = stability_bound(sc.model, p);
+  if (ig.dt >= b.dt_max)
+    throw SceneError(sc.path, 0, ig.steps_per_collision > 0 ? "integrator.dt / integrator.steps_per_collision" : "integrator.dt",
+                     "dt = " + std::to_string(ig.dt) + " s (n = " + std::to_string(ig.steps_per_collision) +
+                         ") is beyond the stability bound of the " + b.which,
+                     "dt < 2/omega = " + std::to_string(b.dt_max) + " s, i.e. n > " +
+                         std::to_string(ig.contact_time / b.dt_max));
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& sets) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path, 0, "(file)", "cannot be opened", "a readable TOML scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scene(ss.str(), path, sets);
+}
+
+}  // namespace sievedem

@@ -1,0 +1,85 @@
+// Scene files (TOML): what exists and how to run it. Every key is checked for type, unit range
+// and consistency when the scene is read; unknown keys are refused with the nearest valid name.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "integrate/dynamics.hpp"
+#include "integrate/fixed_step.hpp"
+#include "io/scene_error.hpp"
+#include "model/model.hpp"
+
+namespace sievedem {
+
+enum class IntegratorKind { fixed, cvode };
+enum class CvodeMethod { adams, bdf };
+
+struct IntegratorSettings {
+  IntegratorKind kind = IntegratorKind::fixed;
+  Scheme scheme = Scheme::velocity_verlet;
+  double dt = 0;                   // s (resolved from steps_per_collision when that is given)
+  double steps_per_collision = 0;  // n = t_c/dt (resolved from dt when that is given)
+  double contact_time = 0;         // t_c of the two smallest equal spheres, s
+  // CVODE
+  CvodeMethod method = CvodeMethod::adams;
+  double rtol = 1e-6, atol = 1e-9, max_step = 0;  // max_step 0 = none
+  bool events = true;
+};
+
+struct OutputSettings {
+  double interval = 0;             // s, diagnostics and series (dtout); 0 = duration/100
+  double checkpoint_interval = 0;  // s (dtdump); 0 = none
+  double snapshot_interval = 0;    // s; 0 = first and last only
+  int zones = 0;                   // y-zones for depth profiles; 0 = none
+  double zone_height = 0;          // m; 0 = one diameter
+  std::string progress = "auto";   // auto | bar | lines | none
+};
+
+struct PourSettings {
+  int count = 0;
+  double diameter = 0;     // m
+  int material = 0;
+  uint64_t seed = 1;
+  double aperture = 0;     // S2 while pouring, m (< diameter)
+  double height = 0;       // m, top of the insertion region; 0 = from the count and a loose fraction
+  double kinetic_energy_threshold = 0;  // J per particle; 0 = 1e-6·m g d
+  double max_time = 0;     // s; 0 = 2 s
+  double growth_time = 0;  // s, radius growth (Findrad); 0 = 0.02 s
+};
+
+struct Scene {
+  std::string path;        // file name, for messages
+  std::string text;        // scene TOML as run (after --set), for the output files
+  Model model;
+  Particles particles;     // explicit [[particle]] entries
+  State state;
+  IntegratorSettings integrator;
+  NeighborSettings neighbor;
+  OutputSettings output;
+  double duration = 0;     // s
+  std::optional<PourSettings> pour;
+  bool shake = false;      // [run] procedure includes shaking
+  std::string packing;     // [run] packing: a packing file to start the shake from
+  std::optional<double> shake_aperture;  // S2 for shaking when the pour used another
+  std::vector<std::string> notes;  // derived values worth printing (db2 from S2, dt and n, ...)
+};
+
+// Reads and validates a scene; `sets` are "key.path=value" overrides (value in TOML syntax).
+Scene load_scene(const std::string& path, const std::vector<std::string>& sets = {});
+Scene parse_scene(const std::string& text, const std::string& name,
+                  const std::vector<std::string>& sets = {});
+
+// Resolves dt and n of a fixed step from the particles present (called again once a pour has
+// created them). Throws SceneError when dt exceeds the stability bound.
+void resolve_time_step(Scene& scene);
+
+// A human-readable account of what the scene builds (for `sievedem info`).
+std::string describe(const Scene& scene);
+
+// The nearest of `valid` to `key` by edit distance, or "" when none is close.
+std::string nearest_name(const std::string& key, const std::vector<std::string>& valid);
+
+}  // namespace sievedem

@@ -1,0 +1,27 @@
+// The valid keys of each scene table, for refusing unknown ones with the nearest valid name.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace sievedem::keys {
+
+inline const std::vector<std::string> top = {"gravity", "material", "particle", "wall", "box", "integrator",
+                                             "run", "neighbor", "sieve", "pour", "output"};
+inline const std::vector<std::string> material = {"name", "density", "stiffness", "restitution", "friction",
+                                                  "tangential_stiffness_ratio", "normal_model"};
+inline const std::vector<std::string> particle = {"id", "material", "diameter", "position", "velocity",
+                                                  "angular_velocity"};
+inline const std::vector<std::string> wall = {"kind", "point", "normal", "material", "motion"};
+inline const std::vector<std::string> box = {"periodic", "lo", "hi"};
+inline const std::vector<std::string> integrator_fixed = {"kind", "scheme", "steps_per_collision", "dt"};
+inline const std::vector<std::string> integrator_cvode = {"kind", "method", "rtol", "atol", "max_step", "events"};
+inline const std::vector<std::string> neighbor = {"skin", "rule", "search"};
+inline const std::vector<std::string> run = {"duration", "procedure", "packing"};
+inline const std::vector<std::string> sieve = {"lattice", "pitch", "apertures", "aperture", "bump_diameter",
+                                               "floor_y", "material", "motion"};
+inline const std::vector<std::string> pour = {"count", "diameter", "material", "seed", "aperture", "height",
+                                              "kinetic_energy_threshold", "max_time", "growth_time"};
+inline const std::vector<std::string> output = {"interval", "checkpoint_interval", "snapshot_interval", "zones",
+                                                "zone_height", "progress"};
+
+}  // namespace sievedem::keys
