@@ -6,20 +6,14 @@
 #pragma once
 #include <string>
 
-#include "integrate/dynamics.hpp"
+#include "integrate/time_integrator.hpp"
 
 namespace sievedem {
 
 enum class Scheme { symplectic_euler, velocity_verlet };
 const char* to_string(Scheme s);
 
-struct RunCounters {
-  long steps = 0;
-  long force_evaluations = 0;
-  long neighbor_rebuilds = 0;
-};
-
-class FixedStep {
+class FixedStep : public TimeIntegrator {
  public:
   FixedStep(Scheme scheme, double dt) : scheme_(scheme), dt_(dt) {}
   Scheme scheme() const { return scheme_; }
@@ -27,8 +21,14 @@ class FixedStep {
 
   // One step from t to t + dt. Returns the stats of the force evaluation it made.
   void step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats);
-  const RunCounters& counters() const { return counters_; }
-  RunCounters& counters() { return counters_; }
+  void advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override {
+    (void)t_stop;  // output times are whole numbers of steps
+    step(dyn, s, t, stats);
+  }
+  const IntegratorCounters& counters() const override { return counters_; }
+  IntegratorCounters& counters() { return counters_; }
+  std::string name() const override { return to_string(scheme_); }
+  double step_size() const override { return dt_; }
 
   // Verlet carries the last forces between steps: part of a checkpoint.
   bool primed() const { return primed_; }
@@ -41,7 +41,7 @@ class FixedStep {
   double dt_;
   bool primed_ = false;
   Forces forces_;
-  RunCounters counters_;
+  IntegratorCounters counters_;
 };
 
 // Exact duration of a head-on Walton contact between two spheres of mass m each (m* = m/2):

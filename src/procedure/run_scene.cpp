@@ -16,10 +16,10 @@ RunReport run_scene(const Scene& scene, const RunOptions& opt) {
   });
   const std::string dir = opt.output_dir;
   write_final_csv(dir + "/final.csv", sim.dynamics().particles(), sim.state());
-  const auto& c = sim.stepper().counters();
+  const auto& c = sim.integrator().counters();
   write_summary_json(dir + "/summary.json",
                      {{"integrator", json_string("fixed")},
-                      {"scheme", json_string(to_string(sim.stepper().scheme()))},
+                      {"scheme", json_string(sim.integrator().name())},
                       {"steps", json_number(c.steps)},
                       {"force_evaluations", json_number(c.force_evaluations)},
                       {"neighbor_rebuilds", json_number(c.neighbor_rebuilds)},

@@ -4,13 +4,13 @@
 
 #include <cmath>
 
+#include "integrate/make_integrator.hpp"
+
 namespace sievedem {
 
 Simulation::Simulation(const Scene& scene) : scene_(scene), state_(scene.state) {
   dyn_ = std::make_unique<Dynamics>(scene_.model, scene_.particles, scene_.neighbor);
-  if (scene_.integrator.kind != IntegratorKind::fixed)
-    throw SceneError(scene_.path, 0, "integrator.kind", "\"cvode\"", "this build steps \"fixed\" only");
-  stepper_ = std::make_unique<FixedStep>(scene_.integrator.scheme, scene_.integrator.dt);
+  integrator_ = make_integrator(scene_, *dyn_, state_);
   dyn_->rebuild_neighbors(state_, t_);
 }
 
@@ -22,8 +22,8 @@ void Simulation::check(const EvaluationStats& stats) const {
     const int i = stats.max_overlap_particle;
     throw NumericalFault(fmt::format("overlap of particle id {} reached {:.3g} of its smaller diameter (limit {:.3g}) at t = {:.9g} s, step {}: the time step is too large or the spheres too soft",
                                      i >= 0 ? p.id[i] : -1, stats.max_overlap_ratio, watchdog_.max_overlap_ratio, t_,
-                                     stepper_->counters().steps),
-                         t_, stepper_->counters().steps);
+                                     integrator_->counters().steps),
+                         t_, integrator_->counters().steps);
   }
   const auto& y = state_.data();
   for (std::size_t k = 0; k < 9 * state_.size(); ++k)
@@ -31,8 +31,8 @@ void Simulation::check(const EvaluationStats& stats) const {
       const std::size_t i = (k % (3 * state_.size())) / 3;
       const char* what[] = {"position", "velocity", "angular velocity"};
       throw NumericalFault(fmt::format("non-finite {} of particle id {} at t = {:.9g} s, step {}",
-                                       what[k / (3 * state_.size())], p.id[i], t_, stepper_->counters().steps),
-                           t_, stepper_->counters().steps);
+                                       what[k / (3 * state_.size())], p.id[i], t_, integrator_->counters().steps),
+                           t_, integrator_->counters().steps);
     }
 }
 
@@ -41,21 +41,27 @@ void Simulation::run_until(double t_end, double interval, Observer* obs,
   const auto wall0 = std::chrono::steady_clock::now();
   auto last_report = wall0;
   const double t_start = t_;
-  const double dt = stepper_->dt();
-  // Output times are multiples of the interval, counted in steps so that they do not drift.
-  const long steps_per_output = interval > 0 ? std::max(1L, std::lround(interval / dt)) : 0;
-  const long total_steps = std::lround((t_end - t_start) / dt);
+  // A fixed step lands on output times by counting steps; an adaptive one is stopped at them.
+  const double tiny = 1e-9 * integrator_->step_size();
+  auto next_output = [&](double t) {
+    return interval > 0 ? interval * (std::floor((t + tiny) / interval) + 1) : t_end;
+  };
+  double t_out = std::min(next_output(t_), t_end);
   EvaluationStats stats;
-  for (long k = 0; k < total_steps; ++k) {
-    stepper_->step(*dyn_, state_, t_, stats);
+  long k = 0;
+  while (t_ < t_end - 0.5 * integrator_->step_size()) {
+    integrator_->advance(*dyn_, state_, t_, t_out, stats);
     check(stats);
     if (obs) obs->on_step(*this, stats);
-    if (steps_per_output > 0 && (stepper_->counters().steps % steps_per_output) == 0 && obs) obs->on_output(*this);
-    if (progress && (k & 255) == 0) {
+    if (interval > 0 && t_ >= t_out - 0.5 * integrator_->step_size()) {
+      if (obs) obs->on_output(*this);
+      t_out = std::min(next_output(t_out), t_end);
+    }
+    if (progress && (++k & 255) == 0) {
       const auto now = std::chrono::steady_clock::now();
       if (std::chrono::duration<double>(now - last_report).count() > 0.1) {
         last_report = now;
-        progress(double(k) / total_steps);
+        progress((t_ - t_start) / (t_end - t_start));
       }
     }
   }

@@ -42,7 +42,8 @@ class Simulation {
   ~Simulation();
 
   // Advances to t_end, calling observers after each step and at each multiple of `interval`
-  // (0 = never). progress(fraction) is called about every 0.1 s of wall time.
+  // (0 = never; output times are counted from t = 0). progress(fraction) is called about every
+  // 0.1 s of wall time.
   void run_until(double t_end, double interval, Observer* observer,
                  const std::function<void(double)>& progress = {});
 
@@ -51,11 +52,12 @@ class Simulation {
   State& state() { return state_; }
   const Dynamics& dynamics() const { return *dyn_; }
   Dynamics& dynamics() { return *dyn_; }
-  const FixedStep& stepper() const { return *stepper_; }
-  FixedStep& stepper() { return *stepper_; }
+  const TimeIntegrator& integrator() const { return *integrator_; }
+  TimeIntegrator& integrator() { return *integrator_; }
+  FixedStep* fixed_step() { return dynamic_cast<FixedStep*>(integrator_.get()); }
   const Scene& scene() const { return scene_; }
   double wall_seconds() const { return wall_; }
-  double dt() const { return stepper_->dt(); }
+  double dt() const { return integrator_->step_size(); }
   void set_time(double t) { t_ = t; }
   WatchdogSettings& watchdog() { return watchdog_; }
 
@@ -73,7 +75,7 @@ class Simulation {
   Scene scene_;
   State state_;
   std::unique_ptr<Dynamics> dyn_;
-  std::unique_ptr<FixedStep> stepper_;
+  std::unique_ptr<TimeIntegrator> integrator_;
   WatchdogSettings watchdog_;
   double t_ = 0;
   double wall_ = 0;

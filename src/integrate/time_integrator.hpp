@@ -1,0 +1,34 @@
+// The interface both integrators offer the simulation loop: the same state vector, the same
+// force evaluation (Dynamics), and the cost accounting that summary.json reports.
+#pragma once
+#include <string>
+
+#include "integrate/dynamics.hpp"
+
+namespace sievedem {
+
+struct IntegratorCounters {
+  long steps = 0;
+  long force_evaluations = 0;  // RHS evaluations
+  long neighbor_rebuilds = 0;
+  long jacobian_evaluations = 0;
+  long linear_solves = 0;
+  long root_events = 0;
+  long reinitialisations = 0;
+  long error_test_failures = 0;
+  long convergence_failures = 0;
+};
+
+class TimeIntegrator {
+ public:
+  virtual ~TimeIntegrator() = default;
+  // Advances t by one step of the integrator, never beyond t_stop (which the loop sets to the
+  // next output time). `stats` describes the last force evaluation with its history updates.
+  virtual void advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) = 0;
+  virtual const IntegratorCounters& counters() const = 0;
+  virtual std::string name() const = 0;
+  // The nominal step (fixed step: dt; adaptive: the last step taken), s.
+  virtual double step_size() const = 0;
+};
+
+}  // namespace sievedem

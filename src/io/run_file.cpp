@@ -1,0 +1,267 @@
+#include "io/run_file.hpp"
+
+#include <fmt/format.h>
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <set>
+
+namespace sievedem::io {
+
+namespace {
+
+constexpr const char* kFormat = "sievedem-run";
+constexpr int64_t kFormatVersion = 1;
+constexpr hsize_t kVector3 = 3;
+constexpr int kSnapshotDigits = 6;  // /snapshots/000000 ...: names sort in time order up to 10^6 snapshots
+
+constexpr const char* kUnitLength = "m";
+constexpr const char* kUnitTime = "s";
+constexpr const char* kUnitVelocity = "m/s";
+constexpr const char* kUnitAngularVelocity = "rad/s";
+
+void check_columns(const std::vector<Column>& columns, const std::set<std::string>& reserved, const char* what,
+                   const std::string& path) {
+  std::set<std::string> seen;
+  for (const Column& column : columns) {
+    check_link_name(column.name, what, path);
+    if (reserved.count(column.name) > 0)
+      throw IoError(fmt::format("{}: {} '{}' is a reserved name", path, what, column.name));
+    if (!seen.insert(column.name).second)
+      throw IoError(fmt::format("{}: {} '{}' is declared twice", path, what, column.name));
+  }
+}
+
+ExtendibleDataset make_extendible(hid_t loc, const std::string& name, ExtendibleDataset::Element element,
+                                  hsize_t row_width, const char* unit, const std::string& path) {
+  ExtendibleDataset dataset(loc, name, element, row_width, path);
+  if (unit != nullptr) write_string_attribute(dataset.id(), "unit", unit, path);
+  return dataset;
+}
+
+std::string xml_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// Writes text to path through path.tmp.<pid> and rename(), so a reader sees the old or the new file.
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string temp = fmt::format("{}.tmp.{}", path, ::getpid());
+  std::FILE* out = std::fopen(temp.c_str(), "wb");
+  if (out == nullptr) throw IoError(fmt::format("{}: cannot create: {}", temp, std::strerror(errno)));
+  const bool written = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+  const int saved_errno = errno;
+  if (std::fclose(out) != 0 || !written) {
+    std::remove(temp.c_str());
+    throw IoError(fmt::format("{}: cannot write: {}", temp, std::strerror(written ? errno : saved_errno)));
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    const int rename_errno = errno;
+    std::remove(temp.c_str());
+    throw IoError(fmt::format("{}: cannot rename {} over it: {}", path, temp, std::strerror(rename_errno)));
+  }
+}
+
+}  // namespace
+
+RunFile::RunFile(const std::string& path, const std::string& scene_text, std::vector<Column> series_columns)
+    : path_(path), series_columns_(std::move(series_columns)) {
+  check_columns(series_columns_, {}, "series column", path_);
+  xdmf_path_ = std::filesystem::path(path_).replace_extension(".xdmf").string();
+
+  // No file lock: a reader may look at a running run (HDF5 1.10 would otherwise refuse it).
+  PropertyList access(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", path_));
+  check(H5Pset_file_locking(access.get(), false, true), "H5Pset_file_locking", path_);
+  file_ = create_file(path_, H5P_DEFAULT, access.get());
+
+  write_string_attribute(file_.get(), "format", kFormat, path_);
+  write_int64_attribute(file_.get(), "format_version", kFormatVersion, path_);
+  write_string_dataset(file_.get(), "scene", scene_text, path_);
+
+  series_group_ = create_group(file_.get(), "series", path_);
+  for (const Column& column : series_columns_)
+    series_.push_back(make_extendible(series_group_.get(), column.name, ExtendibleDataset::Element::Double, 0,
+                                      column.unit.c_str(), path_));
+  snapshots_group_ = create_group(file_.get(), "snapshots", path_);
+  passage_group_ = create_group(file_.get(), "passage", path_);
+  passage_id_ = make_extendible(passage_group_.get(), "id", ExtendibleDataset::Element::Int64, 0, nullptr, path_);
+  passage_time_ =
+      make_extendible(passage_group_.get(), "time", ExtendibleDataset::Element::Double, 0, kUnitTime, path_);
+  passage_velocity_ = make_extendible(passage_group_.get(), "velocity", ExtendibleDataset::Element::Double,
+                                      kVector3, kUnitVelocity, path_);
+  flush();
+}
+
+void RunFile::require_open(const char* operation) const {
+  if (!file_) throw IoError(fmt::format("{}: {} after the run file was closed", path_, operation));
+}
+
+void RunFile::append_series(const std::vector<double>& row) {
+  require_open("append_series");
+  if (row.size() != series_.size())
+    throw IoError(fmt::format("{}: series row has {} values, but {} columns were declared", path_, row.size(),
+                              series_.size()));
+  for (std::size_t c = 0; c < series_.size(); ++c) series_[c].append(&row[c], 1);
+  ++series_rows_;
+}
+
+void RunFile::define_profiles(const std::vector<double>& zone_lower, const std::vector<double>& zone_upper,
+                              std::vector<Column> profile_fields) {
+  require_open("define_profiles");
+  if (profiles_group_) throw IoError(fmt::format("{}: define_profiles called twice", path_));
+  if (zone_lower.empty() || zone_lower.size() != zone_upper.size())
+    throw IoError(fmt::format("{}: profile zones need as many lower as upper bounds, at least one ({} and {})",
+                              path_, zone_lower.size(), zone_upper.size()));
+  for (std::size_t i = 0; i < zone_lower.size(); ++i)
+    if (!(zone_lower[i] < zone_upper[i]))
+      throw IoError(fmt::format("{}: profile zone {} has lower bound {} not below upper bound {}", path_, i,
+                                zone_lower[i], zone_upper[i]));
+  check_columns(profile_fields, {"time", "zone_lower", "zone_upper"}, "profile field", path_);
+
+  Group group = create_group(file_.get(), "profiles", path_);
+  const std::vector<hsize_t> dims{zone_lower.size()};
+  write_string_attribute(write_double_array(group.get(), "zone_lower", dims, zone_lower.data(), path_).get(),
+                         "unit", kUnitLength, path_);
+  write_string_attribute(write_double_array(group.get(), "zone_upper", dims, zone_upper.data(), path_).get(),
+                         "unit", kUnitLength, path_);
+  profile_time_ = make_extendible(group.get(), "time", ExtendibleDataset::Element::Double, 0, kUnitTime, path_);
+  for (const Column& field : profile_fields)
+    profiles_.push_back(make_extendible(group.get(), field.name, ExtendibleDataset::Element::Double,
+                                        zone_lower.size(), field.unit.c_str(), path_));
+  profile_fields_ = std::move(profile_fields);
+  n_zones_ = zone_lower.size();
+  profiles_group_ = std::move(group);
+}
+
+void RunFile::append_profiles(double t, const std::vector<std::vector<double>>& per_field_values) {
+  require_open("append_profiles");
+  if (!profiles_group_) throw IoError(fmt::format("{}: append_profiles before define_profiles", path_));
+  if (per_field_values.size() != profiles_.size())
+    throw IoError(fmt::format("{}: append_profiles got {} fields, but {} were defined", path_,
+                              per_field_values.size(), profiles_.size()));
+  for (std::size_t f = 0; f < profiles_.size(); ++f)
+    if (per_field_values[f].size() != n_zones_)
+      throw IoError(fmt::format("{}: profile field '{}' has {} values, but there are {} zones", path_,
+                                profile_fields_[f].name, per_field_values[f].size(), n_zones_));
+  // Fields first, time last: a reader trusts /profiles/time's length for the complete rows.
+  for (std::size_t f = 0; f < profiles_.size(); ++f) profiles_[f].append(per_field_values[f].data(), 1);
+  profile_time_.append(&t, 1);
+}
+
+void RunFile::write_snapshot(double t, const std::vector<int64_t>& id, const double* pos, const double* vel,
+                             const double* omega, const std::vector<double>& radius) {
+  require_open("write_snapshot");
+  const hsize_t n = id.size();
+  if (radius.size() != n)
+    throw IoError(fmt::format("{}: snapshot has {} ids but {} radii", path_, n, radius.size()));
+  if (n > 0 && (pos == nullptr || vel == nullptr || omega == nullptr))
+    throw IoError(fmt::format("{}: snapshot of {} particles is missing position, velocity or angular velocity",
+                              path_, n));
+
+  const std::string name = fmt::format("{:0{}d}", snapshots_.size(), kSnapshotDigits);
+  Group group = create_group(snapshots_group_.get(), name, path_);
+  write_double_attribute(group.get(), "time", t, path_);
+  write_string_attribute(group.get(), "time_unit", kUnitTime, path_);
+  const std::vector<hsize_t> vectors{n, kVector3}, scalars{n};
+  write_string_attribute(write_double_array(group.get(), "position", vectors, pos, path_).get(), "unit",
+                         kUnitLength, path_);
+  write_string_attribute(write_double_array(group.get(), "velocity", vectors, vel, path_).get(), "unit",
+                         kUnitVelocity, path_);
+  write_string_attribute(write_double_array(group.get(), "angular_velocity", vectors, omega, path_).get(), "unit",
+                         kUnitAngularVelocity, path_);
+  write_string_attribute(write_double_array(group.get(), "radius", scalars, radius.data(), path_).get(), "unit",
+                         kUnitLength, path_);
+  write_int64_array(group.get(), "id", scalars, id.data(), path_);
+  snapshots_.push_back({name, t, static_cast<std::size_t>(n)});
+
+  flush();  // the sidecar must never refer to a snapshot that is not on disk
+  write_xdmf();
+}
+
+void RunFile::append_passage(int64_t id, double t, const double v[3]) {
+  require_open("append_passage");
+  // id last: a reader trusts /passage/id's length for the complete rows.
+  passage_time_.append(&t, 1);
+  passage_velocity_.append(v, 1);
+  passage_id_.append(&id, 1);
+}
+
+void RunFile::flush() {
+  require_open("flush");
+  check(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), "H5Fflush", path_);
+}
+
+void RunFile::close() {
+  require_open("close");
+  flush();
+  for (ExtendibleDataset& dataset : series_) dataset.close();
+  for (ExtendibleDataset& dataset : profiles_) dataset.close();
+  if (profiles_group_) profile_time_.close();
+  passage_id_.close();
+  passage_time_.close();
+  passage_velocity_.close();
+  series_group_.close("H5Gclose", path_);
+  profiles_group_.close("H5Gclose", path_);
+  snapshots_group_.close("H5Gclose", path_);
+  passage_group_.close("H5Gclose", path_);
+  file_.close("H5Fclose", path_);
+}
+
+void RunFile::write_xdmf() const {
+  const std::string h5_name = xml_escape(std::filesystem::path(path_).filename().string());
+  std::string xml =
+      "<?xml version=\"1.0\" ?>\n"
+      "<Xdmf Version=\"3.0\">\n"
+      "  <Domain>\n"
+      "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  auto data_item = [&](const std::string& snapshot, const char* dataset, std::size_t n, bool vector, bool integer) {
+    return fmt::format(
+        "          <DataItem Dimensions=\"{}{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">"
+        "{}:/snapshots/{}/{}</DataItem>\n",
+        n, vector ? " 3" : "", integer ? "Int" : "Float", h5_name, snapshot, dataset);
+  };
+  for (const SnapshotRecord& s : snapshots_) {
+    if (s.particles == 0) continue;  // a grid without points breaks ParaView's reader; the .h5 keeps it
+    xml += fmt::format("      <Grid Name=\"{}\" GridType=\"Uniform\">\n", s.name);
+    xml += fmt::format("        <Time Value=\"{}\"/>\n", s.time);
+    xml += fmt::format("        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n",
+                       s.particles);
+    xml += "        <Geometry GeometryType=\"XYZ\">\n";
+    xml += data_item(s.name, "position", s.particles, true, false);
+    xml += "        </Geometry>\n";
+    const struct {
+      const char* name;
+      bool vector;
+      bool integer;
+    } attributes[] = {{"radius", false, false}, {"velocity", true, false}, {"angular_velocity", true, false},
+                      {"id", false, true}};
+    for (const auto& a : attributes) {
+      xml += fmt::format("        <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n", a.name,
+                         a.vector ? "Vector" : "Scalar");
+      xml += data_item(s.name, a.name, s.particles, a.vector, a.integer);
+      xml += "        </Attribute>\n";
+    }
+    xml += "      </Grid>\n";
+  }
+  xml +=
+      "    </Grid>\n"
+      "  </Domain>\n"
+      "</Xdmf>\n";
+  write_file_atomically(xdmf_path_, xml);
+}
+
+}  // namespace sievedem::io
