@@ -1,13 +1,11 @@
 #include "io/checkpoint.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>  // fmt::join (moved here in fmt 11)
-
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +25,7 @@ constexpr const char* kSections[] = {"real", "integer", "text", "scalar"};
 // The integrity header's fixed layout (see checkpoint.hpp).
 constexpr const char* kMagicLine = "sievedem-checkpoint\n";
 constexpr std::size_t kSizeDigits = 20;
+constexpr const char* kHashKey = "fnv1a64";
 constexpr std::size_t kHashDigits = 16;
 constexpr const char kHdf5Signature[] = "\x89HDF\r\n\x1a\n";
 constexpr std::size_t kHdf5SignatureLength = 8;
@@ -65,16 +64,16 @@ uint64_t bits_of(double x) {
 
 std::string errno_text() { return std::strerror(errno); }
 
-// The header text with the given size and hash, NUL-padded to the user block.
-std::string make_header(uint64_t size, uint64_t hash) {
-  std::string header = fmt::format("{}format_version {}\nsize {:0{}d}\nfnv1a64 {:0{}x}\n", kMagicLine,
-                                   kFormatVersion, size, kSizeDigits, hash, kHashDigits);
+// The header text with the given size and hash, NUL-padded to the user block; *digits_at is where the
+// hash digits start.
+std::string make_header(uint64_t size, uint64_t hash, std::size_t* digits_at) {
+  const std::string head = fmt::format("{}format_version {}\nsize {:0{}d}\n{} ", kMagicLine, kFormatVersion,
+                                       size, kSizeDigits, kHashKey);
+  *digits_at = head.size();
+  std::string header = fmt::format("{}{:0{}x}\n", head, hash, kHashDigits);
   header.resize(detail::kCheckpointUserBlock, '\0');
   return header;
 }
-
-// Where the hash digits sit in a header (they follow "fnv1a64 ").
-std::size_t hash_offset(const std::string& header) { return header.find("fnv1a64 ") + std::strlen("fnv1a64 "); }
 
 uint64_t file_hash(const std::string& bytes, std::size_t digits_at) {
   Fnv1a64 h;
@@ -94,6 +93,7 @@ std::string read_whole_file(const std::string& path) {
     throw IoError(fmt::format("{}: cannot read checkpoint: not a regular file", path));
   }
   std::string bytes;
+  bytes.reserve(static_cast<std::size_t>(info.st_size));
   char buffer[1 << 16];
   for (;;) {
     const ssize_t n = ::read(fd, buffer, sizeof buffer);
@@ -119,10 +119,8 @@ bool parse_field(const std::string& text, std::size_t& pos, const char* key, int
   if (end == std::string::npos || end == pos + prefix.size()) return false;
   const std::string digits = text.substr(pos + prefix.size(), end - pos - prefix.size());
   if (width != 0 && digits.size() != width) return false;
-  if (digits.size() > 20) return false;
-  for (char c : digits)
-    if (!(base == 10 ? std::isdigit(static_cast<unsigned char>(c)) : std::isxdigit(static_cast<unsigned char>(c))))
-      return false;
+  const char* allowed = base == 10 ? "0123456789" : "0123456789abcdef";  // as written: one spelling per value
+  if (digits.find_first_not_of(allowed) != std::string::npos) return false;
   errno = 0;
   value = std::strtoull(digits.c_str(), nullptr, base);
   if (errno != 0) return false;
@@ -148,14 +146,16 @@ File open_image(const std::string& bytes, const std::string& path) {
 // run file's format tag, to name the common mistake.
 [[noreturn]] void refuse_foreign_hdf5(const std::string& bytes, const std::string& path) {
   const bool run_file = bytes.find("sievedem-run") != std::string::npos;
-  throw IoError(fmt::format("{}: not a sievedem checkpoint: an HDF5 file without the checkpoint header{}", path,
+  throw IoError(fmt::format("{}: not a sievedem checkpoint: an HDF5 file without the checkpoint header{}",
+                            path,
                             run_file ? " (it looks like a sievedem run file, format 'sievedem-run')" : ""));
 }
 
 // Checks the raw bytes against the integrity header; returns normally only for an intact file.
 void verify_integrity(const std::string& bytes, const std::string& path) {
   const std::size_t magic_length = std::strlen(kMagicLine);
-  if (bytes.size() < magic_length && std::string(kMagicLine).compare(0, bytes.size(), bytes) == 0 && !bytes.empty())
+  if (bytes.size() < magic_length && std::string(kMagicLine).compare(0, bytes.size(), bytes) == 0 &&
+      !bytes.empty())
     throw IoError(fmt::format("{}: checkpoint truncated: {} bytes, shorter than its {}-byte header", path,
                               bytes.size(), detail::kCheckpointUserBlock));
   if (bytes.compare(0, magic_length, kMagicLine) != 0) {
@@ -163,7 +163,8 @@ void verify_integrity(const std::string& bytes, const std::string& path) {
         bytes.compare(0, kHdf5SignatureLength, kHdf5Signature, kHdf5SignatureLength) == 0)
       refuse_foreign_hdf5(bytes, path);
     if (bytes.empty()) throw IoError(fmt::format("{}: not a sievedem checkpoint: the file is empty", path));
-    throw IoError(fmt::format("{}: not a sievedem checkpoint: it does not start with \"sievedem-checkpoint\"", path));
+    throw IoError(
+        fmt::format("{}: not a sievedem checkpoint: it does not start with \"sievedem-checkpoint\"", path));
   }
   if (bytes.size() < detail::kCheckpointUserBlock)
     throw IoError(fmt::format("{}: checkpoint truncated: {} bytes, shorter than its {}-byte header", path,
@@ -174,20 +175,24 @@ void verify_integrity(const std::string& bytes, const std::string& path) {
   if (!parse_field(header, pos, "format_version", 10, 0, version))
     throw IoError(fmt::format("{}: checkpoint header damaged: no format_version line", path));
   if (version != static_cast<uint64_t>(kFormatVersion))
-    throw IoError(fmt::format("{}: checkpoint format_version {} is not known to this build, which reads {}", path,
-                              version, kFormatVersion));
-  const std::size_t digits_at = hash_offset(header);
-  if (!parse_field(header, pos, "size", 10, kSizeDigits, size) ||
-      !parse_field(header, pos, "fnv1a64", 16, kHashDigits, hash) || pos != digits_at + kHashDigits + 1)
-    throw IoError(fmt::format("{}: checkpoint header damaged", path));
+    throw IoError(fmt::format("{}: checkpoint format_version {} is not known to this build, which reads {}",
+                              path, version, kFormatVersion));
+  if (!parse_field(header, pos, "size", 10, kSizeDigits, size))
+    throw IoError(fmt::format("{}: checkpoint header damaged: no size line", path));
+  const std::size_t digits_at = pos + std::strlen(kHashKey) + 1;
+  if (!parse_field(header, pos, kHashKey, 16, kHashDigits, hash))
+    throw IoError(fmt::format("{}: checkpoint header damaged: no {} line", path, kHashKey));
   if (bytes.size() < size)
-    throw IoError(fmt::format("{}: checkpoint truncated: {} bytes of the {} written", path, bytes.size(), size));
+    throw IoError(
+        fmt::format("{}: checkpoint truncated: {} bytes of the {} written", path, bytes.size(), size));
   if (bytes.size() > size)
-    throw IoError(fmt::format("{}: checkpoint damaged: {} bytes, but {} were written", path, bytes.size(), size));
+    throw IoError(
+        fmt::format("{}: checkpoint damaged: {} bytes, but {} were written", path, bytes.size(), size));
   const uint64_t actual = file_hash(bytes, digits_at);
   if (actual != hash)
-    throw IoError(fmt::format("{}: checkpoint damaged: file checksum {:016x} does not match the recorded {:016x}",
-                              path, actual, hash));
+    throw IoError(
+        fmt::format("{}: checkpoint damaged: file checksum {:016x} does not match the recorded {:016x}", path,
+                    actual, hash));
 }
 
 void check_names(const Checkpoint& cp, const std::string& path) {
@@ -208,7 +213,8 @@ void write_contents(hid_t file, const Checkpoint& cp, const std::string& path) {
   write_int64_attribute(file, "format_version", kFormatVersion, path);
   write_uint64_attribute(file, kChecksumAttribute, content_checksum(cp), path);
   Group real = create_group(file, "real", path);
-  for (const auto& [name, values] : cp.real) write_double_array(real.get(), name, {values.size()}, values.data(), path);
+  for (const auto& [name, values] : cp.real)
+    write_double_array(real.get(), name, {values.size()}, values.data(), path);
   Group integer = create_group(file, "integer", path);
   for (const auto& [name, values] : cp.integer)
     write_int64_array(integer.get(), name, {values.size()}, values.data(), path);
@@ -218,8 +224,8 @@ void write_contents(hid_t file, const Checkpoint& cp, const std::string& path) {
   for (const auto& [name, value] : cp.scalar) write_double_array(scalar.get(), name, {}, &value, path);
 }
 
-void require_rank(const std::vector<hsize_t>& dims, std::size_t rank, const char* section, const std::string& name,
-                  const std::string& path) {
+void require_rank(const std::vector<hsize_t>& dims, std::size_t rank, const char* section,
+                  const std::string& name, const std::string& path) {
   if (dims.size() != rank)
     throw IoError(fmt::format("{}: checkpoint dataset /{}/{} has rank {}, expected {}", path, section, name,
                               dims.size(), rank));
@@ -228,16 +234,17 @@ void require_rank(const std::vector<hsize_t>& dims, std::size_t rank, const char
 Checkpoint read_contents(hid_t file, const std::string& path) {
   const std::string format = read_string_attribute(file, "format", path);
   if (format != kFormat)
-    throw IoError(fmt::format("{}: not a sievedem checkpoint: format is '{}', expected '{}'", path, format, kFormat));
+    throw IoError(
+        fmt::format("{}: not a sievedem checkpoint: format is '{}', expected '{}'", path, format, kFormat));
   const int64_t version = read_int64_attribute(file, "format_version", path);
   if (version != kFormatVersion)
-    throw IoError(fmt::format("{}: checkpoint format_version {} is not known to this build, which reads {}", path,
-                              version, kFormatVersion));
+    throw IoError(fmt::format("{}: checkpoint format_version {} is not known to this build, which reads {}",
+                              path, version, kFormatVersion));
   const std::vector<std::string> root = link_names(file, path);
   const std::set<std::string> expected(std::begin(kSections), std::end(kSections));
   if (std::set<std::string>(root.begin(), root.end()) != expected)
-    throw IoError(fmt::format("{}: checkpoint root holds [{}], expected exactly real, integer, text, scalar", path,
-                              fmt::join(root, ", ")));
+    throw IoError(fmt::format("{}: checkpoint root holds [{}], expected exactly real, integer, text, scalar",
+                              path, fmt::join(root, ", ")));
 
   Checkpoint cp;
   std::vector<hsize_t> dims;
@@ -252,7 +259,8 @@ Checkpoint read_contents(hid_t file, const std::string& path) {
     require_rank(dims, 1, "integer", name, path);
   }
   Group text = open_group(file, "text", path);
-  for (const std::string& name : link_names(text.get(), path)) cp.text[name] = read_string_dataset(text.get(), name, path);
+  for (const std::string& name : link_names(text.get(), path))
+    cp.text[name] = read_string_dataset(text.get(), name, path);
   Group scalar = open_group(file, "scalar", path);
   for (const std::string& name : link_names(scalar.get(), path)) {
     const std::vector<double> value = read_double_array(scalar.get(), name, path, &dims);
@@ -266,8 +274,9 @@ Checkpoint read_contents(hid_t file, const std::string& path) {
   const uint64_t stored = read_uint64_attribute(file, kChecksumAttribute, path);
   const uint64_t actual = content_checksum(cp);
   if (stored != actual)
-    throw IoError(fmt::format("{}: checkpoint damaged: content checksum {:016x} does not match the recorded {:016x}",
-                              path, actual, stored));
+    throw IoError(
+        fmt::format("{}: checkpoint damaged: content checksum {:016x} does not match the recorded {:016x}",
+                    path, actual, stored));
   return cp;
 }
 
@@ -284,7 +293,8 @@ void fsync_directory_of(const std::string& path) {
 
 bool Checkpoint::operator==(const Checkpoint& other) const {
   auto same_doubles = [](const std::vector<double>& a, const std::vector<double>& b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+    return a.size() == b.size() &&
+           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
   };
   if (real.size() != other.real.size() || integer != other.integer || text != other.text ||
       scalar.size() != other.scalar.size())
@@ -329,29 +339,31 @@ uint64_t content_checksum(const Checkpoint& cp) {
 }
 
 void detail::seal_checkpoint_file(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  std::string bytes = read_whole_file(path);
+  if (bytes.size() < kCheckpointUserBlock + kHdf5SignatureLength ||
+      bytes.compare(kCheckpointUserBlock, kHdf5SignatureLength, kHdf5Signature, kHdf5SignatureLength) != 0)
+    throw IoError(fmt::format("{}: cannot seal: no HDF5 superblock after a {}-byte user block", path,
+                              kCheckpointUserBlock));
+  std::size_t digits_at = 0;
+  std::string header = make_header(bytes.size(), 0, &digits_at);
+  bytes.replace(0, header.size(), header);
+  header = make_header(bytes.size(), file_hash(bytes, digits_at), &digits_at);
+
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd < 0) throw IoError(fmt::format("{}: cannot open to seal: {}", path, errno_text()));
   auto fail = [&](const char* what) {
     const std::string why = errno_text();
     ::close(fd);
     throw IoError(fmt::format("{}: cannot {}: {}", path, what, why));
   };
-  std::string bytes = read_whole_file(path);
-  if (bytes.size() < kCheckpointUserBlock + kHdf5SignatureLength ||
-      bytes.compare(kCheckpointUserBlock, kHdf5SignatureLength, kHdf5Signature, kHdf5SignatureLength) != 0) {
-    ::close(fd);
-    throw IoError(fmt::format("{}: cannot seal: no HDF5 superblock after a {}-byte user block", path,
-                              kCheckpointUserBlock));
-  }
-  std::string header = make_header(bytes.size(), 0);
-  bytes.replace(0, header.size(), header);
-  header = make_header(bytes.size(), file_hash(bytes, hash_offset(header)));
-  if (::pwrite(fd, header.data(), header.size(), 0) != static_cast<ssize_t>(header.size())) fail("write header");
+  if (::pwrite(fd, header.data(), header.size(), 0) != static_cast<ssize_t>(header.size()))
+    fail("write header");
   if (::fsync(fd) != 0) fail("fsync");
   if (::close(fd) != 0) throw IoError(fmt::format("{}: cannot close: {}", path, errno_text()));
 }
 
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
+  silence_hdf5_errors();
   check_names(checkpoint, path);
   const std::string temp = fmt::format("{}.tmp.{}", path, ::getpid());
   bool created = false;

@@ -20,17 +20,17 @@
 // parser; the content checksum then checks the values HDF5 decoded.
 #pragma once
 
-#include "io/hdf5_util.hpp"
-
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "io/hdf5_util.hpp"
+
 namespace sievedem::io {
 
 struct Checkpoint {
-  std::map<std::string, std::vector<double>> real;     // e.g. "state", "diameter", contact history fields
+  std::map<std::string, std::vector<double>> real;      // e.g. "state", "diameter", contact history fields
   std::map<std::string, std::vector<int64_t>> integer;  // e.g. "id", "pair_i", "pair_j", "flags"
   std::map<std::string, std::string> text;              // e.g. "scene", "rng" (no NUL characters)
   std::map<std::string, double> scalar;                 // e.g. "time", "step"

@@ -2,12 +2,12 @@
 // each value in the shortest form that reads back to the same double, flushed after every row.
 #pragma once
 
-#include "io/run_file.hpp"
-
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "io/run_file.hpp"
 
 namespace sievedem::io {
 

@@ -36,8 +36,8 @@ Datatype make_string_type(size_t length_with_nul, const std::string& path) {
 
 void check_no_nul(const std::string& text, const std::string& what, const std::string& path) {
   if (text.find('\0') != std::string::npos)
-    throw IoError(fmt::format("{}: {} contains a NUL character, which an HDF5 string cannot hold", path,
-                              what));
+    throw IoError(
+        fmt::format("{}: {} contains a NUL character, which an HDF5 string cannot hold", path, what));
 }
 
 // Reads a fixed-length string whose type is `type` from an attribute or dataset through `read`.
@@ -62,9 +62,7 @@ std::string read_fixed_string(hid_t type, const std::string& what, const char* c
 bool is_ieee_double(hid_t type) {
   return H5Tequal(type, H5T_IEEE_F64LE) > 0 || H5Tequal(type, H5T_IEEE_F64BE) > 0;
 }
-bool is_int64(hid_t type) {
-  return H5Tequal(type, H5T_STD_I64LE) > 0 || H5Tequal(type, H5T_STD_I64BE) > 0;
-}
+bool is_int64(hid_t type) { return H5Tequal(type, H5T_STD_I64LE) > 0 || H5Tequal(type, H5T_STD_I64BE) > 0; }
 
 Attribute open_attribute(hid_t obj, const std::string& name, const std::string& path) {
   if (check(H5Aexists(obj, name.c_str()), "H5Aexists", path) == 0)
@@ -88,7 +86,8 @@ T read_scalar_attribute(hid_t obj, const std::string& name, hid_t memory_type, b
   Attribute attr = open_attribute(obj, name, path);
   Datatype type(check(H5Aget_type(attr.get()), "H5Aget_type", path));
   Dataspace space(check(H5Aget_space(attr.get()), "H5Aget_space", path));
-  if (!type_ok(type.get()) || check(H5Sget_simple_extent_npoints(space.get()), "H5Sget_simple_extent_npoints", path) != 1)
+  if (!type_ok(type.get()) ||
+      check(H5Sget_simple_extent_npoints(space.get()), "H5Sget_simple_extent_npoints", path) != 1)
     throw IoError(fmt::format("{}: attribute '{}' is not a single {}", path, name, expected));
   T value{};
   check(H5Aread(attr.get(), memory_type, &value), "H5Aread", path);
@@ -97,17 +96,15 @@ T read_scalar_attribute(hid_t obj, const std::string& name, hid_t memory_type, b
 
 bool is_integer_class(hid_t type) { return H5Tget_class(type) == H5T_INTEGER; }
 bool is_float_class(hid_t type) { return H5Tget_class(type) == H5T_FLOAT; }
-bool is_uint64(hid_t type) {
-  return H5Tequal(type, H5T_STD_U64LE) > 0 || H5Tequal(type, H5T_STD_U64BE) > 0;
-}
+bool is_uint64(hid_t type) { return H5Tequal(type, H5T_STD_U64LE) > 0 || H5Tequal(type, H5T_STD_U64BE) > 0; }
 
 Dataset write_array(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, hid_t file_type,
                     hid_t memory_type, const void* data, const std::string& path) {
   check_link_name(name, "dataset name", path);
   Dataspace space = make_dataspace(dims, nullptr, path);
-  Dataset dataset(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                                   H5P_DEFAULT),
-                        "H5Dcreate2", path));
+  Dataset dataset(
+      check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+            "H5Dcreate2", path));
   hsize_t count = 1;
   for (hsize_t d : dims) count *= d;
   if (count > 0) {
@@ -127,8 +124,10 @@ std::vector<T> read_array(hid_t loc, const std::string& name, hid_t memory_type,
   Dataspace space(check(H5Dget_space(dataset.get()), "H5Dget_space", path));
   const int rank = check(H5Sget_simple_extent_ndims(space.get()), "H5Sget_simple_extent_ndims", path);
   std::vector<hsize_t> dims(static_cast<size_t>(rank));
-  if (rank > 0) check(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr), "H5Sget_simple_extent_dims", path);
-  const hssize_t count = check(H5Sget_simple_extent_npoints(space.get()), "H5Sget_simple_extent_npoints", path);
+  if (rank > 0)
+    check(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr), "H5Sget_simple_extent_dims", path);
+  const hssize_t count =
+      check(H5Sget_simple_extent_npoints(space.get()), "H5Sget_simple_extent_npoints", path);
   std::vector<T> values(static_cast<size_t>(count));
   if (count > 0)
     check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "H5Dread", path);
@@ -152,19 +151,22 @@ void throw_hdf5_error(const char* call, const std::string& path) {
 }
 
 void check_link_name(const std::string& name, const std::string& what, const std::string& path) {
-  if (name.empty() || name == "." || name.find('/') != std::string::npos || name.find('\0') != std::string::npos)
-    throw IoError(fmt::format("{}: {} '{}' is not a valid HDF5 name (empty, '.', or contains '/')", path,
-                              what, name));
+  if (name.empty() || name == "." || name.find('/') != std::string::npos ||
+      name.find('\0') != std::string::npos)
+    throw IoError(
+        fmt::format("{}: {} '{}' is not a valid HDF5 name (empty, '.', or contains '/')", path, what, name));
 }
 
 Group create_group(hid_t loc, const std::string& name, const std::string& path) {
   check_link_name(name, "group name", path);
-  return Group(check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2", path));
+  return Group(
+      check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2", path));
 }
 
 // Opens the object linked as `name` and checks it is of the wanted kind before handing it out.
 template <class Object>
-Object open_object(hid_t loc, const std::string& name, H5I_type_t kind, const char* what, const std::string& path) {
+Object open_object(hid_t loc, const std::string& name, H5I_type_t kind, const char* what,
+                   const std::string& path) {
   if (!link_exists(loc, name, path)) throw IoError(fmt::format("{}: {} '{}' is missing", path, what, name));
   Handle<H5Oclose> object(check(H5Oopen(loc, name.c_str(), H5P_DEFAULT), "H5Oopen", path));
   if (check(H5Iget_type(object.get()), "H5Iget_type", path) != kind)
@@ -210,8 +212,9 @@ std::vector<std::string> link_names(hid_t group, const std::string& path) {
 void write_string_attribute(hid_t obj, const std::string& name, const std::string& value,
                             const std::string& path) {
   check_no_nul(value, fmt::format("attribute '{}'", name), path);
-  Datatype type = make_string_type(value.size() + 1, path);
-  write_scalar_attribute(obj, name, type.get(), type.get(), value.c_str(), path);
+  Datatype type = make_string_type(H5T_VARIABLE, path);
+  const char* text = value.c_str();
+  write_scalar_attribute(obj, name, type.get(), type.get(), &text, path);
 }
 
 void write_int64_attribute(hid_t obj, const std::string& name, int64_t value, const std::string& path) {
@@ -232,7 +235,17 @@ std::string read_string_attribute(hid_t obj, const std::string& name, const std:
   Dataspace space(check(H5Aget_space(attr.get()), "H5Aget_space", path));
   if (check(H5Sget_simple_extent_npoints(space.get()), "H5Sget_simple_extent_npoints", path) != 1)
     throw IoError(fmt::format("{}: attribute '{}' is not a single string", path, name));
-  return read_fixed_string(type.get(), fmt::format("attribute '{}'", name), "H5Aread", path,
+  const std::string what = fmt::format("attribute '{}'", name);
+  if (check(H5Tget_class(type.get()), "H5Tget_class", path) == H5T_STRING &&
+      check(H5Tis_variable_str(type.get()), "H5Tis_variable_str", path) > 0) {
+    Datatype memory = make_string_type(H5T_VARIABLE, path);
+    char* text = nullptr;
+    check(H5Aread(attr.get(), memory.get(), &text), "H5Aread", path);
+    std::string value = text != nullptr ? text : "";
+    H5free_memory(text);
+    return value;
+  }
+  return read_fixed_string(type.get(), what, "H5Aread", path,
                            [&](hid_t memory, char* buffer) { return H5Aread(attr.get(), memory, buffer); });
 }
 
@@ -255,9 +268,9 @@ void write_string_dataset(hid_t loc, const std::string& name, const std::string&
   check_no_nul(text, fmt::format("text '{}'", name), path);
   Datatype type = make_string_type(text.size() + 1, path);
   Dataspace space = make_dataspace({}, nullptr, path);
-  Dataset dataset(check(H5Dcreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                                   H5P_DEFAULT),
-                        "H5Dcreate2", path));
+  Dataset dataset(
+      check(H5Dcreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+            "H5Dcreate2", path));
   check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, text.c_str()), "H5Dwrite", path);
 }
 
@@ -269,9 +282,10 @@ std::string read_string_dataset(hid_t loc, const std::string& name, const std::s
   Dataspace space(check(H5Dget_space(dataset.get()), "H5Dget_space", path));
   if (check(H5Sget_simple_extent_type(space.get()), "H5Sget_simple_extent_type", path) != H5S_SCALAR)
     throw IoError(fmt::format("{}: dataset '{}' is not a single string", path, name));
-  return read_fixed_string(type.get(), fmt::format("dataset '{}'", name), "H5Dread", path, [&](hid_t memory, char* buffer) {
-    return H5Dread(dataset.get(), memory, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer);
-  });
+  return read_fixed_string(type.get(), fmt::format("dataset '{}'", name), "H5Dread", path,
+                           [&](hid_t memory, char* buffer) {
+                             return H5Dread(dataset.get(), memory, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer);
+                           });
 }
 
 Dataset write_double_array(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims,
@@ -310,9 +324,9 @@ ExtendibleDataset::ExtendibleDataset(hid_t loc, const std::string& name, Element
   PropertyList create(check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate", path));
   check(H5Pset_chunk(create.get(), static_cast<int>(chunk.size()), chunk.data()), "H5Pset_chunk", path);
   const hid_t file_type = element == Element::Double ? H5T_IEEE_F64LE : H5T_STD_I64LE;
-  dataset_ = Dataset(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, create.get(),
-                                      H5P_DEFAULT),
-                           "H5Dcreate2", path));
+  dataset_ = Dataset(
+      check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, create.get(), H5P_DEFAULT),
+            "H5Dcreate2", path));
 }
 
 void ExtendibleDataset::append(const void* rows, hsize_t n_rows) {
@@ -330,8 +344,8 @@ void ExtendibleDataset::append(const void* rows, hsize_t n_rows) {
   check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
         "H5Sselect_hyperslab", path_);
   Dataspace memory_space = make_dataspace(count, nullptr, path_);
-  check(H5Dwrite(dataset_.get(), memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, rows), "H5Dwrite",
-        path_);
+  check(H5Dwrite(dataset_.get(), memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, rows),
+        "H5Dwrite", path_);
   rows_ += n_rows;
 }
 

@@ -97,7 +97,8 @@ bool link_exists(hid_t loc, const std::string& name, const std::string& path);
 // Names of the links directly in a group, in byte order.
 std::vector<std::string> link_names(hid_t group, const std::string& path);
 
-// Attributes on any object. Strings are fixed-length, NUL-terminated, UTF-8.
+// Attributes on any object. Strings are written variable-length UTF-8 (h5py reads them as str) and read
+// in either form.
 void write_string_attribute(hid_t obj, const std::string& name, const std::string& value,
                             const std::string& path);
 void write_int64_attribute(hid_t obj, const std::string& name, int64_t value, const std::string& path);

@@ -1,7 +1,6 @@
 #include "io/run_file.hpp"
 
 #include <fmt/format.h>
-
 #include <unistd.h>
 
 #include <cerrno>
@@ -24,8 +23,8 @@ constexpr const char* kUnitTime = "s";
 constexpr const char* kUnitVelocity = "m/s";
 constexpr const char* kUnitAngularVelocity = "rad/s";
 
-void check_columns(const std::vector<Column>& columns, const std::set<std::string>& reserved, const char* what,
-                   const std::string& path) {
+void check_columns(const std::vector<Column>& columns, const std::set<std::string>& reserved,
+                   const char* what, const std::string& path) {
   std::set<std::string> seen;
   for (const Column& column : columns) {
     check_link_name(column.name, what, path);
@@ -80,6 +79,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
 
 RunFile::RunFile(const std::string& path, const std::string& scene_text, std::vector<Column> series_columns)
     : path_(path), series_columns_(std::move(series_columns)) {
+  silence_hdf5_errors();
   check_columns(series_columns_, {}, "series column", path_);
   xdmf_path_ = std::filesystem::path(path_).replace_extension(".xdmf").string();
 
@@ -98,7 +98,8 @@ RunFile::RunFile(const std::string& path, const std::string& scene_text, std::ve
                                       column.unit.c_str(), path_));
   snapshots_group_ = create_group(file_.get(), "snapshots", path_);
   passage_group_ = create_group(file_.get(), "passage", path_);
-  passage_id_ = make_extendible(passage_group_.get(), "id", ExtendibleDataset::Element::Int64, 0, nullptr, path_);
+  passage_id_ =
+      make_extendible(passage_group_.get(), "id", ExtendibleDataset::Element::Int64, 0, nullptr, path_);
   passage_time_ =
       make_extendible(passage_group_.get(), "time", ExtendibleDataset::Element::Double, 0, kUnitTime, path_);
   passage_velocity_ = make_extendible(passage_group_.get(), "velocity", ExtendibleDataset::Element::Double,
@@ -124,8 +125,9 @@ void RunFile::define_profiles(const std::vector<double>& zone_lower, const std::
   require_open("define_profiles");
   if (profiles_group_) throw IoError(fmt::format("{}: define_profiles called twice", path_));
   if (zone_lower.empty() || zone_lower.size() != zone_upper.size())
-    throw IoError(fmt::format("{}: profile zones need as many lower as upper bounds, at least one ({} and {})",
-                              path_, zone_lower.size(), zone_upper.size()));
+    throw IoError(
+        fmt::format("{}: profile zones need as many lower as upper bounds, at least one ({} and {})", path_,
+                    zone_lower.size(), zone_upper.size()));
   for (std::size_t i = 0; i < zone_lower.size(); ++i)
     if (!(zone_lower[i] < zone_upper[i]))
       throw IoError(fmt::format("{}: profile zone {} has lower bound {} not below upper bound {}", path_, i,
@@ -138,7 +140,8 @@ void RunFile::define_profiles(const std::vector<double>& zone_lower, const std::
                          "unit", kUnitLength, path_);
   write_string_attribute(write_double_array(group.get(), "zone_upper", dims, zone_upper.data(), path_).get(),
                          "unit", kUnitLength, path_);
-  profile_time_ = make_extendible(group.get(), "time", ExtendibleDataset::Element::Double, 0, kUnitTime, path_);
+  profile_time_ =
+      make_extendible(group.get(), "time", ExtendibleDataset::Element::Double, 0, kUnitTime, path_);
   for (const Column& field : profile_fields)
     profiles_.push_back(make_extendible(group.get(), field.name, ExtendibleDataset::Element::Double,
                                         zone_lower.size(), field.unit.c_str(), path_));
@@ -169,8 +172,8 @@ void RunFile::write_snapshot(double t, const std::vector<int64_t>& id, const dou
   if (radius.size() != n)
     throw IoError(fmt::format("{}: snapshot has {} ids but {} radii", path_, n, radius.size()));
   if (n > 0 && (pos == nullptr || vel == nullptr || omega == nullptr))
-    throw IoError(fmt::format("{}: snapshot of {} particles is missing position, velocity or angular velocity",
-                              path_, n));
+    throw IoError(fmt::format(
+        "{}: snapshot of {} particles is missing position, velocity or angular velocity", path_, n));
 
   const std::string name = fmt::format("{:0{}d}", snapshots_.size(), kSnapshotDigits);
   Group group = create_group(snapshots_group_.get(), name, path_);
@@ -181,10 +184,10 @@ void RunFile::write_snapshot(double t, const std::vector<int64_t>& id, const dou
                          kUnitLength, path_);
   write_string_attribute(write_double_array(group.get(), "velocity", vectors, vel, path_).get(), "unit",
                          kUnitVelocity, path_);
-  write_string_attribute(write_double_array(group.get(), "angular_velocity", vectors, omega, path_).get(), "unit",
-                         kUnitAngularVelocity, path_);
-  write_string_attribute(write_double_array(group.get(), "radius", scalars, radius.data(), path_).get(), "unit",
-                         kUnitLength, path_);
+  write_string_attribute(write_double_array(group.get(), "angular_velocity", vectors, omega, path_).get(),
+                         "unit", kUnitAngularVelocity, path_);
+  write_string_attribute(write_double_array(group.get(), "radius", scalars, radius.data(), path_).get(),
+                         "unit", kUnitLength, path_);
   write_int64_array(group.get(), "id", scalars, id.data(), path_);
   snapshots_.push_back({name, t, static_cast<std::size_t>(n)});
 
@@ -228,7 +231,8 @@ void RunFile::write_xdmf() const {
       "<Xdmf Version=\"3.0\">\n"
       "  <Domain>\n"
       "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  auto data_item = [&](const std::string& snapshot, const char* dataset, std::size_t n, bool vector, bool integer) {
+  auto data_item = [&](const std::string& snapshot, const char* dataset, std::size_t n, bool vector,
+                       bool integer) {
     return fmt::format(
         "          <DataItem Dimensions=\"{}{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">"
         "{}:/snapshots/{}/{}</DataItem>\n",
@@ -238,8 +242,9 @@ void RunFile::write_xdmf() const {
     if (s.particles == 0) continue;  // a grid without points breaks ParaView's reader; the .h5 keeps it
     xml += fmt::format("      <Grid Name=\"{}\" GridType=\"Uniform\">\n", s.name);
     xml += fmt::format("        <Time Value=\"{}\"/>\n", s.time);
-    xml += fmt::format("        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n",
-                       s.particles);
+    xml += fmt::format(
+        "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n",
+        s.particles);
     xml += "        <Geometry GeometryType=\"XYZ\">\n";
     xml += data_item(s.name, "position", s.particles, true, false);
     xml += "        </Geometry>\n";
@@ -247,7 +252,9 @@ void RunFile::write_xdmf() const {
       const char* name;
       bool vector;
       bool integer;
-    } attributes[] = {{"radius", false, false}, {"velocity", true, false}, {"angular_velocity", true, false},
+    } attributes[] = {{"radius", false, false},
+                      {"velocity", true, false},
+                      {"angular_velocity", true, false},
                       {"id", false, true}};
     for (const auto& a : attributes) {
       xml += fmt::format("        <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n", a.name,

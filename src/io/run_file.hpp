@@ -20,12 +20,12 @@
 // The writer takes no HDF5 file lock, so a reader (h5py, scripts/plot_run.py) may open a running run.
 #pragma once
 
-#include "io/hdf5_util.hpp"
-
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "io/hdf5_util.hpp"
 
 namespace sievedem::io {
 
