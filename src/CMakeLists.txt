@@ -16,6 +16,7 @@ target_link_libraries(sievedem PUBLIC
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
   ${HDF5_C_LIBRARIES} toml11::toml11 fmt::fmt)
 target_compile_options(sievedem PRIVATE -Wall -Wextra)
+target_compile_definitions(sievedem PRIVATE SIEVEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(SIEVEDEM_OPENMP AND OpenMP_CXX_FOUND)
   target_link_libraries(sievedem PUBLIC OpenMP::OpenMP_CXX)
   target_compile_definitions(sievedem PUBLIC SIEVEDEM_HAVE_OPENMP=1)

@@ -51,9 +51,7 @@ Dynamics::Dynamics(Model model, Particles particles, NeighborSettings neighbors)
   wall_hist_.assign(particles_.size() * model_.walls.size(), ContactHistory{});
 }
 
-void Dynamics::rebuild_neighbors(State& s, double t) {
-  const int n = static_cast<int>(s.size());
-  for (int i = 0; i < n; ++i) model_.box.wrap(s.pos_ptr() + 3 * i);
+void Dynamics::build_lists(const State& s) {
   auto fresh = settings_.brute_force ? brute_force_pairs(s, particles_, model_.box, skin_)
                                      : cell_list_pairs(s, particles_, model_.box, skin_);
   pair_hist_ = carry_histories(
@@ -68,9 +66,28 @@ void Dynamics::rebuild_neighbors(State& s, double t) {
         keys_of(bump_pairs_), bump_hist_);
     bump_pairs_ = std::move(fb);
   }
+}
+
+void Dynamics::rebuild_neighbors(State& s, double t) {
+  const int n = static_cast<int>(s.size());
+  for (int i = 0; i < n; ++i) model_.box.wrap(s.pos_ptr() + 3 * i);
+  build_lists(s);
   x_at_build_.assign(s.pos_ptr(), s.pos_ptr() + 3 * n);
   last_build_t_ = t;
   ++rebuilds_;
+}
+
+void Dynamics::restore_neighbors(const State& s, const std::vector<double>& x_at_build, double t_build) {
+  State at_build = s;
+  std::copy(x_at_build.begin(), x_at_build.end(), at_build.pos_ptr());
+  build_lists(at_build);
+  x_at_build_ = x_at_build;
+  last_build_t_ = t_build;
+}
+
+void Dynamics::set_radii(State& s, const std::vector<double>& radius, double t) {
+  particles_.radius = radius;
+  rebuild_neighbors(s, t);
 }
 
 bool Dynamics::maintain_neighbors(State& s, double t, double dt) {

@@ -60,6 +60,15 @@ class Dynamics {
   void rebuild_neighbors(State& s, double t);
   long rebuilds() const { return rebuilds_; }
 
+  // Changes radii (the pour's radius growth); masses stay those of the full size so that the
+  // stability bound holds throughout. The neighbour list is rebuilt.
+  void set_radii(State& s, const std::vector<double>& radius, double t);
+
+  // Rebuilds the contact lists exactly as they were built from positions x_at_build at time
+  // t_build (a restart), without touching the state.
+  void restore_neighbors(const State& s, const std::vector<double>& x_at_build, double t_build);
+  const std::vector<double>& positions_at_build() const { return x_at_build_; }
+
   // Removes particle k (state, constants, contact histories), keeping the others' order.
   void remove_particle(State& s, std::size_t k);
 
@@ -75,6 +84,7 @@ class Dynamics {
                          const std::vector<uint64_t>& bump_keys, const std::vector<ContactHistory>& bh,
                          const std::vector<ContactHistory>& wh);
   const std::vector<Vec3>& bump_centres() const { return bump_centre_; }
+  double bump_radius() const { return bump_radius_; }
   double last_rebuild_time() const { return last_build_t_; }
   void set_last_rebuild_time(double t) { last_build_t_ = t; }
 
@@ -93,6 +103,7 @@ class Dynamics {
   std::vector<IndexPair> bump_pairs_;
   std::vector<ContactHistory> bump_hist_;
   std::vector<ContactHistory> wall_hist_;  // particles × walls
+  void build_lists(const State& s);
   std::vector<double> x_at_build_;
   double last_build_t_ = 0.0;
   long rebuilds_ = 0;

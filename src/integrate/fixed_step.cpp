@@ -61,6 +61,11 @@ void FixedStep::step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats)
   ++counters_.steps;
 }
 
+void FixedStep::on_particle_removed(std::size_t k) {
+  for (auto* v : {&forces_.force, &forces_.torque})
+    if (v->size() >= 3 * (k + 1)) v->erase(v->begin() + 3 * k, v->begin() + 3 * (k + 1));
+}
+
 double walton_contact_time(double k1, double k2, double m) {
   return 0.5 * M_PI * (std::sqrt(m / k1) + std::sqrt(m / k2));
 }

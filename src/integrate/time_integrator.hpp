@@ -27,6 +27,9 @@ class TimeIntegrator {
   virtual void advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) = 0;
   virtual const IntegratorCounters& counters() const = 0;
   virtual std::string name() const = 0;
+  // Particle k has been removed from the state (it passed the sieve): drop what the integrator
+  // keeps per particle (Verlet's last forces, CVODE's internal state).
+  virtual void on_particle_removed(std::size_t k) = 0;
   // The nominal step (fixed step: dt; adaptive: the last step taken), s.
   virtual double step_size() const = 0;
 };

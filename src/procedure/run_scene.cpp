@@ -2,37 +2,211 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "diagnose/sieve_monitor.hpp"
+#include "io/checkpoint.hpp"
 #include "io/text_output.hpp"
+#include "procedure/checkpointing.hpp"
+#include "procedure/pour.hpp"
 #include "procedure/simulation.hpp"
 
 namespace sievedem {
 
-RunReport run_scene(const Scene& scene, const RunOptions& opt) {
-  Simulation sim(scene);
-  if (opt.prepare_output) opt.prepare_output();
-  if (opt.progress) opt.progress("run", -1, "");
-  sim.run_until(scene.duration, 0.0, nullptr, [&](double f) {
-    if (opt.progress) opt.progress("run", f, fmt::format("t = {:.4g} s", f * scene.duration));
-  });
-  const std::string dir = opt.output_dir;
-  write_final_csv(dir + "/final.csv", sim.dynamics().particles(), sim.state());
+namespace {
+
+std::string resolve_relative(const std::string& scene_path, const std::string& file) {
+  if (file.empty() || std::filesystem::path(file).is_absolute()) return file;
+  if (std::filesystem::exists(file)) return file;
+  return (std::filesystem::path(scene_path).parent_path() / file).string();
+}
+
+double reference_diameter(const Scene& sc) {
+  if (sc.pour) return sc.pour->diameter;
+  const auto& r = sc.particles.radius;
+  double s = 0;
+  for (double x : r) s += 2 * x;
+  return r.empty() ? 0.01 : s / r.size();
+}
+
+double floor_area(const Scene& sc) {
+  if (sc.model.sieve) return sc.model.sieve->area();
+  const auto& b = sc.model.box;
+  return (b.periodic[0] ? b.length(0) : 1.0) * (b.periodic[2] ? b.length(2) : 1.0);
+}
+
+void write_summary(const std::string& dir, const Simulation& sim, const std::string& procedure, double holdup0,
+                   double holdup1, bool interrupted) {
   const auto& c = sim.integrator().counters();
   write_summary_json(dir + "/summary.json",
-                     {{"integrator", json_string("fixed")},
+                     {{"procedure", json_string(procedure)},
+                      {"integrator", json_string(sim.scene().integrator.kind == IntegratorKind::fixed ? "fixed" : "cvode")},
                       {"scheme", json_string(sim.integrator().name())},
                       {"steps", json_number(c.steps)},
                       {"force_evaluations", json_number(c.force_evaluations)},
                       {"neighbor_rebuilds", json_number(c.neighbor_rebuilds)},
+                      {"jacobian_evaluations", json_number(c.jacobian_evaluations)},
+                      {"linear_solves", json_number(c.linear_solves)},
+                      {"root_events", json_number(c.root_events)},
+                      {"reinitialisations", json_number(c.reinitialisations)},
+                      {"error_test_failures", json_number(c.error_test_failures)},
+                      {"convergence_failures", json_number(c.convergence_failures)},
                       {"wall_seconds", json_number(sim.wall_seconds())},
                       {"simulated_seconds", json_number(sim.time())},
                       {"dt", json_number(sim.dt())},
-                      {"steps_per_collision", json_number(scene.integrator.steps_per_collision)},
-                      {"contact_time", json_number(scene.integrator.contact_time)},
-                      {"particles", json_number(sim.state().size())}});
-  RunReport r;
-  r.text = fmt::format("ran {} steps of dt = {:.6g} s (n = {:.4g}) to t = {:.6g} s in {:.3g} s wall; wrote {}/final.csv, {}/summary.json\n",
-                       c.steps, sim.dt(), scene.integrator.steps_per_collision, sim.time(), sim.wall_seconds(), dir, dir);
-  return r;
+                      {"steps_per_collision", json_number(sim.scene().integrator.steps_per_collision)},
+                      {"contact_time", json_number(sim.scene().integrator.contact_time)},
+                      {"particles", json_number(sim.state().size())},
+                      {"mass_holdup_start", json_number(holdup0)},
+                      {"mass_holdup_end", json_number(holdup1)},
+                      {"interrupted", json_string(interrupted ? "yes" : "no")},
+                      {"units", json_string("seconds s, dt s, contact_time s; mass hold-up dimensionless")}});
+}
+
+std::string holdup_table(const std::vector<SeriesRow>& rows) {
+  std::string t = fmt::format("{:>10} {:>9} {:>9} {:>12} {:>14} {:>9}\n", "t [s]", "m_t [1]", "N_on [1]", "m_t left [1]",
+                              "flow [kg/s]", "p_w [1]");
+  if (rows.empty()) return t;
+  const std::size_t every = std::max<std::size_t>(1, rows.size() / 20);
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (k % every == 0 || k + 1 == rows.size()) {
+      const SeriesRow& r = rows[k];
+      t += fmt::format("{:10.4f} {:9.3f} {:9.0f} {:12.3f} {:14.4e} {:9.4f}\n", r.time, r.mass_holdup, r.particles_on_sieve,
+                       r.mass_holdup_remaining, r.mass_flow_rate, r.weight_passing);
+    }
+  return t;
+}
+
+void write_long_term_profiles(const std::string& path, const SieveMonitor& mon, double sigma) {
+  const ZoneProfiles& z = mon.profiles();
+  if (z.zones() == 0) return;
+  const auto a = z.long_term();
+  std::string out =
+      "zone_lower [m],zone_upper [m],Y [1],solid_fraction [1],velocity_x [m/s],velocity_y [m/s],velocity_z [m/s],"
+      "granular_temperature [m^2/s^2],W [1],kinetic_stress_yy [Pa]\n";
+  const double top = z.upper().back();
+  for (int k = 0; k < z.zones(); ++k) {
+    const double yc = 0.5 * (z.lower()[k] + z.upper()[k]);
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", z.lower()[k], z.upper()[k], (top - yc) / sigma, a.solid_fraction[k],
+                       a.velocity_x[k], a.velocity_y[k], a.velocity_z[k], a.granular_temperature[k],
+                       std::sqrt(a.granular_temperature[k] / (sigma * 9.81)), a.kinetic_stress_yy[k]);
+  }
+  write_file_atomically(path, out);
+}
+
+void plot(const std::string& dir, const RunOptions& opt, std::string& text) {
+  if (!opt.plot) return;
+  // The plotting script sits beside the binary's source tree; find it from the binary or the cwd.
+  std::string script;
+  for (const char* c : {"scripts/plot_run.py", SIEVEDEM_SOURCE_DIR "/scripts/plot_run.py"})
+    if (std::filesystem::exists(c)) {
+      script = c;
+      break;
+    }
+  if (script.empty()) return;
+  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}/run.h5' -o '{}' > '{}/plot.log' 2>&1", script, dir, dir, dir);
+  if (std::system(cmd.c_str()) == 0) text += fmt::format("plot: {}/holdup.png\n", dir);
+  else text += fmt::format("plot: not drawn (see {}/plot.log)\n", dir);
+}
+
+RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOptions& opt, const std::string& procedure,
+                RunReport rep) {
+  const std::string dir = opt.output_dir;
+  sim.set_stop_flag(opt.stop);
+  const double interval = sc.output.interval > 0 ? sc.output.interval : sc.duration / 100;
+  const double ck = sc.output.checkpoint_interval;
+  const double h0 = mon.rows().empty() ? mon.holdup(sim) : mon.rows().front().mass_holdup;
+  if (mon.rows().empty()) {
+    mon.on_output(sim);  // the t = 0 row
+    mon.write_snapshot(sim);
+  }
+  if (opt.progress) opt.progress("shake", -1, "");
+  const double t0 = sim.time();
+  while (sim.time() < sc.duration - 0.5 * sim.dt()) {
+    double t_next = sc.duration;
+    if (ck > 0) t_next = std::min(t_next, ck * (std::floor((sim.time() + 0.5 * sim.dt()) / ck) + 1));
+    sim.run_until(t_next, interval, &mon, [&](double) {
+      if (opt.progress)
+        opt.progress("shake", (sim.time() - t0) / (sc.duration - t0),
+                     fmt::format("t = {:.4f} s, m_t = {:.2f}, {} on the sieve", sim.time(),
+                                 mon.rows().empty() ? 0.0 : mon.rows().back().mass_holdup, sim.state().size()));
+    });
+    if (ck > 0 || sim.stopped()) io::write_checkpoint(dir + "/checkpoint.h5", make_checkpoint(sim, mon));
+    if (sim.stopped()) {
+      rep.interrupted = true;
+      break;
+    }
+  }
+  mon.write_snapshot(sim);
+  mon.close();
+  write_final_csv(dir + "/final.csv", sim.dynamics().particles(), sim.state());
+  write_long_term_profiles(dir + "/profiles_long_term.csv", mon, reference_diameter(sc));
+  const double h1 = mon.holdup(sim);
+  write_summary(dir, sim, procedure, h0, h1, rep.interrupted);
+  const auto& c = sim.integrator().counters();
+  rep.text += fmt::format("shake: {} steps of dt = {:.4g} s (n = {:.3g} steps per collision) to t = {:.4g} s in {:.1f} s wall ({:.3g} particle-steps/s)\n",
+                          c.steps, sim.dt(), sc.integrator.steps_per_collision, sim.time(), sim.wall_seconds(),
+                          sim.wall_seconds() > 0 ? double(c.steps) * sim.state().size() / sim.wall_seconds() : 0.0);
+  rep.text += "mass hold-up m_t(t):\n" + holdup_table(mon.rows());
+  rep.text += fmt::format("{} of {} particles passed the sieve\n", mon.passages().size(),
+                          mon.passages().size() + sim.state().size());
+  if (rep.interrupted) rep.text += fmt::format("interrupted: checkpoint written to {}/checkpoint.h5\n", dir);
+  rep.text += fmt::format("outputs: {0}/run.h5 (+ .xdmf for ParaView), {0}/series.csv, {0}/final.csv, {0}/summary.json\n", dir);
+  plot(dir, opt, rep.text);
+  return rep;
+}
+
+}  // namespace
+
+RunReport run_scene(const Scene& scene_in, const RunOptions& opt) {
+  Scene sc = scene_in;
+  RunReport rep;
+  const std::string dir = opt.output_dir;
+  std::string packing_path = !opt.packing.empty() ? opt.packing : resolve_relative(sc.path, sc.packing);
+  const bool do_pour = !opt.shake_only && sc.pour && (opt.pour_only || packing_path.empty());
+  const bool do_shake = !opt.pour_only && (sc.shake || opt.shake_only);
+
+  // Everything that can be refused is checked before the output folder is touched.
+  Packing packing;
+  if (!do_pour && do_shake && !packing_path.empty())
+    packing = read_packing(packing_path, sc, sc.pour ? sc.pour->material : 0);
+  if (do_shake && !do_pour && packing_path.empty() && sc.particles.size() == 0)
+    throw SceneError(sc.path, 0, "run.packing", "no particles to shake", "a packing (run.packing or --from) or [[particle]] entries");
+  if (opt.prepare_output) opt.prepare_output();
+
+  if (do_pour) {
+    PourReport pr;
+    packing = pour(sc, pr, opt.progress);
+    write_packing(dir + "/packing.csv", packing.particles, packing.state);
+    rep.text += fmt::format("pour: {} spheres, radius growth {:.3g} s, settled for {:.3g} s: {} (KE {:.3g} J per particle), {} steps, {:.1f} s wall; wrote {}/packing.csv\n",
+                            packing.particles.size(), pr.growth_time, pr.settle_time,
+                            pr.settled ? "at rest" : "max_time reached", pr.kinetic_energy_per_particle, pr.steps,
+                            pr.wall_seconds, dir);
+  }
+  if (!do_shake) return rep;
+  if (do_pour || !packing_path.empty()) install_packing(sc, packing);
+
+  Simulation sim(sc);
+  SieveMonitor mon(sim, reference_diameter(sc), floor_area(sc),
+                   sc.output.interval > 0 ? sc.output.interval : sc.duration / 100);
+  mon.attach_output(dir + "/run.h5", dir + "/series.csv", sc.output.snapshot_interval);
+  return shake(sim, mon, sc, opt, do_pour ? "pour_and_shake" : "shake", rep);
+}
+
+RunReport restart_run(const std::string& path, const RunOptions& opt) {
+  const io::Checkpoint c = io::read_checkpoint(path);
+  const Scene sc = scene_from_checkpoint(c, path, opt.restart_sets);
+  if (opt.prepare_output) opt.prepare_output();
+  Simulation sim(sc);
+  SieveMonitor mon(sim, reference_diameter(sc), floor_area(sc),
+                   sc.output.interval > 0 ? sc.output.interval : sc.duration / 100);
+  mon.attach_output(opt.output_dir + "/run.h5", opt.output_dir + "/series.csv", sc.output.snapshot_interval);
+  restore_checkpoint(c, path, sim, mon);
+  RunReport rep;
+  rep.text = fmt::format("restart: from {} at t = {:.6g} s\n", path, sim.time());
+  return shake(sim, mon, sc, opt, "restart", rep);
 }
 
 }  // namespace sievedem

@@ -1,5 +1,9 @@
-// `sievedem run`: carries out a scene's procedure (run, pour, shake) and writes its outputs.
+// `sievedem run | pour | shake | restart`: carry out a scene's procedure and write its outputs:
+//   DIR/packing.csv (pour), DIR/run.h5 + run.h5.xdmf, DIR/series.csv, DIR/final.csv,
+//   DIR/summary.json, DIR/checkpoint.h5 (every output.checkpoint_interval and on SIGINT/SIGTERM),
+//   DIR/profiles_long_term.csv (with zones), DIR/holdup.png (plot, when Python is there).
 #pragma once
+#include <atomic>
 #include <functional>
 #include <string>
 
@@ -12,12 +16,20 @@ struct RunOptions {
   std::function<void()> prepare_output;  // creates the folder; called only once input is valid
   // phase label, fraction done (negative: a new phase starts), detail text
   std::function<void(const std::string&, double, const std::string&)> progress;
+  std::string packing;             // start the shake from this packing (overrides the scene)
+  bool pour_only = false;          // `sievedem pour`
+  bool shake_only = false;         // `sievedem shake`
+  std::vector<std::string> restart_sets;  // `sievedem restart --set run.duration=...`
+  const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM
+  bool plot = true;
 };
 
 struct RunReport {
   std::string text;  // printed at the end (tables)
+  bool interrupted = false;
 };
 
 RunReport run_scene(const Scene& scene, const RunOptions& options);
+RunReport restart_run(const std::string& checkpoint, const RunOptions& options);
 
 }  // namespace sievedem

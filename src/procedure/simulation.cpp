@@ -42,20 +42,28 @@ void Simulation::run_until(double t_end, double interval, Observer* obs,
   auto last_report = wall0;
   const double t_start = t_;
   // A fixed step lands on output times by counting steps; an adaptive one is stopped at them.
-  const double tiny = 1e-9 * integrator_->step_size();
+  // Output times are multiples of `interval` from t = 0, whatever t_end is, so that a run cut
+  // into pieces (checkpoints, restarts) outputs at the same times as one that never stopped.
+  // A time within half a step of an output time counts as that output time (already done).
+  const double half = 0.5 * integrator_->step_size();
   auto next_output = [&](double t) {
-    return interval > 0 ? interval * (std::floor((t + tiny) / interval) + 1) : t_end;
+    return interval > 0 ? interval * (std::floor((t + half) / interval) + 1) : HUGE_VAL;
   };
-  double t_out = std::min(next_output(t_), t_end);
+  double t_out = next_output(t_);
   EvaluationStats stats;
   long k = 0;
   while (t_ < t_end - 0.5 * integrator_->step_size()) {
-    integrator_->advance(*dyn_, state_, t_, t_out, stats);
+    if (stop_ && stop_->load()) break;
+    integrator_->advance(*dyn_, state_, t_, std::min(t_out, t_end), stats);
     check(stats);
-    if (obs) obs->on_step(*this, stats);
+    if (obs) obs->on_step(*this, stats);  // before removals: stats hold this step's indices
+    if (scene_.model.sieve) {
+      auto gone = remove_passed();
+      passages_.insert(passages_.end(), gone.begin(), gone.end());
+    }
     if (interval > 0 && t_ >= t_out - 0.5 * integrator_->step_size()) {
       if (obs) obs->on_output(*this);
-      t_out = std::min(next_output(t_out), t_end);
+      t_out = next_output(t_out);
     }
     if (progress && (++k & 255) == 0) {
       const auto now = std::chrono::steady_clock::now();
@@ -78,6 +86,7 @@ std::vector<Simulation::Passed> Simulation::remove_passed() {
     if (state_.pos()(1, i) < floor_y - 2 * r) {
       out.push_back({dyn_->particles().id[i], t_, state_.vel().col(i)});
       dyn_->remove_particle(state_, i);
+      integrator_->on_particle_removed(i);
     }
   }
   return out;

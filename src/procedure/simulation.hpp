@@ -1,6 +1,7 @@
 // A scene in motion: the state, the force evaluation and the integrator, advanced in time with a
 // numerical watchdog. Observers see every step (collision counting) and every output time.
 #pragma once
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -60,6 +61,9 @@ class Simulation {
   double dt() const { return integrator_->step_size(); }
   void set_time(double t) { t_ = t; }
   WatchdogSettings& watchdog() { return watchdog_; }
+  // A flag (set by a signal handler) that makes run_until return after the current step.
+  void set_stop_flag(const std::atomic<bool>* flag) { stop_ = flag; }
+  bool stopped() const { return stop_ && stop_->load(); }
 
   // Removes particles whose centre is below the sieve plane by more than their diameter
   // (passed the mesh); returns their (id, velocity) and time for the passage log.
@@ -69,6 +73,8 @@ class Simulation {
     Vec3 velocity;
   };
   std::vector<Passed> remove_passed();
+  // Passages since the last call (the run loop removes passed particles after every step).
+  std::vector<Passed> take_passages() const { return std::move(passages_); }
 
  private:
   void check(const EvaluationStats& stats) const;
@@ -79,6 +85,8 @@ class Simulation {
   WatchdogSettings watchdog_;
   double t_ = 0;
   double wall_ = 0;
+  mutable std::vector<Passed> passages_;
+  const std::atomic<bool>* stop_ = nullptr;  // drained by the observer that logs them
 };
 
 }  // namespace sievedem

@@ -1,0 +1,118 @@
+#include "diagnose/zone_profiles.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sievedem {
+
+double sphere_slice_volume(double yc, double r, double a, double b) {
+  const double u1 = std::max(a, yc - r) - yc, u2 = std::min(b, yc + r) - yc;
+  if (u2 <= u1) return 0.0;
+  auto prim = [r](double u) { return r * r * u - u * u * u / 3.0; };
+  return M_PI * (prim(u2) - prim(u1));
+}
+
+ZoneProfiles::ZoneProfiles(double y0, double height, int zones, double area)
+    : area_(area), short_(zones), long_(zones) {
+  for (int k = 0; k < zones; ++k) {
+    lower_.push_back(y0 + k * height);
+    upper_.push_back(y0 + (k + 1) * height);
+  }
+}
+
+int ZoneProfiles::zone_of(double y) const {
+  if (lower_.empty() || y < lower_.front() || y >= upper_.back()) return -1;
+  const double h = upper_[0] - lower_[0];
+  return std::min(zones() - 1, static_cast<int>((y - lower_.front()) / h));
+}
+
+void ZoneProfiles::sample(const State& s, const Particles& p, const std::vector<double>& density) {
+  const int nz = zones();
+  if (nz == 0) return;
+  const auto x = s.pos();
+  const auto v = s.vel();
+  const double h = upper_[0] - lower_[0];
+  // Two passes: the zone means first (eq. 3-2-2), then the fluctuations about them (eq. 3-2-1).
+  std::vector<double> vol(nz, 0), mass(nz, 0), mx(nz, 0), my(nz, 0), mz(nz, 0);
+  auto for_slices = [&](std::size_t i, auto&& f) {
+    const double yc = x(1, i), r = p.radius[i];
+    const int k0 = std::max(0, static_cast<int>(std::floor((yc - r - lower_[0]) / h)));
+    const int k1 = std::min(nz - 1, static_cast<int>(std::floor((yc + r - lower_[0]) / h)));
+    for (int k = k0; k <= k1; ++k) {
+      const double vk = sphere_slice_volume(yc, r, lower_[k], upper_[k]);
+      if (vk > 0) f(k, vk);
+    }
+  };
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for_slices(i, [&](int k, double vk) {
+      const double m = density[p.material[i]] * vk;
+      vol[k] += vk;
+      mass[k] += m;
+      mx[k] += m * v(0, i);
+      my[k] += m * v(1, i);
+      mz[k] += m * v(2, i);
+    });
+  std::vector<double> fl(nz, 0), flyy(nz, 0);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for_slices(i, [&](int k, double vk) {
+      if (mass[k] <= 0) return;
+      const double m = density[p.material[i]] * vk;
+      const Vec3 u(mx[k] / mass[k], my[k] / mass[k], mz[k] / mass[k]);
+      const Vec3 c = v.col(i) - u;
+      fl[k] += m * c.squaredNorm();
+      flyy[k] += m * c.y() * c.y();
+    });
+  for (Sums* S : {&short_, &long_}) {
+    for (int k = 0; k < nz; ++k) {
+      S->volume[k] += vol[k];
+      S->mass[k] += mass[k];
+      S->mom_x[k] += mx[k];
+      S->mom_y[k] += my[k];
+      S->mom_z[k] += mz[k];
+      S->fluct[k] += fl[k];
+      S->fluct_yy[k] += flyy[k];
+    }
+    ++S->samples;
+  }
+}
+
+ZoneProfiles::Averages ZoneProfiles::average(const Sums& s) const {
+  const int nz = zones();
+  Averages a;
+  const double h = nz ? upper_[0] - lower_[0] : 0;
+  for (int k = 0; k < nz; ++k) {
+    const double n = std::max<long>(1, s.samples);
+    const double m = s.mass[k];
+    a.solid_fraction.push_back(s.volume[k] / (n * area_ * h));
+    a.velocity_x.push_back(m > 0 ? s.mom_x[k] / m : 0);
+    a.velocity_y.push_back(m > 0 ? s.mom_y[k] / m : 0);
+    a.velocity_z.push_back(m > 0 ? s.mom_z[k] / m : 0);
+    a.granular_temperature.push_back(m > 0 ? s.fluct[k] / (3 * m) : 0);
+    a.kinetic_stress_yy.push_back(s.fluct_yy[k] / (n * area_ * h));
+  }
+  return a;
+}
+
+std::vector<double> ZoneProfiles::pack() const {
+  std::vector<double> v;
+  for (const Sums* S : {&short_, &long_}) {
+    for (const auto* f : {&S->volume, &S->mass, &S->mom_x, &S->mom_y, &S->mom_z, &S->fluct, &S->fluct_yy})
+      v.insert(v.end(), f->begin(), f->end());
+    v.push_back(static_cast<double>(S->samples));
+  }
+  return v;
+}
+
+void ZoneProfiles::unpack(const std::vector<double>& v) {
+  std::size_t o = 0;
+  const int nz = zones();
+  for (Sums* S : {&short_, &long_}) {
+    for (auto* f : {&S->volume, &S->mass, &S->mom_x, &S->mom_y, &S->mom_z, &S->fluct, &S->fluct_yy}) {
+      f->assign(v.begin() + o, v.begin() + o + nz);
+      o += nz;
+    }
+    S->samples = static_cast<long>(v[o++]);
+  }
+}
+
+}  // namespace sievedem

@@ -1,0 +1,148 @@
+#include "procedure/checkpointing.hpp"
+
+#include "procedure/packing.hpp"
+
+namespace sievedem {
+
+namespace {
+
+constexpr int kHistoryFields = 9;
+
+void pack_histories(const std::vector<ContactHistory>& h, std::vector<double>& out) {
+  for (const auto& c : h) {
+    const double f[kHistoryFields] = {c.alpha_max, c.tangential.force.x(), c.tangential.force.y(), c.tangential.force.z(),
+                                      c.tangential.slip_dir.x(), c.tangential.slip_dir.y(), c.tangential.slip_dir.z(),
+                                      c.tangential.t_star, c.touching ? 1.0 : 0.0};
+    out.insert(out.end(), f, f + kHistoryFields);
+  }
+}
+
+std::vector<ContactHistory> unpack_histories(const std::vector<double>& v) {
+  std::vector<ContactHistory> out(v.size() / kHistoryFields);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const double* f = v.data() + k * kHistoryFields;
+    out[k].alpha_max = f[0];
+    out[k].tangential.force = Vec3(f[1], f[2], f[3]);
+    out[k].tangential.slip_dir = Vec3(f[4], f[5], f[6]);
+    out[k].tangential.t_star = f[7];
+    out[k].touching = f[8] != 0.0;
+  }
+  return out;
+}
+
+std::vector<int64_t> keys(const std::vector<IndexPair>& v) {
+  std::vector<int64_t> k;
+  for (const auto& p : v) k.push_back(static_cast<int64_t>(p.key));
+  return k;
+}
+
+template <class T>
+const T& need(const std::map<std::string, T>& m, const std::string& key, const std::string& path) {
+  auto it = m.find(key);
+  if (it == m.end()) throw io::IoError(path + ": checkpoint lacks '" + key + "'");
+  return it->second;
+}
+
+}  // namespace
+
+io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& mon) {
+  io::Checkpoint c;
+  const Dynamics& dyn = sim.dynamics();
+  const Particles& p = dyn.particles();
+  c.text["scene"] = sim.scene().text;
+  c.text["scene_name"] = sim.scene().path;
+  c.scalar["time"] = sim.time();
+  c.real["state"] = sim.state().data();
+  c.integer["id"] = p.id;
+  c.integer["material"] = std::vector<int64_t>(p.material.begin(), p.material.end());
+  c.real["radius"] = p.radius;
+  const auto& k = sim.integrator().counters();
+  c.integer["counters"] = {k.steps, k.force_evaluations, k.neighbor_rebuilds, k.jacobian_evaluations, k.linear_solves,
+                           k.root_events, k.reinitialisations, k.error_test_failures, k.convergence_failures};
+  if (const auto* fs = dynamic_cast<const FixedStep*>(&sim.integrator())) {
+    c.scalar["fixed_primed"] = fs->primed() ? 1 : 0;
+    c.real["fixed_force"] = fs->last_forces().force;
+    c.real["fixed_torque"] = fs->last_forces().torque;
+  }
+  c.real["x_at_build"] = dyn.positions_at_build();
+  c.scalar["last_build_time"] = dyn.last_rebuild_time();
+  c.integer["pair_keys"] = keys(dyn.pairs());
+  c.integer["bump_keys"] = keys(dyn.bumps());
+  std::vector<double> h;
+  pack_histories(dyn.pair_history(), h);
+  c.real["pair_history"] = h;
+  h.clear();
+  pack_histories(dyn.bump_history(), h);
+  c.real["bump_history"] = h;
+  h.clear();
+  pack_histories(dyn.wall_history(), h);
+  c.real["wall_history"] = h;
+  c.real["monitor"] = mon.pack();
+  std::vector<double> rows;
+  for (const SeriesRow& r : mon.rows()) {
+    const double* f = &r.time;
+    rows.insert(rows.end(), f, f + sizeof(SeriesRow) / sizeof(double));
+  }
+  c.real["series"] = rows;
+  std::vector<double> pass;
+  for (const auto& ps : mon.passages()) {
+    const double f[5] = {double(ps.id), ps.time, ps.velocity.x(), ps.velocity.y(), ps.velocity.z()};
+    pass.insert(pass.end(), f, f + 5);
+  }
+  c.real["passages"] = pass;
+  return c;
+}
+
+Scene scene_from_checkpoint(const io::Checkpoint& c, const std::string& path, const std::vector<std::string>& sets) {
+  for (const auto& s : sets)
+    if (s.rfind("run.duration=", 0) != 0 && s.rfind("output.", 0) != 0)
+      throw SceneError("--set", 0, s.substr(0, s.find('=')), "cannot change on a restart",
+                       "run.duration or output.* (the rest would not continue the same run)");
+  Scene sc = parse_scene(need(c.text, "scene", path), need(c.text, "scene_name", path), sets);
+  const auto& id = need(c.integer, "id", path);
+  const auto& mat = need(c.integer, "material", path);
+  const auto& radius = need(c.real, "radius", path);
+  const auto& y = need(c.real, "state", path);
+  if (mat.size() != id.size() || radius.size() != id.size() || y.size() != 9 * id.size())
+    throw io::IoError(path + ": checkpoint arrays disagree on the particle count");
+  Packing pk;
+  pk.state = State(id.size());
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    if (mat[i] < 0 || mat[i] >= static_cast<int64_t>(sc.model.materials.size()))
+      throw io::IoError(path + ": checkpoint names a material the scene lacks");
+    pk.particles.add(id[i], static_cast<int>(mat[i]), 2 * radius[i], sc.model.materials[mat[i]].density);
+    pk.particles.radius[i] = radius[i];  // bit for bit, not via the diameter
+  }
+  pk.state.data() = y;
+  install_packing(sc, pk);
+  return sc;
+}
+
+void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simulation& sim, SieveMonitor& mon) {
+  sim.state().data() = need(c.real, "state", path);
+  sim.set_time(need(c.scalar, "time", path));
+  Dynamics& dyn = sim.dynamics();
+  const auto& xb = need(c.real, "x_at_build", path);
+  if (xb.size() != 3 * sim.state().size()) throw io::IoError(path + ": x_at_build has the wrong size");
+  dyn.restore_neighbors(sim.state(), xb, need(c.scalar, "last_build_time", path));
+  auto to_keys = [](const std::vector<int64_t>& v) { return std::vector<uint64_t>(v.begin(), v.end()); };
+  dyn.restore_histories(to_keys(need(c.integer, "pair_keys", path)), unpack_histories(need(c.real, "pair_history", path)),
+                        to_keys(need(c.integer, "bump_keys", path)), unpack_histories(need(c.real, "bump_history", path)),
+                        unpack_histories(need(c.real, "wall_history", path)));
+  const auto& k = need(c.integer, "counters", path);
+  if (k.size() != 9) throw io::IoError(path + ": counters have the wrong size");
+  if (auto* fs = sim.fixed_step()) {
+    Forces f;
+    f.force = need(c.real, "fixed_force", path);
+    f.torque = need(c.real, "fixed_torque", path);
+    fs->restore(need(c.scalar, "fixed_primed", path) != 0, f);
+    IntegratorCounters& ic = fs->counters();
+    ic.steps = k[0];
+    ic.force_evaluations = k[1];
+    ic.neighbor_rebuilds = k[2];
+  }
+  mon.unpack(need(c.real, "monitor", path));
+  mon.restore_history(need(c.real, "series", path), need(c.real, "passages", path));
+}
+
+}  // namespace sievedem

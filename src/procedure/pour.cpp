@@ -1,0 +1,129 @@
+#include "procedure/pour.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "procedure/simulation.hpp"
+
+namespace sievedem {
+
+namespace {
+
+// Solid fraction of the random insertion column at full size: loose enough that radius growth
+// resolves the overlaps quickly, dense enough that the fall is short.
+constexpr double kInsertionSolidFraction = 0.4;
+
+}  // namespace
+
+Packing pour(const Scene& scene_in, PourReport& rep,
+             const std::function<void(const std::string&, double, const std::string&)>& progress) {
+  const PourSettings& ps = *scene_in.pour;
+  Scene sc = scene_in;
+  // The pour runs on a closed, still sieve.
+  if (sc.model.sieve) {
+    SieveMesh& sv = *sc.model.sieve;
+    sv.bump_diameter = SieveMesh::aperture_factor(sv.lattice) * sv.pitch - ps.aperture;
+    sv.motion = BoundaryMotion{};
+  }
+  for (auto& w : sc.model.walls) w.motion = BoundaryMotion{};
+  const double r = 0.5 * ps.diameter;
+  const double area = sc.model.box.length(0) * sc.model.box.length(2);
+  double floor_top = 0;
+  if (sc.model.sieve) floor_top = sc.model.sieve->floor_y + 0.5 * sc.model.sieve->bump_diameter;
+  else if (!sc.model.walls.empty()) floor_top = sc.model.walls[0].point.y();
+  const double vp = M_PI * ps.diameter * ps.diameter * ps.diameter / 6.0;
+  const double height = ps.height > 0 ? ps.height : ps.count * vp / (area * kInsertionSolidFraction);
+
+  // Random centres (subroutine Init).
+  std::mt19937_64 rng(ps.seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Particles p;
+  State s(ps.count);
+  const double density = sc.model.materials[ps.material].density;
+  for (int i = 0; i < ps.count; ++i) {
+    p.add(i, ps.material, ps.diameter, density);
+    s.pos()(0, i) = sc.model.box.lo[0] + u(rng) * sc.model.box.length(0);
+    s.pos()(1, i) = floor_top + r + u(rng) * height;
+    s.pos()(2, i) = sc.model.box.lo[2] + u(rng) * sc.model.box.length(2);
+  }
+  // Starting radii: half the nearest-neighbour distance, at most the set radius.
+  std::vector<double> r0(ps.count, r);
+  for (const IndexPair& q : cell_list_pairs(s, p, sc.model.box, 0.0)) {
+    Vec3 d = s.pos().col(q.j) - s.pos().col(q.i);
+    sc.model.box.min_image(d);
+    const double half = 0.5 * d.norm();
+    r0[q.i] = std::min(r0[q.i], half);
+    r0[q.j] = std::min(r0[q.j], half);
+  }
+  for (auto& x : r0) x = std::max(x, 0.05 * r);  // coincident centres: start small, not at zero
+
+  // Growth (Findrad) without gravity.
+  Scene grow = sc;
+  grow.model.gravity.reset();
+  grow.particles = p;
+  grow.state = s;
+  resolve_time_step(grow);
+  const double t_grow = ps.growth_time > 0 ? ps.growth_time : 0.02;
+  {
+    Particles start = p;
+    start.radius = r0;
+    grow.particles = start;
+    Simulation sim(grow);
+    const long steps = std::max(1L, std::lround(t_grow / sim.dt()));
+    std::vector<double> radius(ps.count);
+    EvaluationStats stats;
+    if (progress) progress("pour: growing radii", -1, "");
+    for (long k = 1; k <= steps; ++k) {
+      const double f = double(k) / steps;
+      for (int i = 0; i < ps.count; ++i) radius[i] = r0[i] + (r - r0[i]) * f;
+      sim.dynamics().set_radii(sim.state(), radius, sim.time());
+      sim.run_until(sim.time() + sim.dt(), 0.0, nullptr);
+      if (progress && (k % 200 == 0 || k == steps)) progress("pour: growing radii", f, "");
+    }
+    rep.growth_time = sim.time();
+    rep.steps += sim.integrator().counters().steps;
+    rep.wall_seconds += sim.wall_seconds();
+    s = sim.state();
+  }
+  s.vel().setZero();
+  s.omega().setZero();
+
+  // Settle under gravity.
+  Scene settle = sc;
+  settle.particles = p;
+  settle.state = s;
+  resolve_time_step(settle);
+  Simulation sim(settle);
+  const double m = p.mass[0];
+  const double g = settle.model.gravity ? settle.model.gravity->norm() : 9.81;
+  const double threshold = ps.kinetic_energy_threshold > 0 ? ps.kinetic_energy_threshold : 1e-6 * m * g * ps.diameter;
+  const double t_max = ps.max_time > 0 ? ps.max_time : 2.0;
+  const double chunk = 0.005;
+  if (progress) progress("pour: settling", -1, "");
+  double ke = 0;
+  while (sim.time() < t_max - 1e-12) {
+    sim.run_until(std::min(t_max, sim.time() + chunk), 0.0, nullptr);
+    ke = (kinetic_energy(sim.state(), sim.dynamics().particles()) +
+          rotational_energy(sim.state(), sim.dynamics().particles())) / ps.count;
+    if (progress)
+      progress("pour: settling", sim.time() / t_max,
+               fmt::format("t = {:.3f} s, KE/particle = {:.3g} J (stop below {:.3g} J)", sim.time(), ke, threshold));
+    if (ke < threshold) {
+      rep.settled = true;
+      break;
+    }
+  }
+  rep.settle_time = sim.time();
+  rep.kinetic_energy_per_particle = ke;
+  rep.steps += sim.integrator().counters().steps;
+  rep.wall_seconds += sim.wall_seconds();
+  Packing out;
+  out.particles = sim.dynamics().particles();
+  out.state = sim.state();
+  return out;
+}
+
+}  // namespace sievedem
