@@ -63,9 +63,14 @@ def label(name, unit):
 def read_holdup(run):
     time, holdup = dataset(run, "series/time"), dataset(run, "series/mass_holdup")
     n = min(len(time), len(holdup))  # a running run may have one column a row ahead
+    remaining = None
+    if "series/mass_holdup_remaining" in run:
+        remaining = run["series/mass_holdup_remaining"]
+        n = min(n, len(remaining))
+        remaining = remaining[:n]
     if n == 0:
         raise RunFileError(f"{run.filename}: the series are empty")
-    return time[:n], unit_of(time), holdup[:n], unit_of(holdup)
+    return time[:n], unit_of(time), holdup[:n], unit_of(holdup), remaining
 
 
 def read_profiles(run, average_from):
@@ -87,9 +92,12 @@ def read_profiles(run, average_from):
 
 
 def plot_holdup(path, holdup):
-    time, time_unit, m, m_unit = holdup
+    time, time_unit, m, m_unit, remaining = holdup
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(time, m)
+    ax.plot(time, m, label="on the sieve (thesis eq. 2-8-2: centre above the floor by > r)")
+    if remaining is not None:
+        ax.plot(time, remaining, label="not yet passed (centre above floor − d)")
+        ax.legend(fontsize=8)
     ax.set_xlabel(label("time", time_unit))
     ax.set_ylabel(label("mass_holdup", m_unit))
     ax.grid(True, alpha=0.3)

@@ -1,0 +1,45 @@
+// Zone volumes and the mass hold-up are exact for hand-placed spheres.
+#include "diagnose/zone_profiles.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace sievedem {
+namespace {
+
+TEST(ZoneProfiles, SliceVolumesAddUpToTheSphere) {
+  const double r = 0.005, yc = 0.0123;
+  double total = 0;
+  for (int k = -3; k < 6; ++k) total += sphere_slice_volume(yc, r, 0.004 * k, 0.004 * (k + 1));
+  EXPECT_NEAR(total, 4.0 / 3.0 * M_PI * r * r * r, 1e-20);
+  // A half sphere: the slab from the centre up holds exactly half.
+  EXPECT_NEAR(sphere_slice_volume(yc, r, yc, yc + 1), 2.0 / 3.0 * M_PI * r * r * r, 1e-20);
+  // A cap of height h holds πh²(3r − h)/3.
+  const double h = 0.002;
+  EXPECT_NEAR(sphere_slice_volume(yc, r, yc + r - h, yc + 1), M_PI * h * h * (3 * r - h) / 3, 1e-20);
+}
+
+TEST(ZoneProfiles, SolidFractionAndTemperatureOfPlacedSpheres) {
+  // Two spheres wholly inside zone 1 (y in [0.01, 0.02)), velocities ±1 m/s in x: mean 0, T = 1/3.
+  const double area = 0.04 * 0.04, r = 0.004;
+  ZoneProfiles z(0.0, 0.01, 3, area);
+  Particles p;
+  p.add(0, 0, 2 * r, 1000);
+  p.add(1, 0, 2 * r, 1000);
+  State s(2);
+  s.pos().col(0) = Vec3(0.01, 0.015, 0.01);
+  s.pos().col(1) = Vec3(0.03, 0.015, 0.03);
+  s.vel().col(0) = Vec3(1, 0, 0);
+  s.vel().col(1) = Vec3(-1, 0, 0);
+  z.sample(s, p, {1000});
+  const auto a = z.short_term();
+  const double v = 4.0 / 3.0 * M_PI * r * r * r;
+  EXPECT_NEAR(a.solid_fraction[1], 2 * v / (area * 0.01), 1e-14);
+  EXPECT_EQ(a.solid_fraction[0], 0.0);
+  EXPECT_NEAR(a.velocity_x[1], 0.0, 1e-15);
+  EXPECT_NEAR(a.granular_temperature[1], 1.0 / 3.0, 1e-14);
+}
+
+}  // namespace
+}  // namespace sievedem

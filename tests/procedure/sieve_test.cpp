@@ -1,0 +1,129 @@
+// The sieving simulation end to end on small cases with known outcomes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "diagnose/sieve_monitor.hpp"
+#include "io/checkpoint.hpp"
+#include "procedure/checkpointing.hpp"
+#include "procedure/packing.hpp"
+#include "procedure/simulation.hpp"
+
+namespace sievedem {
+namespace {
+
+const std::string kScene = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/thesis-sieve.toml";
+const std::string kPacking = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/thesis-sieve-packing.csv";
+
+Scene thesis_bed(const std::vector<std::string>& sets) {
+  Scene sc = load_scene(kScene, sets);
+  install_packing(sc, read_packing(kPacking, sc, 0));
+  return sc;
+}
+
+TEST(Sieve, RoughSpheresDoNotPassAClosedStillMesh) {
+  // μ = 0.8, S2 = 0.95 σ < σ, no vibration: the bed rests on the mesh (thesis 3.1).
+  Scene sc = thesis_bed({"sieve.aperture=0.0095", "sieve.motion={ velocity_amplitude = [0.0, 0.0, 0.0] }"});
+  Simulation sim(sc);
+  sim.run_until(0.03, 0.0, nullptr);
+  EXPECT_EQ(sim.take_passages().size(), 0u);
+  EXPECT_EQ(sim.state().size(), 611u);
+}
+
+// A sphere resting on a plane that vibrates vertically with Γ = a ω²/g: it stays in contact for
+// Γ < 1 (the floor never accelerates downward faster than g) and leaves it for Γ > 1.
+long contacts_started_after_rest(double gamma) {
+  const double f = 50.0, w = 2 * M_PI * f, g = 9.81;
+  const double vamp = gamma * g / w;  // a ω = vamp, a ω² = Γ g
+  const double m = 1200 * M_PI * 1e-6 / 6;
+  const double y0 = 0.005 - m * g / 1.55e5;  // static overlap mg/K1
+  const std::string text = R"(
+gravity = [0.0, -9.81, 0.0]
+[[material]]
+name = "acrylic"
+density = 1200.0
+stiffness = 1.55e5
+restitution = 0.9
+[[particle]]
+diameter = 0.01
+position = [0.0, )" + std::to_string(y0) + R"(, 0.0]
+[[wall]]
+kind = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+motion = { velocity_amplitude = [0.0, )" + std::to_string(vamp) + R"(, 0.0], frequency = [0.0, 50.0, 0.0], phase = [0.0, 1.5707963267948966, 0.0] }
+[integrator]
+steps_per_collision = 50
+[run]
+duration = 0.1
+)";
+  // The phase π/2 starts the floor at rest at its lowest point... v = −vamp sin ωt: it begins by
+  // moving down, so a Γ > 1 floor drops away from the sphere within the first period.
+  Scene sc = parse_scene(text, "vibrating-plane");
+  Simulation sim(sc);
+  struct Count : Observer {
+    long started = 0;
+    void on_step(const Simulation& s, const EvaluationStats& st) override {
+      if (s.time() > 1e-4) started += static_cast<long>(st.started.size());
+    }
+  } count;
+  sim.run_until(0.1, 0.0, &count);
+  return count.started;
+}
+
+TEST(Sieve, SphereOnVibratingPlaneLeavesItOnlyAboveGammaOne) {
+  EXPECT_EQ(contacts_started_after_rest(0.5), 0);
+  EXPECT_GT(contacts_started_after_rest(2.0), 0);
+}
+
+TEST(Sieve, MassHoldupOfHandPlacedSpheresIsExact) {
+  // N spheres well above the floor: m_t = N π σ²/(6A) (eq. 2-8-1).
+  Scene sc = load_scene(kScene);
+  Packing pk;
+  const int n = 7;
+  pk.state = State(n);
+  for (int i = 0; i < n; ++i) {
+    pk.particles.add(i, 0, 0.01, 1200);
+    pk.state.pos().col(i) = Vec3(0.005 + 0.005 * (i % 4), 0.03 + 0.012 * i, 0.02);
+  }
+  install_packing(sc, pk);
+  Simulation sim(sc);
+  SieveMonitor mon(sim, 0.01, 0.04 * 0.04, 0.01);
+  EXPECT_NEAR(mon.holdup(sim), n * M_PI * 1e-4 / (6 * 0.0016), 1e-12);
+}
+
+TEST(Sieve, RestartFromACheckpointContinuesBitForBit) {
+  const std::vector<std::string> sets = {"run.duration=0.004", "output.interval=0.001", "output.zones=5"};
+  Scene sc = thesis_bed(sets);
+  Simulation a(sc);
+  SieveMonitor ma(a, 0.01, 0.0016, 0.001);
+  a.run_until(0.004, 0.001, &ma);
+
+  Simulation b(sc);
+  SieveMonitor mb(b, 0.01, 0.0016, 0.001);
+  b.run_until(0.002, 0.001, &mb);
+  const std::string path = ::testing::TempDir() + "/restart_test_checkpoint.h5";
+  io::write_checkpoint(path, make_checkpoint(b, mb));
+
+  const io::Checkpoint c = io::read_checkpoint(path);
+  const Scene sc2 = scene_from_checkpoint(c, path);
+  Simulation r(sc2);
+  SieveMonitor mr(r, 0.01, 0.0016, 0.001);
+  restore_checkpoint(c, path, r, mr);
+  r.run_until(0.004, 0.001, &mr);
+  std::remove(path.c_str());
+
+  ASSERT_EQ(r.state().size(), a.state().size());
+  EXPECT_EQ(r.time(), a.time());
+  for (std::size_t k = 0; k < a.state().data().size(); ++k)
+    ASSERT_EQ(r.state().data()[k], a.state().data()[k]) << "component " << k;
+  ASSERT_EQ(mr.rows().size(), ma.rows().size());
+  for (std::size_t k = 0; k < ma.rows().size(); ++k) EXPECT_EQ(mr.rows()[k].kinetic_energy, ma.rows()[k].kinetic_energy);
+  const auto pa = ma.profiles().long_term().granular_temperature, pr = mr.profiles().long_term().granular_temperature;
+  for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_EQ(pr[k], pa[k]);
+}
+
+}  // namespace
+}  // namespace sievedem
