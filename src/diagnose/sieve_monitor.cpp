@@ -44,6 +44,8 @@ SieveMonitor::SieveMonitor(const Simulation& sim, double sigma, double area, dou
     profiles_ = ZoneProfiles(y0, h, o.zones, area);
   }
   zone_collisions_.assign(profiles_.zones(), 0.0);
+  // Velocities decorrelate over many steps; sampling every step costs as much as the forces.
+  sample_dt_ = interval / std::max(1, o.samples_per_interval);
 }
 
 SieveMonitor::~SieveMonitor() = default;
@@ -83,7 +85,13 @@ void SieveMonitor::on_step(const Simulation& sim, const EvaluationStats& stats) 
     }
   }
   last_elastic_ = stats.elastic_energy;
-  if (profiles_.zones() > 0) profiles_.sample(sim.state(), sim.dynamics().particles(), density_);
+  if (profiles_.zones() > 0) {
+    const double k = std::floor(sim.time() / sample_dt_);
+    if (k != last_sample_) {
+      last_sample_ = k;
+      profiles_.sample(sim.state(), sim.dynamics().particles(), density_);
+    }
+  }
 }
 
 void SieveMonitor::on_output(const Simulation& sim) {
@@ -157,7 +165,7 @@ void SieveMonitor::close() {
 }
 
 std::vector<double> SieveMonitor::pack() const {
-  std::vector<double> v = {tmass0_, tmass_prev_, floor_collisions_, last_elastic_, next_snapshot_};
+  std::vector<double> v = {tmass0_, tmass_prev_, floor_collisions_, last_elastic_, next_snapshot_, last_sample_};
   v.insert(v.end(), zone_collisions_.begin(), zone_collisions_.end());
   const auto prof = profiles_.pack();
   v.insert(v.end(), prof.begin(), prof.end());
@@ -170,7 +178,8 @@ void SieveMonitor::unpack(const std::vector<double>& v) {
   floor_collisions_ = v[2];
   last_elastic_ = v[3];
   next_snapshot_ = v[4];
-  std::size_t o = 5;
+  last_sample_ = v[5];
+  std::size_t o = 6;
   zone_collisions_.assign(v.begin() + o, v.begin() + o + zone_collisions_.size());
   o += zone_collisions_.size();
   profiles_.unpack(std::vector<double>(v.begin() + o, v.end()));

@@ -71,6 +71,8 @@ class SieveMonitor : public Observer {
   std::unique_ptr<io::RunFile> h5_;
   std::unique_ptr<io::CsvSeries> csv_;
   double snapshot_interval_ = 0, next_snapshot_ = 0;
+  double sample_dt_ = 0;      // profiles are sampled once per sample_dt (s), not every step
+  double last_sample_ = -1;   // index of the last sample period, floor(t / sample_dt)
 };
 
 }  // namespace sievedem

@@ -1,8 +1,12 @@
 // Fixed, collision-resolved time stepping on the state vector.
 //   symplectic_euler (thesis 2.6.6, Integ1/Integ2): v ← v + (F/m)·dt, then x ← x + v·dt
 //   velocity_verlet (LAMMPS, LIGGGHTS): half kick, drift, force, half kick
-// Both are first order in the restitution error of a contact (the force law has kinks), both
-// are stable for an isolated contact while ω·dt < 2 with ω the stiffest contact frequency.
+// For a velocity-independent force both are the same leapfrog map. Walton's force is continuous
+// at its three kinks (contact start, loading/unloading switch, end) and only its slope jumps, so
+// a kink costs (force rate)·dt² of impulse: the restitution error is second order in dt (third
+// for e = 1 at whole n, where the start and end kinks cancel); verification/two_sphere measures it.
+// A force that jumps (the thesis's α0 reset) makes it first order. Both are stable for an
+// isolated contact while ω·dt < 2 with ω the stiffest contact frequency.
 #pragma once
 #include <string>
 
@@ -45,8 +49,9 @@ class FixedStep : public TimeIntegrator {
   IntegratorCounters counters_;
 };
 
-// Exact duration of a head-on Walton contact between two spheres of mass m each (m* = m/2):
-// t_c = (π/2)(1 + e)·√(m*/K1), e = √(K1/K2): a loading and an unloading quarter period.
+// Exact duration of a head-on Walton contact of reduced mass m* (m/2 for two equal spheres of
+// mass m, m for a sphere on a wall): t_c = (π/2)(1 + e)·√(m*/K1), e = √(K1/K2), a loading and
+// an unloading quarter period.
 double walton_contact_time(double k1, double k2, double reduced_mass);
 
 // The thesis's eq. 2-3-1, dt = (π e/n)·√(π d³ ρ/(12 K1)), solved for the n a dt corresponds to

@@ -534,6 +534,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     o.snapshot_interval = t.number("snapshot_interval", nonnegative("s"), 0.0);
     o.zones = static_cast<int>(t.integer("zones", 0, 10000, 0));
     o.zone_height = t.number("zone_height", nonnegative("m"), 0.0);
+    o.samples_per_interval = static_cast<int>(t.integer("samples_per_interval", 1, 1000000, 50));
     o.progress = t.string("progress", "\"auto\" | \"bar\" | \"lines\" | \"none\"", "auto");
     if (o.progress != "auto" && o.progress != "bar" && o.progress != "lines" && o.progress != "none")
       t.fail("progress", "\"" + o.progress + "\"", "\"auto\" | \"bar\" | \"lines\" | \"none\"");

@@ -35,6 +35,7 @@ struct OutputSettings {
   double snapshot_interval = 0;    // s; 0 = first and last only
   int zones = 0;                   // y-zones for depth profiles; 0 = none
   double zone_height = 0;          // m; 0 = one diameter
+  int samples_per_interval = 50;   // profile samples per output interval
   std::string progress = "auto";   // auto | bar | lines | none
 };
 

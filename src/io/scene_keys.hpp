@@ -22,6 +22,6 @@ inline const std::vector<std::string> sieve = {"lattice", "pitch", "apertures", 
 inline const std::vector<std::string> pour = {"count", "diameter", "material", "seed", "aperture", "height",
                                               "kinetic_energy_threshold", "max_time", "growth_time"};
 inline const std::vector<std::string> output = {"interval", "checkpoint_interval", "snapshot_interval", "zones",
-                                                "zone_height", "progress"};
+                                                "zone_height", "samples_per_interval", "progress"};
 
 }  // namespace sievedem::keys
