@@ -1,19 +1,30 @@
 #include "io/scene.hpp"
 
+#include <fmt/format.h>
 #include <toml.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <set>
+#include <tuple>
 #include <sstream>
 
+#include "geometry/neighbor_list.hpp"
 #include "io/scene_keys.hpp"
 #include "theory/vibration.hpp"
 
 namespace sievedem {
 
 namespace {
+
+// Random close packing of equal spheres: no pour column can be denser than this solid fraction.
+constexpr double kRandomClosePacking = 0.64;
+// The largest overlap (of the smaller diameter) two spheres, a sphere and a wall or a sphere and a
+// sieve bump may have at the start: a settled bed's overlaps are far smaller (m g / K1 ~ 4e-11 m for
+// one thesis sphere, ~1e-8 m under a deep bed), a misplaced sphere's far larger.
+constexpr double kMaxStartOverlap = 0.01;
 
 std::string show(const toml::value& v) {
   std::ostringstream os;
@@ -27,6 +38,7 @@ std::string show(const toml::value& v) {
 
 int line_of(const toml::value& v) {
   const auto loc = v.location();
+  if (loc.file_name().rfind("--set ", 0) == 0) return 0;  // one line of its own: no line number
   return static_cast<int>(loc.line());
 }
 
@@ -71,7 +83,7 @@ class Table {
   }
   [[noreturn]] void fail(const std::string& k, const std::string& found, const std::string& allowed) const {
     const int line = has(k) ? line_of(v_.as_table().at(k)) : line_of(v_);
-    throw SceneError(file_, line, key(k), found, allowed);
+    throw SceneError(has(k) ? file_of(v_.as_table().at(k)) : file_, line, key(k), found, allowed);
   }
   [[noreturn]] void fail_missing(const std::string& k, const std::string& allowed) const {
     throw SceneError(file_, line_of(v_), key(k), "missing", allowed);
@@ -162,20 +174,33 @@ class Table {
     }
     return out;
   }
+  // A value given by --set names "--set" as its file, not the scene file.
+  std::string file_of(const toml::value& v) const {
+    const std::string f = v.location().file_name();
+    return f.rfind("--set ", 0) == 0 ? f : file_;
+  }
+  // Refuses keys that are not in `valid`, before any is read: a misspelt required key is reported
+  // as the misspelling (with the nearest valid name), not as a missing key.
+  void refuse_unknown(const std::vector<std::string>& valid) const {
+    for (const auto& kv : v_.as_table())
+      if (std::find(valid.begin(), valid.end(), kv.first) == valid.end()) unknown(kv.first, valid);
+  }
   // Refuses keys nobody read, suggesting the nearest valid one.
   void finish(const std::vector<std::string>& valid) const {
-    for (const auto& kv : v_.as_table()) {
-      if (used_.count(kv.first)) continue;
-      const std::string near = nearest_name(kv.first, valid);
-      std::string allowed;
-      for (const auto& s : valid) allowed += (allowed.empty() ? "" : ", ") + s;
-      throw SceneError(file_, line_of(kv.second), key(kv.first),
-                       "unknown key" + (near.empty() ? std::string() : " (did you mean '" + near + "'?)"),
-                       "one of " + allowed);
-    }
+    for (const auto& kv : v_.as_table())
+      if (!used_.count(kv.first)) unknown(kv.first, valid);
   }
 
  private:
+  [[noreturn]] void unknown(const std::string& k, const std::vector<std::string>& valid) const {
+    const std::string near = nearest_name(k, valid);
+    std::string allowed;
+    for (const auto& s : valid) allowed += (allowed.empty() ? "" : ", ") + s;
+    throw SceneError(file_of(v_.as_table().at(k)), line_of(v_.as_table().at(k)), key(k),
+                     "unknown key" + (near.empty() ? std::string() : " (did you mean '" + near + "'?)"),
+                     "one of " + allowed);
+  }
+
   const toml::value& v_;
   std::string path_, file_;
   std::set<std::string> used_;
@@ -184,6 +209,7 @@ class Table {
 BoundaryMotion read_motion(Table t, const std::string& kind_of, double sigma) {
   BoundaryMotion m;
   if (t.has("alpha") || t.has("vn2") || t.has("gamma")) {
+    t.refuse_unknown(keys::motion_thesis);
     // The thesis's parameters (section 3.0): velocity intensity α, normal share Vn², Γ = aω²/g.
     const double alpha = t.number("alpha", positive("1"));
     const double vn2 = t.number("vn2", between(0, 3, "1"));
@@ -196,10 +222,14 @@ BoundaryMotion read_motion(Table t, const std::string& kind_of, double sigma) {
     }
     const Vec3 ph = t.vec3("phase", between(-2 * M_PI, 2 * M_PI, "rad"), Vec3::Zero());
     for (int k = 0; k < 3; ++k) m.phase[k] = ph[k];
-    t.finish({"alpha", "vn2", "gamma", "g", "phase"});
+    t.finish(keys::motion_thesis);
     (void)kind_of;
     return m;
   }
+  std::vector<std::string> valid = keys::motion;  // and the thesis's names, for suggestions
+  valid.insert(valid.end(), {"alpha", "vn2", "gamma"});
+  if (t.has("g")) t.fail("g", "given without alpha, vn2 and gamma", "g only with the thesis's alpha, vn2, gamma");
+  t.refuse_unknown(valid);
   const Vec3 a = t.vec3("velocity_amplitude", between(-100, 100, "m/s"), Vec3::Zero());
   const Vec3 f = t.vec3("frequency", between(0, 1e6, "Hz"), Vec3::Zero());
   const Vec3 ph = t.vec3("phase", between(-2 * M_PI, 2 * M_PI, "rad"), Vec3::Zero());
@@ -207,10 +237,77 @@ BoundaryMotion read_motion(Table t, const std::string& kind_of, double sigma) {
     m.velocity_amplitude[k] = a[k];
     m.frequency[k] = f[k];
     m.phase[k] = ph[k];
+    // A mesh that drifts (constant velocity) has no bounded excursion for the bump search.
+    if (kind_of == "sieve.motion" && a[k] != 0 && f[k] == 0)
+      t.fail("frequency", (t.has("frequency") ? show(t.raw("frequency")) : std::string("none")) + " leaves axis " +
+                              std::string(1, char('x' + k)) + " with a velocity amplitude but no vibration",
+             "frequency > 0 (Hz) on each axis with a velocity amplitude (the mesh vibrates)");
   }
-  t.finish({"velocity_amplitude", "frequency", "phase", "alpha", "vn2", "gamma"});
+  t.finish(valid);
   return m;
 }
+
+// Names particle i in a start-check message: file, line and key.
+using ParticleName = std::function<std::tuple<std::string, int, std::string>(std::size_t)>;
+
+// The starting state's geometry: centres inside the box on each bounded non-periodic axis (not the
+// sieve's y, where passing is normal), overlaps with other spheres, walls and sieve bumps at most
+// kMaxStartOverlap of the smaller diameter.
+void check_start_state(const Scene& sc, const ParticleName& name_of) {
+  const Model& m = sc.model;
+  const Particles& p = sc.particles;
+  State s = sc.state;
+  auto fail = [&](std::size_t i, const std::string& found, const std::string& allowed) {
+    const auto [file, line, key] = name_of(i);
+    throw SceneError(file, line, key, found, allowed);
+  };
+  const std::string allowed_overlap =
+      fmt::format("overlap <= {:g}% of the smaller diameter at the start", 100 * kMaxStartOverlap);
+  auto share = [](double overlap, double d) { return fmt::format("{:.3g}% of the smaller diameter", 100 * overlap / d); };
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      if (m.box.periodic[k] || !(m.box.hi[k] > m.box.lo[k]) || (m.sieve && k == 1)) continue;
+      const double x = s.pos()(k, i);
+      const char axis = char('x' + k);
+      if (!(x >= m.box.lo[k] && x <= m.box.hi[k]))
+        fail(i, fmt::format("centre {} = {:.9g} m is outside the box", axis, x),
+             fmt::format("box.lo.{0} <= {0} <= box.hi.{0}, i.e. {1:.9g} .. {2:.9g} m", axis, m.box.lo[k], m.box.hi[k]));
+    }
+  for (std::size_t i = 0; i < p.size(); ++i) m.box.wrap(s.pos_ptr() + 3 * i);
+  for (const IndexPair& q : cell_list_pairs(s, p, m.box, 0.0)) {
+    Vec3 d = s.pos().col(q.j) - s.pos().col(q.i);
+    m.box.min_image(d);
+    const double overlap = p.radius[q.i] + p.radius[q.j] - d.norm();
+    const double dmin = 2 * std::min(p.radius[q.i], p.radius[q.j]);
+    if (overlap > kMaxStartOverlap * dmin)
+      fail(q.i, fmt::format("sphere id {} overlaps sphere id {} by {:.6g} m ({})", p.id[q.i], p.id[q.j], overlap,
+                            share(overlap, dmin)),
+           allowed_overlap);
+  }
+  for (std::size_t w = 0; w < m.walls.size(); ++w)
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double overlap = p.radius[i] - m.walls[w].distance(s.pos().col(i), 0.0);
+      if (overlap > kMaxStartOverlap * 2 * p.radius[i])
+        fail(i, fmt::format("sphere id {} overlaps wall[{}] by {:.6g} m ({})", p.id[i], w, overlap,
+                            share(overlap, 2 * p.radius[i])),
+             allowed_overlap + " (the sphere on the wall's normal side)");
+    }
+  if (m.sieve) {
+    const std::vector<Vec3> centre = m.sieve->centres();
+    const double rb = 0.5 * m.sieve->bump_diameter;
+    for (const IndexPair& q : bump_pairs(s, p, m.box, centre, rb, 0.0)) {
+      Vec3 d = s.pos().col(q.i) - centre[q.j];
+      m.box.min_image(d);
+      const double overlap = p.radius[q.i] + rb - d.norm();
+      const double dmin = std::min(2 * p.radius[q.i], 2 * rb);
+      if (overlap > kMaxStartOverlap * dmin)
+        fail(q.i, fmt::format("sphere id {} overlaps sieve bump {} (diameter {:.6g} m) by {:.6g} m ({})", p.id[q.i],
+                              q.j, 2 * rb, overlap, share(overlap, dmin)),
+             allowed_overlap + "; a packing poured on smaller apertures than it is shaken on starts clear of the bumps");
+    }
+  }
+}
+
 
 void apply_set(toml::value& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
@@ -294,6 +391,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     sc.text = sets.empty() ? text : os.str();
   }
   Table top(root, "", name);
+  top.refuse_unknown(keys::top);
   Model& m = sc.model;
 
   if (top.has("gravity")) m.gravity = top.vec3("gravity", between(-1e3, 1e3, "m/s^2"));
@@ -301,8 +399,10 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   // Materials.
   std::map<std::string, int> material_index;
   for (Table t : top.tables("material")) {
+    t.refuse_unknown(keys::material);
     Material mat;
     mat.name = t.string("name", "a unique name");
+    if (mat.name.empty()) t.fail("name", "\"\"", "a unique, non-empty name");
     if (material_index.count(mat.name)) t.fail("name", "\"" + mat.name + "\" used twice", "a unique name");
     mat.density = t.number("density", between(1, 1e5, "kg/m^3"));
     mat.stiffness = t.number("stiffness", between(1, 1e12, "N/m"));
@@ -333,6 +433,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   // Box.
   if (top.has("box")) {
     Table t = top.table("box");
+    t.refuse_unknown(keys::box);
     std::array<bool, 3> per{false, false, false};
     if (t.has("periodic")) {
       const toml::value& p = t.raw("periodic");
@@ -348,20 +449,26 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     m.box.periodic = per;
     m.box.lo = t.vec3("lo", between(-1e6, 1e6, "m"), Vec3::Zero());
     m.box.hi = t.vec3("hi", between(-1e6, 1e6, "m"), Vec3::Zero());
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < 3; ++k) {
       if (per[k] && !(m.box.hi[k] > m.box.lo[k]))
         t.fail("hi", "hi <= lo on periodic axis " + std::string(1, char('x' + k)), "hi > lo on each periodic axis");
+      if (!per[k] && m.box.hi[k] < m.box.lo[k])
+        t.fail("hi", "hi < lo on axis " + std::string(1, char('x' + k)),
+               "hi > lo where the box bounds an axis, hi = lo where it does not");
+    }
     t.finish(keys::box);
   }
 
   // Sieve mesh.
   double sigma_hint = 0.01;  // σ for the thesis's motion parameters: the pour or the first particle
-  if (top.has("pour") && root.as_table().at("pour").as_table().count("diameter")) {
+  if (top.has("pour") && root.as_table().at("pour").is_table() &&
+      root.as_table().at("pour").as_table().count("diameter")) {
     const auto& d = root.as_table().at("pour").as_table().at("diameter");
     if (d.is_floating() && d.as_floating() > 0) sigma_hint = d.as_floating();
   }
   if (top.has("sieve")) {
     Table t = top.table("sieve");
+    t.refuse_unknown(keys::sieve);
     SieveMesh sv;
     sv.lattice = t.choice<Lattice>("lattice", {{"rectangular", Lattice::rectangular}, {"triangular", Lattice::triangular}},
                                    Lattice::rectangular);
@@ -400,6 +507,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
 
   // Walls.
   for (Table t : top.tables("wall")) {
+    t.refuse_unknown(keys::wall);
     PlaneWall w;
     t.choice<int>("kind", {{"plane", 0}}, 0);
     w.point = t.vec3("point", between(-1e6, 1e6, "m"));
@@ -413,9 +521,12 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   }
 
   // Explicit particles.
+  int pour_aperture_line = 0;  // set by [pour] below
   int64_t next_id = 0;
   std::vector<Vec3> x0, v0, w0;
+  std::vector<std::pair<std::string, int>> particle_at;  // file and line of each position, for the start checks
   for (Table t : top.tables("particle")) {
+    t.refuse_unknown(keys::particle);
     const int mat = default_material(t, "material");
     const double d = t.number("diameter", between(1e-9, 100, "m", true));
     int64_t pid = t.integer("id", 0, (1L << 31) - 1, next_id);
@@ -424,6 +535,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     next_id = std::max(next_id, pid + 1);
     sc.particles.add(pid, mat, d, m.materials[mat].density);
     x0.push_back(t.vec3("position", between(-1e6, 1e6, "m")));
+    particle_at.emplace_back(t.file_of(t.raw("position")), line_of(t.raw("position")));
     v0.push_back(t.vec3("velocity", between(-1e4, 1e4, "m/s"), Vec3::Zero()));
     w0.push_back(t.vec3("angular_velocity", between(-1e7, 1e7, "rad/s"), Vec3::Zero()));
     t.finish(keys::particle);
@@ -438,12 +550,14 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   // Pour.
   if (top.has("pour")) {
     Table t = top.table("pour");
+    t.refuse_unknown(keys::pour);
     PourSettings p;
     p.count = static_cast<int>(t.integer("count", 1, 10000000));
     p.diameter = t.number("diameter", between(1e-9, 100, "m", true));
     p.material = default_material(t, "material");
     p.seed = static_cast<uint64_t>(t.integer("seed", 0, (1L << 62), 1));
     p.aperture = t.number("aperture", between(0, p.diameter, "m (below the pour diameter)", true, true), 0.0);
+    if (t.has("aperture")) pour_aperture_line = line_of(t.raw("aperture"));
     p.height = t.number("height", nonnegative("m"), 0.0);
     p.kinetic_energy_threshold = t.number("kinetic_energy_threshold", nonnegative("J per particle"), 0.0);
     p.max_time = t.number("max_time", nonnegative("s"), 0.0);
@@ -451,9 +565,24 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     t.finish(keys::pour);
     if (!m.sieve && m.walls.empty())
       t.fail("count", "pouring without a floor", "a [sieve] or a [[wall]] to pour onto");
+    // The pour fills the cell's x-z cross-section: it needs one (the sieve's cell, or box bounds).
+    if (!m.sieve && !(m.box.length(0) > 0 && m.box.length(2) > 0))
+      t.fail("count", fmt::format("pouring without an x-z cross-section (box lengths {:g} m, {:g} m)", m.box.length(0),
+                                  m.box.length(2)),
+             "a [sieve], or a [box] with hi > lo along x and z");
+    if (p.height > 0) {
+      const double area = m.sieve ? m.sieve->area() : m.box.length(0) * m.box.length(2);
+      const double fraction = p.count * M_PI * std::pow(p.diameter, 3) / 6.0 / (area * p.height);
+      if (fraction > kRandomClosePacking)
+        t.fail("height", show(t.raw("height")) + " m holds " + std::to_string(p.count) +
+                             " spheres at solid fraction " + std::to_string(fraction),
+               "a height at which the count fits below random close packing (solid fraction <= " +
+                   std::to_string(kRandomClosePacking) + ")");
+    }
     if (m.sieve && p.aperture == 0) {
-      // The thesis pours onto a closed mesh (S2 < σ): default to 0.9 σ.
-      p.aperture = 0.9 * p.diameter;
+      // The thesis pours onto a closed mesh (S2 < σ): default to 0.9 σ, or the shaking aperture when
+      // that is smaller (a pour on larger bumps than the shake's would start the shake overlapping).
+      p.aperture = std::min(0.9 * p.diameter, m.sieve->aperture());
     }
     if (m.sieve) {
       const double factor = SieveMesh::aperture_factor(m.sieve->lattice);
@@ -471,6 +600,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     IntegratorSettings& ig = sc.integrator;
     ig.kind = t.choice<IntegratorKind>("kind", {{"fixed", IntegratorKind::fixed}, {"cvode", IntegratorKind::cvode}},
                                        IntegratorKind::fixed);
+    t.refuse_unknown(ig.kind == IntegratorKind::fixed ? keys::integrator_fixed : keys::integrator_cvode);
     if (ig.kind == IntegratorKind::fixed) {
       ig.scheme = t.choice<Scheme>("scheme", {{"symplectic_euler", Scheme::symplectic_euler},
                                               {"velocity_verlet", Scheme::velocity_verlet}},
@@ -496,6 +626,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   // Neighbour search.
   if (top.has("neighbor")) {
     Table t = top.table("neighbor");
+    t.refuse_unknown(keys::neighbor);
     sc.neighbor.skin = t.number("skin", between(0, 100, "m", true), 0.0);
     sc.neighbor.rule = t.choice<NeighborRule>("rule", {{"safe", NeighborRule::safe}, {"thesis", NeighborRule::thesis}},
                                               NeighborRule::safe);
@@ -508,6 +639,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     std::string procedure = sc.pour ? "pour_and_shake" : "run";
     if (top.has("run")) {
       Table t = top.table("run");
+      t.refuse_unknown(keys::run);
       sc.duration = t.number("duration", between(0, 1e7, "s"), 0.0);
       procedure = t.string("procedure", "\"run\" | \"pour\" | \"shake\" | \"pour_and_shake\"", procedure);
       if (procedure != "run" && procedure != "pour" && procedure != "shake" && procedure != "pour_and_shake")
@@ -528,6 +660,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   // Output.
   if (top.has("output")) {
     Table t = top.table("output");
+    t.refuse_unknown(keys::output);
     OutputSettings& o = sc.output;
     o.interval = t.number("interval", nonnegative("s"), 0.0);
     o.checkpoint_interval = t.number("checkpoint_interval", nonnegative("s"), 0.0);
@@ -553,9 +686,44 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
                                            std::string(1, char('x' + k)),
                        "more than two largest diameters (" + std::to_string(2 * dmax) + " m)");
   m.build_laws();
-  if (sc.particles.size() > 0) resolve_time_step(sc);
+  if (sc.pour && m.sieve && sc.shake && sc.pour->aperture > m.sieve->aperture())
+    throw SceneError(name, pour_aperture_line, "pour.aperture",
+                     fmt::format("{:g} m is wider than the shaking aperture {:g} m (sieve)", sc.pour->aperture,
+                                 m.sieve->aperture()),
+                     "pour.aperture <= the sieve's aperture: bumps larger while shaking than while pouring "
+                     "would start the shake inside the bed");
+  if (m.sieve && sc.shake) {
+    const double sigma = sc.pour ? sc.pour->diameter : 2 * sc.particles.min_radius();
+    if (sigma > 0 && m.sieve->aperture() <= sigma)
+      sc.notes.push_back(fmt::format("sieve: aperture S2 = {:g} m <= sphere diameter {:g} m: no sphere can pass "
+                                     "(the thesis shakes with S2 > sigma)",
+                                     m.sieve->aperture(), sigma));
+  }
+  if (sc.particles.size() > 0) {
+    resolve_time_step(sc);
+    check_start_state(sc, [&](std::size_t i) {
+      return std::make_tuple(particle_at[i].first, particle_at[i].second, "particle[" + std::to_string(i) + "].position");
+    });
+  } else if (sc.pour) {
+    // The pour's spheres exist only once it runs: check its time step now, on one of them.
+    Scene trial = sc;
+    trial.particles.add(0, sc.pour->material, sc.pour->diameter, m.materials[sc.pour->material].density);
+    trial.state = State(1);
+    resolve_time_step(trial);
+  }
   return sc;
 }
+
+// Refuses (SceneError naming `source` and the particle id) a starting state whose centres lie outside
+// the box on a bounded non-periodic axis or whose spheres overlap each other, a wall or a sieve bump by
+// more than kMaxStartOverlap. parse_scene checks [[particle]] entries so; for a packing installed into
+// the scene the caller checks (before the output folder is created). Declared for callers in scene.hpp.
+void check_start(const Scene& scene, const std::string& source) {
+  check_start_state(scene, [&](std::size_t i) {
+    return std::make_tuple(source, 0, "particle id " + std::to_string(scene.particles.id[i]));
+  });
+}
+
 
 void resolve_time_step(Scene& sc) {
   IntegratorSettings& ig = sc.integrator;
@@ -575,6 +743,14 @@ void resolve_time_step(Scene& sc) {
                          ") is beyond the stability bound of the " + b.which,
                      "dt < 2/omega = " + std::to_string(b.dt_max) + " s, i.e. n > " +
                          std::to_string(ig.contact_time / b.dt_max));
+  // A fixed step outputs and checkpoints at step ends: an interval shorter than a step means every step.
+  const std::pair<const char*, double> intervals[] = {{"output.interval", sc.output.interval},
+                                                      {"output.checkpoint_interval", sc.output.checkpoint_interval},
+                                                      {"output.snapshot_interval", sc.output.snapshot_interval}};
+  for (const auto& [key, value] : intervals)
+    if (value > 0 && value < ig.dt)
+      throw SceneError(sc.path, 0, key, fmt::format("{:g} s is shorter than one time step", value),
+                       fmt::format("0 (the default) or at least dt = {:g} s", ig.dt));
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& sets) {

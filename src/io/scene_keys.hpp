@@ -21,6 +21,9 @@ inline const std::vector<std::string> sieve = {"lattice", "pitch", "apertures", 
                                                "floor_y", "material", "motion"};
 inline const std::vector<std::string> pour = {"count", "diameter", "material", "seed", "aperture", "height",
                                               "kinetic_energy_threshold", "max_time", "growth_time"};
+// [sieve.motion] / [[wall]] motion: per-axis amplitudes and frequencies, or the thesis's parameters.
+inline const std::vector<std::string> motion = {"velocity_amplitude", "frequency", "phase"};
+inline const std::vector<std::string> motion_thesis = {"alpha", "vn2", "gamma", "g", "phase"};
 inline const std::vector<std::string> output = {"interval", "checkpoint_interval", "snapshot_interval", "zones",
                                                 "zone_height", "samples_per_interval", "progress"};
 
