@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""Plot `sievedem compare`'s table: a run's mass hold-up against the Richman-Wang prediction.
+
+    python3 scripts/plot_compare.py DIR/compare.csv [-o DIR/compare.png]
+
+Reads compare.csv (lines starting with '#' carry the parameters; the header names the columns as
+"name [unit]") and draws three panels: the measured and the predicted hold-up m_t against time t,
+the same against the Richman-Wang time t* = [1 - (1+r)^2/(1+Delta)^2] t sqrt(g/sigma) (thesis
+eq. 3-4-1, t from the first output), and the measured and predicted mass flow rates per output
+interval. Exits with status 2 and one line on stderr when the file or a column it needs is
+missing. Needs Debian's python3-matplotlib and python3-numpy.
+"""
+import argparse
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+NEEDED = ("time", "tstar", "m_t_measured", "m_t_predicted", "t_mid", "measured_rate",
+          "predicted_rate_window", "measured_rate_interval")
+
+
+class TableError(Exception):
+    pass
+
+
+def read_table(path):
+    """-> (comments, {name: (unit, values)})."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+    except OSError as e:
+        raise TableError(f"{path}: cannot be read: {e.strerror}")
+    comments = [ln[1:].strip() for ln in lines if ln.startswith("#")]
+    rows = [ln for ln in lines if ln.strip() and not ln.startswith("#")]
+    if not rows:
+        raise TableError(f"{path}: no header line")
+    columns = []
+    for field in rows[0].split(","):
+        name, _, unit = field.strip().partition(" [")
+        columns.append((name, unit.rstrip("]")))
+    data = [[] for _ in columns]
+    for number, line in enumerate(rows[1:], start=2):
+        fields = line.split(",")
+        if len(fields) != len(columns):
+            raise TableError(f"{path}: data line {number}: {len(fields)} fields, header has "
+                             f"{len(columns)}")
+        for j, text in enumerate(fields):
+            try:
+                data[j].append(float(text))
+            except ValueError:
+                raise TableError(f"{path}: data line {number}: '{text}' is not a number")
+    table = {name: (unit, np.array(values)) for (name, unit), values in zip(columns, data)}
+    for name in NEEDED:
+        if name not in table:
+            raise TableError(f"{path}: column '{name}' is missing")
+    return comments, table
+
+
+def comment_value(comments, key):
+    for c in comments:
+        for part in c.split(","):
+            k, _, v = part.strip().partition(" = ")
+            if k == key:
+                return v.split()[0] if v else None
+    return None
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("table", help="compare.csv written by `sievedem compare`")
+    parser.add_argument("-o", "--output", help="PNG to write (default: compare.png beside the table)")
+    args = parser.parse_args()
+    out = args.output or os.path.join(os.path.dirname(os.path.abspath(args.table)), "compare.png")
+    try:
+        comments, t = read_table(args.table)
+    except TableError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+    time, tstar = t["time"][1], t["tstar"][1]
+    measured, predicted = t["m_t_measured"][1], t["m_t_predicted"][1]
+    ratio = comment_value(comments, "ratio")
+    zone = comment_value(comments, "zone")
+
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
+    ax = axes[0]
+    ax.plot(time, measured, "k.-", label="measured (DEM), mass_holdup_remaining")
+    ax.plot(time, predicted, "C3--", label="Richman-Wang from the measured T, ν, v")
+    ax.set_xlabel("time $t$ [s]")
+    ax.set_ylabel("mass hold-up $m_t$ (dimensionless)")
+    ax.legend(fontsize="small")
+    ax.set_title("hold-up vs t")
+
+    ax = axes[1]
+    ax.plot(tstar, measured, "k.-", label="measured (DEM)")
+    ax.plot(tstar, predicted, "C3--", label="Richman-Wang")
+    ax.set_xlabel(r"$t^* = [1-(1+r)^2/(1+\Delta)^2]\,t\,\sqrt{g/\sigma}$ (dimensionless)")
+    ax.set_ylabel("mass hold-up $m_t$ (dimensionless)")
+    ax.legend(fontsize="small")
+    ax.set_title("hold-up vs t* (thesis eq. 3-4-1)")
+
+    ax = axes[2]
+    mid = t["t_mid"][1][1:]
+    ax.plot(mid, t["measured_rate_interval"][1][1:], ".", color="0.6", label="measured, per interval")
+    ax.plot(mid, t["measured_rate"][1][1:], "k-", label="measured, windowed slope")
+    ax.plot(mid, t["predicted_rate_window"][1][1:], "C3--", label="predicted $QA$, same window")
+    unit = t["measured_rate"][0]
+    ax.set_xlabel("time $t$ (interval midpoint) [s]")
+    ax.set_ylabel(f"mass flow rate through the sieve [{unit}]")
+    ax.legend(fontsize="small")
+    title = "mass flow rate"
+    if ratio is not None and not math.isnan(float(ratio)):
+        title += f": measured/predicted = {float(ratio):.3g}"
+    ax.set_title(title)
+
+    if comments:
+        subtitle = comments[0].replace("sievedem compare: ", "")
+        if zone is not None:
+            subtitle += f"; T, ν, v of zone {zone}"
+        fig.suptitle(subtitle, fontsize="medium")
+    fig.savefig(out, dpi=110)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
