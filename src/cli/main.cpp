@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   sievedem::cli::register_run_commands(app);
   sievedem::cli::register_theory_command(app);
+  sievedem::cli::register_compare_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
