@@ -1,0 +1,247 @@
+// Parameter sweeps: sweep-file parsing and expansion, the headline analysis of a case, the index, the
+// process pool, and (when this binary has the subcommand) a 2-case sweep end to end with resume.
+#include <gtest/gtest.h>
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "procedure/sweep.hpp"
+
+namespace sievedem::sweep {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sievedem_sweep_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+TEST(SweepSpec, CartesianProductRowMajorWithRangesAndNames) {
+  const Spec s = parse_spec(R"(
+scene = "base.toml"
+set = { "run.duration" = 0.5 }
+[[axis]]
+key = "material.0.friction"
+name = "mu"
+values = [0.03, 0.8]
+[[axis]]
+key = "sieve.motion.vn2"
+range = { from = 0, to = 3, step = 1 }
+[[axis]]
+key = "sieve.motion.alpha"
+range = { from = 0.25, to = 1.0, count = 4 }
+[[axis]]
+key = "neighbor.rule"
+values = ["safe", "thesis"]
+)", "/x/s.toml", "/x");
+  EXPECT_EQ(s.scene, "/x/base.toml");
+  EXPECT_EQ(s.name, "s");
+  ASSERT_EQ(s.axes.size(), 4u);
+  EXPECT_EQ(s.axes[1].name, "vn2");
+  ASSERT_EQ(s.axes[1].values.size(), 4u);
+  EXPECT_EQ(s.axes[1].values[3].toml, "3");  // integer range stays integer
+  ASSERT_EQ(s.axes[2].values.size(), 4u);
+  EXPECT_EQ(s.axes[2].values[1].toml, "0.5");
+  EXPECT_EQ(s.axes[2].values[3].toml, "1.0");
+  EXPECT_EQ(s.axes[3].values[1].toml, "\"thesis\"");
+  EXPECT_EQ(s.axes[3].values[1].label, "thesis");
+
+  const auto cases = expand(s);
+  ASSERT_EQ(cases.size(), 2u * 4 * 4 * 2);
+  EXPECT_EQ(cases[0].name, "mu-0.03_vn2-0_alpha-0.25_rule-safe");
+  EXPECT_EQ(cases[1].name, "mu-0.03_vn2-0_alpha-0.25_rule-thesis");  // last axis fastest
+  EXPECT_EQ(cases.back().name, "mu-0.8_vn2-3_alpha-1.0_rule-thesis");
+  ASSERT_EQ(cases[1].sets.size(), 5u);
+  EXPECT_EQ(cases[1].sets[0], "run.duration=0.5");
+  EXPECT_EQ(cases[1].sets[1], "material.0.friction=0.03");
+  EXPECT_EQ(cases[1].sets[4], "neighbor.rule=\"thesis\"");
+  EXPECT_EQ(cases[1].packing, -1);
+}
+
+TEST(SweepSpec, ZipAxesVaryTogetherAndPoursAreShared) {
+  const Spec s = parse_spec(R"(
+scene = "/abs/base.toml"
+[[axis]]
+key = "material.0.friction"
+name = "mu"
+values = [0.03, 0.8]
+[[axis]]
+key = "integrator.steps_per_collision"
+name = "n"
+values = [10, 20, 40]
+zip = "dt"
+[[axis]]
+key = "output.interval"
+values = [0.01, 0.02, 0.04]
+zip = "dt"
+[pour]
+by = ["mu"]
+set = { "pour.seed" = 7 }
+)", "s.toml", "/elsewhere");
+  EXPECT_EQ(s.scene, "/abs/base.toml");
+  std::vector<PourJob> pours;
+  const auto cases = expand(s, &pours);
+  ASSERT_EQ(cases.size(), 6u);
+  EXPECT_EQ(cases[2].name, "mu-0.03_n-40_interval-0.04");
+  ASSERT_EQ(pours.size(), 2u);
+  EXPECT_EQ(pours[0].name, "mu-0.03");
+  EXPECT_EQ(pours[1].name, "mu-0.8");
+  EXPECT_EQ(pours[1].sets.back(), "pour.seed=7");
+  EXPECT_EQ(pours[1].sets.front(), "material.0.friction=0.8");
+  EXPECT_EQ(cases[0].packing, 0);
+  EXPECT_EQ(cases[5].packing, 1);
+  EXPECT_EQ(cases[5].packing_name, "mu-0.8");
+}
+
+TEST(SweepSpec, RefusesMistakes) {
+  auto parse = [](const std::string& t) { return parse_spec("scene = \"b.toml\"\n" + t, "s.toml", "/"); };
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\n"), std::invalid_argument);                          // no values
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\nrange = {from=0, to=1, step=1}\n"), std::invalid_argument);
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalue = [1]\n"), std::invalid_argument);           // unknown key
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1, 2]\nzip = \"z\"\n[[axis]]\nkey = \"b\"\nvalues = [1]\nzip = \"z\"\n"),
+               std::invalid_argument);                                                           // zip lengths
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nrange = {from=0, to=1, step=-1}\n"), std::invalid_argument);
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\n[pour]\nby = [\"nope\"]\n"), std::invalid_argument);
+  EXPECT_THROW(parse_spec("name = \"x\"\n", "s.toml", "/"), std::invalid_argument);              // no scene
+  EXPECT_THROW(parse("axes = 1\n"), std::invalid_argument);
+}
+
+TEST(SweepSpec, NumbersRoundTripAsTomlFloats) {
+  EXPECT_EQ(format_number(3.0), "3.0");
+  EXPECT_EQ(format_number(0.0108), "0.0108");
+  EXPECT_EQ(format_number(1.77e-6), "1.77e-06");
+  // 0.1 + 2·0.1 would print 0.30000000000000004 without the 12-digit rounding of ranges.
+  const Spec s = parse_spec("scene = \"b\"\n[[axis]]\nkey = \"a\"\nrange = {from = 0.1, to = 0.3, step = 0.1}\n", "s", "/");
+  ASSERT_EQ(s.axes[0].values.size(), 3u);
+  EXPECT_EQ(s.axes[0].values[2].toml, "0.3");
+}
+
+TEST(SweepAnalysis, LinearRegionRateIsTheSlopeUntilTheHoldUpHalves) {
+  // m = 20 − 10 t until t = 1.5, then flat at 5: m reaches 10 = m(0)/2 at t = 1; the run's own drop is
+  // 15, half of it (m = 12.5) reached at t = 0.75.
+  std::vector<double> t, m;
+  for (int i = 0; i <= 200; ++i) {
+    t.push_back(0.01 * i);
+    m.push_back(t.back() < 1.5 ? 20 - 10 * t.back() : 5);
+  }
+  const FlowFit f = linear_region_rate(t, m);
+  EXPECT_NEAR(f.rate, 10.0, 1e-9);
+  EXPECT_DOUBLE_EQ(f.t0, 0.0);
+  EXPECT_NEAR(f.t1, 1.0, 1e-12);
+  EXPECT_EQ(f.samples, 101);
+  const FlowFit h = half_drop_rate(t, m);
+  EXPECT_NEAR(h.rate, 10.0, 1e-9);
+  EXPECT_NEAR(h.t1, 0.75, 1e-12);
+  EXPECT_EQ(h.samples, 76);
+  EXPECT_NEAR(time_to_fraction(t, m, 0.5), 1.0, 1e-9);
+  EXPECT_NEAR(time_to_fraction(t, m, 0.75), 0.5, 1e-9);
+  EXPECT_TRUE(std::isnan(time_to_fraction(t, m, 0.2)));
+  // A short run that never halves: the slope over the whole run.
+  const FlowFit s = linear_region_rate({0, 1, 2, 3}, {20, 19, 18, 17});
+  EXPECT_NEAR(s.rate, 1.0, 1e-12);
+  EXPECT_EQ(s.samples, 4);
+  // No drop: rate 0 over the whole series; one sample: NaN.
+  const FlowFit z = linear_region_rate({0, 1, 2}, {5, 5, 5});
+  EXPECT_EQ(z.rate, 0.0);
+  EXPECT_EQ(z.samples, 3);
+  EXPECT_TRUE(std::isnan(linear_region_rate({0}, {5}).rate));
+}
+
+TEST(SweepAnalysis, ReadsACaseAndWritesTheIndex) {
+  const std::string out = temp_dir("index");
+  const std::string dir = out + "/cases/a";
+  fs::create_directories(dir);
+  {
+    std::ofstream s(dir + "/summary.json");
+    s << "{\n  \"wall_seconds\": 12.5,\n  \"mass_holdup_start\": 20,\n  \"mass_holdup_end\": 8,\n  \"dt\": 5e-06,\n"
+         "  \"interrupted\": \"no\"\n}\n";
+    std::ofstream c(dir + "/series.csv");
+    c << "time [s],mass_holdup [1],mass_on_sieve [kg],mass_holdup_remaining [1]\n";
+    for (int i = 0; i <= 10; ++i) c << 0.1 * i << "," << 20 - 12 * 0.1 * i << "," << 2 * (20 - 12 * 0.1 * i) << "," << 20 - 12 * 0.1 * i << "\n";
+  }
+  EXPECT_TRUE(case_complete(dir));
+  EXPECT_FALSE(case_complete(out + "/cases/b"));
+  const CaseResult r = analyse_case(dir);
+  EXPECT_EQ(r.status, "complete");
+  EXPECT_DOUBLE_EQ(r.wall_seconds, 12.5);
+  EXPECT_NEAR(r.flow.rate, 12.0, 1e-9);
+  EXPECT_NEAR(r.flow_kg_s, 24.0, 1e-9);
+  EXPECT_NEAR(r.t_half, 10.0 / 12.0, 1e-9);
+  EXPECT_EQ(analyse_case(out + "/cases/b").status, "missing");
+
+  Spec s = parse_spec("scene = \"b\"\n[[axis]]\nkey = \"x.y\"\nvalues = [\"a\", \"b\"]\n", "s", "/");
+  const auto cases = expand(s);
+  write_index(out, s, cases, {r, analyse_case(out + "/cases/b")});
+  const std::string csv = slurp(out + "/index.csv");
+  EXPECT_NE(csv.find("index [1],name,status,y,packing,holdup_start [1]"), std::string::npos);
+  EXPECT_NE(csv.find("0,y-a,complete,\"\"\"a\"\"\""), std::string::npos);
+  EXPECT_NE(csv.find("1,y-b,missing"), std::string::npos);
+  const hid_t f = H5Fopen((out + "/index.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t d = H5Dopen2(f, "cases/flow_rate", H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  double v[2];
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+  EXPECT_NEAR(v[0], 12.0, 1e-9);
+  EXPECT_TRUE(std::isnan(v[1]));
+  H5Dclose(d);
+  H5Fclose(f);
+  fs::remove_all(out);
+}
+
+TEST(SweepProcesses, RunsAtMostJobsAtATimeAndReportsExitCodes) {
+  const std::string out = temp_dir("procs");
+  std::vector<std::vector<std::string>> cmds;
+  std::vector<std::string> logs;
+  for (int i = 0; i < 5; ++i) {
+    cmds.push_back({"/bin/sh", "-c", "echo $$ > " + out + "/" + std::to_string(i) + ".pid; sleep 0.1; exit " + std::to_string(i)});
+    logs.push_back(out + "/" + std::to_string(i) + ".log");
+  }
+  cmds.push_back({"/nonexistent/program"});
+  logs.push_back(out + "/x.log");
+  int calls = 0;
+  const auto codes = run_processes(cmds, logs, 2, [&](std::size_t, int) { ++calls; });
+  ASSERT_EQ(codes.size(), 6u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(codes[i], i);
+  EXPECT_EQ(codes[5], 127);
+  EXPECT_EQ(calls, 6);
+  fs::remove_all(out);
+}
+
+TEST(SweepCommand, TwoCaseSweepRunsAndResumes) {
+  const std::string bin = SIEVEDEM_BINARY;
+  if (std::system(("\"" + bin + "\" sweep --help > /dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << "this sievedem has no `sweep` subcommand registered yet";
+  const std::string out = temp_dir("cli");
+  const std::string sweep = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/sweeps/ci-two-case.toml";
+  const std::string cmd = "\"" + bin + "\" sweep \"" + sweep + "\" -j 2 -o \"" + out + "\" > \"" + out + "/log\" 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out + "/log");
+  const std::string csv = slurp(out + "/index.csv");
+  EXPECT_NE(csv.find("vn2-1.0,complete"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("vn2-3.0,complete"), std::string::npos) << csv;
+  // A killed sweep resumes: remove one case's summary, run again, only that case reruns.
+  fs::remove(out + "/cases/vn2-3.0/summary.json");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out + "/log");
+  const std::string log = slurp(out + "/log");
+  EXPECT_NE(log.find("1 case(s) already complete, skipped"), std::string::npos) << log;
+  EXPECT_NE(log.find("vn2-3.0: done"), std::string::npos) << log;
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace sievedem::sweep

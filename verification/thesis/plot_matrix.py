@@ -1,0 +1,150 @@
+#!/usr/bin/python3
+"""Hold-up curves of the thesis matrix (Cases 2-5) grouped as Figures A3.3-A3.8, and a flow-rate table.
+
+    plot_matrix.py SWEEP_DIR [-o FIG_DIR] [--sievedem BIN]
+
+SWEEP_DIR is the output of `sievedem sweep scenes/thesis-matrix.toml`. Writes FIG_DIR/A3.<k>.png (one
+PNG per figure group, one panel per thesis sub-figure), FIG_DIR/matrix_flow_rates.md (flow rate of the
+hold-up falling to half, or over the whole run, -dm_t/dt in 1/s, per case) and, for the mu = 0.8, Vn^2 = 3 cases (Case 5,
+Figures A3.9-A3.13), the Richman-Wang comparison through `sievedem compare` when that command exists.
+"""
+import argparse
+import math
+import os
+import subprocess
+import sys
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from thesis_common import read_index, read_series, find_sievedem  # noqa: E402
+
+SIGMA = 0.01
+S2S = [0.0104, 0.0108, 0.0112]
+ALPHAS = [0.25, 0.5, 1.0]
+VN2S = [0.0, 1.0, 2.0, 3.0]
+MUS = [0.03, 0.8]
+
+
+def close(a, b):
+    return abs(a - b) < 1e-9 * max(1.0, abs(a), abs(b))
+
+
+def pick(rows, **kw):
+    out = [r for r in rows if all(close(r[k], v) for k, v in kw.items())]
+    return out[0] if out else None
+
+
+def label_of(key, v):
+    return {"S2": f"S2 = {v / SIGMA:.2f} σ", "alpha": f"α = {v:g}", "vn2": f"Vn² = {v:g}", "mu": f"μ = {v:g}"}[key]
+
+
+# Each group: (figure id, title, panels); a panel: (sub-title, fixed parameters, varied key, values).
+def groups():
+    g = []
+    for mu, fig in ((0.03, "A3.3"), (0.8, "A3.4")):
+        g.append((fig, f"Effect of the aperture S2 (μ = {mu}, α = 1)",
+                  [(f"({'abcd'[i]}) Vn² = {v:g}", dict(mu=mu, alpha=1.0, vn2=v), "S2", S2S) for i, v in enumerate(VN2S)]))
+    g.append(("A3.4e-h", "Smooth vs rough (α = 1, S2 = 1.08 σ)",
+              [(f"({'efgh'[i]}) Vn² = {v:g}", dict(alpha=1.0, S2=0.0108, vn2=v), "mu", MUS) for i, v in enumerate(VN2S)]))
+    for mu, fig in ((0.03, "A3.5"), (0.8, "A3.6")):
+        g.append((fig, f"Effect of the velocity intensity α (μ = {mu}, S2 = 1.08 σ)",
+                  [(f"({'abcd'[i]}) Vn² = {v:g}", dict(mu=mu, S2=0.0108, vn2=v), "alpha", ALPHAS) for i, v in enumerate(VN2S)]))
+    for mu, fig in ((0.03, "A3.7"), (0.8, "A3.8")):
+        panels = [(f"({'abc'[i]}) α = 1, S2 = {s / SIGMA:.2f} σ", dict(mu=mu, alpha=1.0, S2=s), "vn2", VN2S) for i, s in enumerate(S2S)]
+        panels += [("(d) α = 0.5, S2 = 1.08 σ", dict(mu=mu, alpha=0.5, S2=0.0108), "vn2", VN2S),
+                   ("(e) α = 0.25, S2 = 1.08 σ", dict(mu=mu, alpha=0.25, S2=0.0108), "vn2", VN2S)]
+        g.append((fig, f"Effect of the boundary motion Vn² (μ = {mu})", panels))
+    return g
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("sweep_dir")
+    ap.add_argument("-o", "--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "figures"))
+    ap.add_argument("--sievedem", default=None)
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    rows = read_index(a.sweep_dir)
+    cases = os.path.join(a.sweep_dir, "cases")
+    duration = max((r["simulated_seconds"] for r in rows if math.isfinite(r["simulated_seconds"])), default=math.nan)
+
+    for fig_id, title, panels in groups():
+        n = len(panels)
+        cols = 3 if n > 4 else 2
+        nrows = (n + cols - 1) // cols
+        fig, axs = plt.subplots(nrows, cols, figsize=(5 * cols, 3.6 * nrows), squeeze=False)
+        for k, (sub, fixed, key, values) in enumerate(panels):
+            ax = axs[k // cols][k % cols]
+            for v in values:
+                r = pick(rows, **fixed, **{key: v})
+                if not r:
+                    continue
+                t, _, m = read_series(os.path.join(cases, r["name"]))
+                if t:
+                    ax.plot(t, m, label=f"{label_of(key, v)}: q = {r['flow_rate']:.2f}/s")
+            ax.set_title(sub, fontsize=10)
+            ax.set_xlabel("t [s]")
+            ax.set_ylabel("mass hold-up m_t")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+        for k in range(n, nrows * cols):
+            axs[k // cols][k % cols].axis("off")
+        fig.suptitle(f"Figure {fig_id}: {title} — sievedem, {duration:.2g} s of shaking per case", fontsize=11)
+        fig.tight_layout()
+        p = os.path.join(a.out, f"{fig_id}.png")
+        fig.savefig(p, dpi=80)
+        plt.close(fig)
+        print("wrote", p)
+
+    # Flow-rate table: rows (mu, S2, alpha), columns Vn^2.
+    lines = [f"Flow rate q = −dm_t/dt [1/s] from t = 0 until the hold-up halves, else over the whole run ({duration:.2g} s of shaking per case; "
+             "t½ in brackets where the hold-up halved)\n",
+             "| μ | S2/σ | α | " + " | ".join(f"Vn² = {v:g}" for v in VN2S) + " |",
+             "|---|---|---|" + "---|" * len(VN2S)]
+    for mu in MUS:
+        for s in S2S:
+            for al in ALPHAS:
+                cells = []
+                for v in VN2S:
+                    r = pick(rows, mu=mu, S2=s, alpha=al, vn2=v)
+                    if not r or r["status"] != "complete":
+                        cells.append("—")
+                        continue
+                    c = f"{r['flow_rate']:.2f}"
+                    if math.isfinite(r["t_half"]):
+                        c += f" ({r['t_half']:.2f} s)"
+                    cells.append(c)
+                lines.append(f"| {mu:g} | {s / SIGMA:.2f} | {al:g} | " + " | ".join(cells) + " |")
+    p = os.path.join(a.out, "matrix_flow_rates.md")
+    with open(p, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("wrote", p)
+
+    # Case 5: the Richman-Wang curve through `sievedem compare` (another subcommand), when present.
+    bin_ = find_sievedem(a.sievedem)
+    note = ""
+    helptext = subprocess.run([bin_, "--help"], capture_output=True, text=True).stdout if bin_ else ""
+    has_compare = any(line.split()[:1] == ["compare"] for line in helptext.splitlines())
+    if not has_compare:
+        note = "`sievedem compare` is not available in this build: the Case 5 Richman–Wang comparison was skipped."
+    else:
+        for r in rows:
+            if close(r["mu"], 0.8) and close(r["vn2"], 3.0) and r["status"] == "complete":
+                d = os.path.join(cases, r["name"])
+                res = subprocess.run([bin_, "compare", d, "-o", os.path.join(a.out, "case5", r["name"])],
+                                     capture_output=True, text=True)
+                if res.returncode != 0:
+                    note = f"`sievedem compare` failed on {r['name']}: {res.stderr.strip()[:300]}"
+                    break
+        else:
+            note = f"Case 5 comparisons written under {os.path.join(a.out, 'case5')}."
+    with open(os.path.join(a.out, "case5_note.txt"), "w") as f:
+        f.write(note + "\n")
+    print(note)
+
+
+if __name__ == "__main__":
+    main()
