@@ -7,6 +7,7 @@ namespace sievedem::cli {
 void register_run_commands(CLI::App& app);    // run, info (run_command.cpp)
 void register_theory_command(CLI::App& app);  // theory ... (theory_command.cpp)
 void register_compare_command(CLI::App& app); // compare (compare_command.cpp)
+void register_sweep_command(CLI::App& app);   // sweep (sweep_command.cpp)
 
 // Exit codes: 0 success, 1 run-time failure (I/O, numerical fault), 2 bad input.
 constexpr int kExitFailure = 1;

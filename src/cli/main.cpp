@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   sievedem::cli::register_run_commands(app);
   sievedem::cli::register_theory_command(app);
   sievedem::cli::register_compare_command(app);
+  sievedem::cli::register_sweep_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -134,7 +134,7 @@ def main():
         for r in rows:
             if close(r["mu"], 0.8) and close(r["vn2"], 3.0) and r["status"] == "complete":
                 d = os.path.join(cases, r["name"])
-                res = subprocess.run([bin_, "compare", d, "-o", os.path.join(a.out, "case5", r["name"])],
+                res = subprocess.run([bin_, "compare", os.path.join(d, "run.h5"), "-o", os.path.join(a.out, "case5", r["name"])],
                                      capture_output=True, text=True)
                 if res.returncode != 0:
                     note = f"`sievedem compare` failed on {r['name']}: {res.stderr.strip()[:300]}"
