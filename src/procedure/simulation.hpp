@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "integrate/dynamics.hpp"
 #include "integrate/fixed_step.hpp"
@@ -14,17 +15,49 @@
 
 namespace sievedem {
 
-// A numerical blow-up: stops the run; never written out as data.
-class NumericalFault : public std::runtime_error {
- public:
-  NumericalFault(const std::string& what, double t, long step)
-      : std::runtime_error(what), time(t), step(step) {}
-  double time;
-  long step;
+// The particles and state a numerical fault left, for the diagnostic snapshot.
+struct FaultSnapshot {
+  Particles particles;
+  State state;
 };
 
+// A numerical blow-up: stops the run; never written out as data (the run loop writes the snapshot
+// beside the last good checkpoint, as a diagnostic).
+class NumericalFault : public std::runtime_error {
+ public:
+  enum class Kind { non_finite, overlap, energy_growth, left_box };
+  NumericalFault(const std::string& what, double t, long step)
+      : std::runtime_error(what), time(t), step(step) {}
+  NumericalFault(Kind kind, const std::string& what, double t, long step, std::vector<int64_t> ids,
+                 std::shared_ptr<const FaultSnapshot> snapshot)
+      : std::runtime_error(what), time(t), step(step), kind(kind), ids(std::move(ids)),
+        snapshot(std::move(snapshot)) {}
+  double time;
+  long step;
+  Kind kind = Kind::non_finite;
+  std::vector<int64_t> ids;                        // the particles it names
+  std::shared_ptr<const FaultSnapshot> snapshot;  // the state after the failed step (may be null)
+};
+
+// What stops a run (checked after every step):
+// - a non-finite position, velocity or angular velocity;
+// - an overlap beyond max_overlap_ratio of the smaller diameter (dt too large or spheres too soft);
+// - a centre outside the box on an axis the box bounds and does not wrap (never the sieve's y axis,
+//   where passing through the mesh is the point), when check_bounds;
+// - total energy E = E_kin + E_rot + E_elastic − Σ m g·x rising more than max_energy_rise·E_scale above
+//   its lowest value since the start of the run_until call (or the last removal), when nothing does work
+//   on the particles: no wall or mesh moves, the normal law is not the energy-adding thesis reset, gravity
+//   has no periodic component, and the integrator is a fixed step (CVODE's error control bounds its own
+//   energy error). E_scale = E_kin + E_rot + E_elastic + Σ m |g| d after the first step: the energy in
+//   motion plus that which lifts every sphere by its diameter. The bound 1 (energy may not double) sits
+//   above the transient error of a stable symplectic step, which peaks within one contact at about
+//   ω·dt·E (symplectic Euler's staggered energy) or (ω·dt)²/4·E (velocity Verlet): measured on the
+//   two-sphere scene at n = 3, 0.66 and 0.22; on the thesis bed at rest at n = 3, 0.016; an unstable
+//   step grows E geometrically and crosses it within a few steps. 0 turns the check off.
 struct WatchdogSettings {
   double max_overlap_ratio = 0.1;  // overlap / smaller diameter beyond which a run stops
+  double max_energy_rise = 1.0;    // of E_scale; 0 = no energy check
+  bool check_bounds = true;        // centres inside the box's bounded, non-periodic axes
 };
 
 class Simulation;
@@ -77,12 +110,18 @@ class Simulation {
   std::vector<Passed> take_passages() const { return std::move(passages_); }
 
  private:
-  void check(const EvaluationStats& stats) const;
+  void check(const EvaluationStats& stats);
+  [[noreturn]] void fault(NumericalFault::Kind kind, const std::string& what, std::vector<int64_t> ids) const;
+  double energy(const EvaluationStats& stats, double* scale) const;
   Scene scene_;
   State state_;
   std::unique_ptr<Dynamics> dyn_;
   std::unique_ptr<TimeIntegrator> integrator_;
   WatchdogSettings watchdog_;
+  bool work_free_ = false;          // the energy check applies (see WatchdogSettings)
+  std::vector<int> bounded_axes_;   // axes the box bounds without wrapping (not the sieve's y)
+  bool energy_fresh_ = true;        // the next check starts a new energy baseline
+  double energy_min_ = 0, energy_scale_ = 0;
   double t_ = 0;
   double wall_ = 0;
   mutable std::vector<Passed> passages_;
