@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "diagnose/sieve_monitor.hpp"
 #include "io/checkpoint.hpp"
@@ -160,7 +162,9 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
 
 }  // namespace
 
-RunReport run_scene(const Scene& scene_in, const RunOptions& opt) {
+namespace {
+
+RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
   Scene sc = scene_in;
   RunReport rep;
   const std::string dir = opt.output_dir;
@@ -195,7 +199,7 @@ RunReport run_scene(const Scene& scene_in, const RunOptions& opt) {
   return shake(sim, mon, sc, opt, do_pour ? "pour_and_shake" : "shake", rep);
 }
 
-RunReport restart_run(const std::string& path, const RunOptions& opt) {
+RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   const io::Checkpoint c = io::read_checkpoint(path);
   const Scene sc = scene_from_checkpoint(c, path, opt.restart_sets);
   if (opt.prepare_output) opt.prepare_output();
@@ -207,6 +211,42 @@ RunReport restart_run(const std::string& path, const RunOptions& opt) {
   RunReport rep;
   rep.text = fmt::format("restart: from {} at t = {:.6g} s\n", path, sim.time());
   return shake(sim, mon, sc, opt, "restart", rep);
+}
+
+// A numerical fault stops the run: the state it reached goes to DIR/fault-snapshot.csv (a packing
+// file, `sievedem shake --from` reads it; its first line is the fault), beside the last good
+// DIR/checkpoint.h5, which stays as it was; the fault is rethrown naming both.
+template <class Run>
+RunReport with_fault_snapshot(const std::string& dir, Run run) {
+  try {
+    return run();
+  } catch (const NumericalFault& f) {
+    std::string snapshot = "no snapshot";
+    if (f.snapshot && std::filesystem::is_directory(dir)) {
+      const std::string path = dir + "/fault-snapshot.csv";
+      write_final_csv(path, f.snapshot->particles, f.snapshot->state);
+      std::ifstream in(path);
+      std::stringstream rows;
+      rows << in.rdbuf();
+      write_file_atomically(path, fmt::format("# fault: {}\n{}", f.what(), rows.str()));
+      snapshot = "state at the fault in " + path;
+    }
+    const std::string ck = dir + "/checkpoint.h5";
+    throw NumericalFault(f.kind,
+                         fmt::format("{} [{}; {}]", f.what(), snapshot,
+                                     std::filesystem::exists(ck) ? "last good checkpoint " + ck : "no checkpoint yet"),
+                         f.time, f.step, f.ids, f.snapshot);
+  }
+}
+
+}  // namespace
+
+RunReport run_scene(const Scene& scene, const RunOptions& opt) {
+  return with_fault_snapshot(opt.output_dir, [&] { return run_scene_steps(scene, opt); });
+}
+
+RunReport restart_run(const std::string& path, const RunOptions& opt) {
+  return with_fault_snapshot(opt.output_dir, [&] { return restart_run_steps(path, opt); });
 }
 
 }  // namespace sievedem
