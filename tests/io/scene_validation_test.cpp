@@ -254,7 +254,7 @@ const std::vector<Case>& cases() {
       {"particles", "wall", Kind::range, "[[wall]]", "normal", "[0.0, 0.0, 0.0]", "wall[0].normal", "zero vector"},
       {"particles", "wall", Kind::type, "[[wall]]", "material", "2", "wall[0].material", kNotString},
       {"particles", "wall", Kind::range, "[[wall]]", "material", "\"none\"", "wall[0].material", "is not a [[material]] name"},
-      {"particles", "wall", Kind::type, "", "wall", "[{ point = [0.0, 0.0, 0.0], normal = [0.0, 1.0, 0.0], motion = 5 }]", "wall[0].motion", "is not a table", {}, "[[wall]]", 0},
+      {"particles", "wall", Kind::type, "[[wall]]", "motion", "5", "wall[0].motion", "is not a table", {}, "[wall.motion]"},
       {"particles", "wall", Kind::unknown, "[[wall]]", "normale", "[0.0, 1.0, 0.0]", "wall[0].normale", "did you mean 'normal'", {{"[[wall]]", "normal", nullptr}}},
       {"particles", "motion", Kind::type, "[wall.motion]", "velocity_amplitude", "1.0", "wall[0].motion.velocity_amplitude", kVec},
       {"particles", "motion", Kind::range, "[wall.motion]", "velocity_amplitude", "[0.0, 200.0, 0.0]", "wall[0].motion.velocity_amplitude", "-100 <= value <= 100 (m/s)"},
