@@ -1,15 +1,27 @@
 #include "integrate/make_integrator.hpp"
 
+#include "integrate/cvode.hpp"
 #include "integrate/fixed_step.hpp"
 
 namespace sievedem {
 
 std::unique_ptr<TimeIntegrator> make_integrator(const Scene& scene, Dynamics& dyn, State& s) {
-  (void)dyn;
+  (void)dyn;  // both integrators take the force evaluation and the state at each advance()
   (void)s;
-  if (scene.integrator.kind == IntegratorKind::fixed)
-    return std::make_unique<FixedStep>(scene.integrator.scheme, scene.integrator.dt);
-  throw SceneError(scene.path, 0, "integrator.kind", "\"cvode\"", "\"fixed\" (CVODE is not built yet)");
+  const IntegratorSettings& ig = scene.integrator;
+  if (ig.kind == IntegratorKind::fixed) return std::make_unique<FixedStep>(ig.scheme, ig.dt);
+  // The roots of cvode.hpp are those of the Walton laws; the peers' laws have none written yet.
+  for (const ContactLaw& law : scene.model.laws)
+    if (!cvode_supports(law))
+      throw SceneError(scene.path, 0, "integrator.kind", "\"cvode\" with a hooke/hertz normal or history/mindlin tangential law",
+                       "normal_model walton or walton_thesis_reset, tangential walton_braun or none, or kind = \"fixed\"");
+  CvodeSettings cs;
+  cs.method = ig.method == CvodeMethod::bdf ? Multistep::bdf : Multistep::adams;
+  cs.rtol = ig.rtol;
+  cs.atol = ig.atol;
+  cs.max_step = ig.max_step;
+  cs.events = ig.events;
+  return std::make_unique<CvodeIntegrator>(cs);
 }
 
 }  // namespace sievedem

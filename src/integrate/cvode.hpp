@@ -1,0 +1,133 @@
+// SUNDIALS CVODE (6.x, SUNContext API) on the same state vector and the same contact laws as the
+// fixed-step schemes, with the switches of the piecewise force law as CVODE roots.
+//
+// ODE state  z = [positions 3N | velocities 3N | angular velocities 3N | tangential forces 3P]:
+// the first 9N entries are State::data(); P contact slots (a pool of fixed capacity, grown by
+// doubling) hold the tangential force of each touching frictional contact, dF/dt as in
+// cvode_contact.hpp. Slots are handed out when a contact starts and returned when it ends; a
+// change of slots, of the neighbour list, or of N re-initialises CVODE (CVodeReInit, or a new
+// CVODE memory when the pool has to grow).
+//
+// With events (`[integrator] events = true`) every candidate contact (neighbour-list pair, bump
+// pair, particle × plane wall) has a frozen mode and five root functions, each positive while the
+// mode holds, reported only when it decreases through zero (CVodeSetRootDirection −1):
+//   g0  separated: −α (contact starts);  touching: α (contact ends, history cleared)
+//   g1  loading: α̇ (end of loading: α_max := α);  unloading: α_max − α (reloading past α_max)
+//   g2  unloading: α − α0 (the unloading force reaches zero);  released: α0 − α (recompression)
+//   g3  stick: μN − |F| (gross sliding starts);  slide: m = F̂·(−K_t v_t) − μṄ (sliding ends)
+//   g4  v_t·ŝ_ref (the slip reverses: T* := T, thesis eq. 2-2-5); ŝ_ref is the slip direction at
+//       the start of the current step (in one dimension: v_t passing through zero)
+// The right-hand side is a pure function of (t, z) and the frozen modes. At a root the modes and
+// histories change, the stored forces are edited (a new slot starts at zero, a released contact's
+// force is zero), the histories are written back into Dynamics (same keys), and CVodeReInit
+// restarts the method (at order 1). A root function that is within its noise level ε of zero after
+// a switch is masked (returns +1) until it has moved away by ε; if it is found below −ε at a step
+// end the switch is made there ("late event", counted). ε is the error-weight scale of its kind.
+//
+// Without events (`events = false`) CVODE integrates across the kinks: the RHS decides the mode
+// from the state — walton_normal(α, α_max) with α_max the history of the last accepted step, and
+// stick/slide from the stored force against μN — and changes no history. After each accepted
+// step the histories are updated from the state at its end (α_max := walton_normal's, cleared on
+// separation; slip reversal from the sign of v_t·ŝ_ref, then CVodeReInit as the RHS jumps; a new
+// touching frictional contact gets a slot and CVodeReInit; a released contact's stored force is
+// zeroed, μN = 0, also with CVodeReInit). A contact that starts inside a step has
+// no tangential force until the end of that step, and a peak of α between two step ends is lost.
+//
+// The tangential law is used with K_t = K0·max(1 − (T − T*)/(μN − T*), δ)^(1/3), δ = rtol: the cube
+// root is not Lipschitz at the Coulomb cap and the force hugs a growing cap there; see
+// cvode_contact.hpp for why and for the size of the change (below δ·(μN − T*)).
+//
+// Step caps (both modes), through CVodeSetStopTime before each step:
+//  - no contact may begin and end inside one step (CVODE sees only sign changes, and free flight
+//    is a polynomial it integrates exactly in huge steps): for each separated candidate, the time
+//    τ to close its gap at the current approach speed and acceleration (from CVodeGetDky); the step
+//    ends by t + max(τ/2, t_c/8), t_c that pair's Walton contact time;
+//  - the neighbour list must stay valid inside a step: no particle may use more than half of what
+//    is left of skin/2 since the last build; the list is rebuilt (Dynamics::rebuild_neighbors) once
+//    a particle has moved 0.8·skin/2, besides Dynamics::maintain_neighbors after every step. A
+//    rebuild that changes neither the candidates nor any position (no periodic wrap) does not
+//    restart CVODE.
+// BDF re-evaluates its difference-quotient Jacobian at least every 5 steps (CVODE's default 51
+// let the modified Newton iteration accept wrong solutions near the Coulomb cap).
+//
+// Error weights (CVodeWFtolerances): w_i = 1/(rtol·m_i + atol·s_i), s_i the natural scale of the
+// component and m_i its magnitude, except for positions, whose size is meaningless (an arbitrary
+// origin): there m_i = s_i. Scales: length L = 1e-3 × the smallest diameter (the overlap scale),
+// velocity V = L·√(K1/m*) (the impact speed that gives an overlap L), angular velocity V/R_min,
+// force K1·L. So atol is dimensionless (a fraction of the natural scales), and positions, hence
+// overlaps, are accurate to (rtol + atol)·L whatever their distance from the origin.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "integrate/cvode_contact.hpp"
+#include "integrate/time_integrator.hpp"
+
+namespace sievedem {
+
+enum class Multistep { adams, bdf };
+
+struct CvodeSettings {
+  Multistep method = Multistep::adams;  // adams: fixed-point iteration; bdf: Newton + dense LU
+  double rtol = 1e-6;
+  double atol = 1e-9;    // dimensionless, relative to the natural scales (above)
+  double max_step = 0;   // s; 0 = none
+  bool events = true;
+};
+
+// Cost and event accounting beyond IntegratorCounters (cumulative over re-initialisations).
+struct CvodeCounters {
+  long rhs_evaluations = 0;         // CVODE's own calls (also in IntegratorCounters::force_evaluations)
+  long jacobian_rhs_evaluations = 0;// difference-quotient Jacobian columns (also there)
+  long root_evaluations = 0;        // root-function evaluations (each costs about one RHS)
+  long nonlinear_iterations = 0;
+  long late_events = 0;             // switches made at a step end (masked or grazing roots)
+  long capped_steps = 0;            // steps shortened by the approach cap
+  long pool_resizes = 0;            // new CVODE memory for a larger slot pool (or a new N)
+  long history_reinits = 0;         // events = false: re-initialisations after a history change
+  double wall_seconds = 0;          // inside advance()
+};
+
+// One switch, for tests and verification (kept when event logging is on).
+struct CvodeEvent {
+  double t;
+  ContactEvent contact;
+  int root;             // 0..4 as above; −1 for the initial classification
+  NormalBranch from, to;
+  bool sliding;
+  bool late;
+};
+
+// Whether the integrator has the switching roots of a law: the Walton normal laws with the
+// Walton–Braun tangential law or none.
+bool cvode_supports(const ContactLaw& law);
+
+class CvodeIntegrator : public TimeIntegrator {
+ public:
+  explicit CvodeIntegrator(CvodeSettings settings);
+  ~CvodeIntegrator() override;
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  // One CVODE step (CV_ONE_STEP) toward t_stop, never beyond it; it takes further steps in the
+  // same call only to land on t_stop when less than 0.6 of the last step would remain.
+  void advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override;
+  const IntegratorCounters& counters() const override;
+  std::string name() const override;  // cvode_adams | cvode_bdf, "_noevents" without events
+  // The removal has already happened in Dynamics and State; the next advance() rebuilds the
+  // CVODE problem (modes and tangential forces are carried by contact key).
+  void on_particle_removed(std::size_t k) override;
+  double step_size() const override;  // the last step's length (s)
+
+  const CvodeSettings& settings() const;
+  const CvodeCounters& cvode_counters() const;
+  void log_events(bool on);
+  const std::vector<CvodeEvent>& events() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sievedem

@@ -1,0 +1,105 @@
+#include "integrate/cvode_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sievedem {
+
+const char* to_string(NormalBranch b) {
+  switch (b) {
+    case NormalBranch::separated: return "separated";
+    case NormalBranch::loading: return "loading";
+    case NormalBranch::unloading: return "unloading";
+    case NormalBranch::released: return "released";
+  }
+  return "?";
+}
+
+double branch_force(const WaltonNormalLaw& law, NormalBranch b, double alpha, double alpha_max) {
+  switch (b) {
+    case NormalBranch::loading: return law.k1 * alpha;                                        // F1
+    case NormalBranch::unloading: return law.k2 * (alpha - residual_overlap(law, alpha_max));  // F2
+    default: return 0.0;
+  }
+}
+
+double branch_stiffness(const WaltonNormalLaw& law, NormalBranch b) {
+  switch (b) {
+    case NormalBranch::loading: return law.k1;
+    case NormalBranch::unloading: return law.k2;
+    default: return 0.0;
+  }
+}
+
+NormalBranch decide_branch(const WaltonNormalLaw& law, double alpha, double alpha_dot, double& alpha_max) {
+  const NormalResult r = walton_normal(law, alpha, alpha_max);
+  alpha_max = r.alpha_max;
+  if (alpha <= 0.0) return NormalBranch::separated;
+  if (r.on_loading_line) {
+    if (alpha_dot > 0.0) return NormalBranch::loading;
+    return NormalBranch::unloading;  // α_max = α: the end of loading
+  }
+  if (r.force > 0.0) return NormalBranch::unloading;
+  // F2 ≤ 0 while overlapping. walton_normal has already cleared α_max for the thesis's variant,
+  // which then restarts on the loading line.
+  if (law.model == NormalModel::walton_thesis_reset) return alpha_dot > 0.0 ? NormalBranch::loading : NormalBranch::unloading;
+  return NormalBranch::released;
+}
+
+double walton_braun_stiffness(const WaltonBraunLaw& law, double mu_n, double g, double t_star, double floor) {
+  const double span = mu_n - t_star;
+  double ratio = span > 0.0 ? (g - t_star) / span : 1.0;
+  ratio = std::clamp(ratio, 0.0, 1.0);
+  return law.k0 * std::cbrt(std::max(1.0 - ratio, floor));  // eq. 2-2-4, 2-2-5
+}
+
+TangentialRate tangential_rate(const WaltonBraunLaw& law, double normal_force, double normal_rate,
+                               const Vec3& n, const Vec3& ndot, const Vec3& vrel, const Vec3& stored,
+                               double t_star, bool sliding, double floor) {
+  TangentialRate r;
+  const Vec3 f = stored - stored.dot(n) * n;       // figure 2.2: the force in the current plane
+  const Vec3 vt = vrel - vrel.dot(n) * n;
+  const double speed = vt.norm();
+  const double mu_n = law.mu * normal_force;
+  const Vec3 frame = -f.dot(ndot) * n;             // d/dt of the projection: keeps F·n = 0
+  const double mag = f.norm();
+  const Vec3 e = mag > 0.0 ? Vec3(f / mag) : Vec3::Zero();
+  auto stick_rate = [&](const Vec3& force) -> Vec3 {
+    if (speed == 0.0) return Vec3::Zero();
+    const double g = -force.dot(vt) / speed;
+    return -walton_braun_stiffness(law, mu_n, g, t_star, floor) * vt;
+  };
+  const Vec3 at_cap = mu_n * e;
+  const Vec3 cap_rate = stick_rate(at_cap);
+  const double radial = cap_rate.dot(e);
+  r.slide_margin = radial - law.mu * normal_rate;
+  r.stored_norm = mag;
+  if (!sliding) {
+    r.force = mag > std::abs(mu_n) ? at_cap : f;  // Coulomb: an overshoot of the cap acts as μN
+    r.rate = stick_rate(r.force) + frame;
+    return r;
+  }
+  r.force = at_cap;
+  r.rate = law.mu * normal_rate * e + (cap_rate - radial * e) + frame;
+  return r;
+}
+
+bool decide_sliding(const WaltonBraunLaw& law, double normal_force, double normal_rate, const Vec3& n,
+                    const Vec3& ndot, const Vec3& vrel, const Vec3& stored, double t_star, double floor) {
+  const Vec3 f = stored - stored.dot(n) * n;
+  const double mu_n = law.mu * normal_force;
+  if (mu_n <= 0.0) return false;  // no normal force: the caller applies no tangential force
+  if (f.norm() < mu_n) return false;
+  return tangential_rate(law, normal_force, normal_rate, n, ndot, vrel, stored, t_star, true, floor).slide_margin >= 0.0;
+}
+
+Vec3 boundary_acceleration(const BoundaryMotion& m, double t) {
+  Vec3 a;
+  for (int k = 0; k < 3; ++k) {
+    const double w = 2 * M_PI * m.frequency[k];
+    a[k] = -m.velocity_amplitude[k] * w * std::sin(w * t + m.phase[k]);
+  }
+  return a;
+}
+
+}  // namespace sievedem

@@ -1,0 +1,295 @@
+// CvodeIntegrator and its frozen-mode contact pieces (integrate/cvode.hpp, cvode_contact.hpp):
+// the pieces agree with walton_normal()/walton_braun(); head-on and oblique impacts with events
+// switch exactly at the law's kinks and reach the exact restitution; without events the law is
+// integrated across the kinks; steps land on t_stop; costs are counted; contacts are not missed
+// in long free flights; histories reach Dynamics; every SUNDIALS failure names the call.
+#include "integrate/cvode.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "integrate/cvode_contact.hpp"
+#include "integrate/fixed_step.hpp"
+#include "io/scene.hpp"
+#include "procedure/simulation.hpp"
+
+namespace sievedem {
+namespace {
+
+constexpr double kTight = 1e-12;  // arithmetic on O(1) numbers: round-off only
+constexpr double kK1 = 1.55e5, kRho = 1200.0, kD = 0.01;
+double sphere_mass(double d = kD) { return kRho * M_PI * d * d * d / 6.0; }
+
+std::string cvode_table(const char* method, double rtol, bool events = true) {
+  return fmt::format("[integrator]\nkind = \"cvode\"\nmethod = \"{}\"\nrtol = {}\natol = {}\nevents = {}\n", method, rtol, rtol,
+                     events ? "true" : "false");
+}
+
+// Two spheres (diameters d1, d2) approaching head-on at 1 m/s, centre of mass at rest.
+std::string head_on(double e, double d1, double d2, const std::string& integrator, double mu = 0.0) {
+  const double m1 = sphere_mass(d1), m2 = sphere_mass(d2), M = m1 + m2, sep = 0.5 * (d1 + d2) + 2e-5;
+  return fmt::format(
+      "[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\nrestitution = {}\nfriction = {}\n"
+      "tangential_stiffness_ratio = 0.773\n"
+      "[[particle]]\ndiameter = {}\nposition = [{:.17g}, 0, 0]\nvelocity = [{:.17g}, 0, 0]\n"
+      "[[particle]]\ndiameter = {}\nposition = [{:.17g}, 0, 0]\nvelocity = [{:.17g}, 0, 0]\n{}\n[run]\nduration = 4e-4\n",
+      kRho, kK1, e, mu, d1, -sep * m2 / M, m2 / M, d2, sep * m1 / M, -m1 / M, integrator);
+}
+
+std::string oblique_wall(double mu, double vt, double vn, const std::string& integrator, double duration = 4e-4) {
+  return fmt::format(
+      "[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\nrestitution = 0.9\nfriction = {}\n"
+      "tangential_stiffness_ratio = 0.773\n"
+      "[[particle]]\ndiameter = {}\nposition = [0, {:.17g}, 0]\nvelocity = [{}, {}, 0]\n"
+      "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n{}\n[run]\nduration = {}\n",
+      kRho, kK1, mu, kD, 0.5 * kD + 2e-5, vt, -vn, integrator, duration);
+}
+
+CvodeIntegrator& cvode_of(Simulation& sim) { return dynamic_cast<CvodeIntegrator&>(sim.integrator()); }
+
+// ---- the frozen-mode pieces against the laws ----
+
+TEST(CvodeContact, BranchForcesAreWaltonsOnTheirDomains) {
+  const WaltonNormalLaw law{100.0, 400.0, NormalModel::walton};  // e = 0.5, α0 = 0.75 α_max
+  EXPECT_NEAR(branch_force(law, NormalBranch::loading, 0.01, 0.0), walton_normal(law, 0.01, 0.005).force, kTight);
+  EXPECT_NEAR(branch_force(law, NormalBranch::unloading, 0.009, 0.01), walton_normal(law, 0.009, 0.01).force, kTight);
+  EXPECT_EQ(branch_force(law, NormalBranch::released, 0.007, 0.01), walton_normal(law, 0.007, 0.01).force);
+  // Continued beyond the domain, linearly: no kink inside a step that straddles a switch.
+  EXPECT_NEAR(branch_force(law, NormalBranch::loading, -0.001, 0.0), -0.1, kTight);
+  EXPECT_NEAR(branch_force(law, NormalBranch::unloading, 0.007, 0.01), -0.2, kTight);
+  EXPECT_EQ(branch_stiffness(law, NormalBranch::unloading), 400.0);
+}
+
+TEST(CvodeContact, BranchDecidedFromTheState) {
+  const WaltonNormalLaw law{100.0, 400.0, NormalModel::walton};
+  double amax = 0.0;
+  EXPECT_EQ(decide_branch(law, 0.01, 1.0, amax), NormalBranch::loading);
+  EXPECT_EQ(amax, 0.01);
+  amax = 0.0;  // at rest at its overlap: loading has ended, same force on the unloading line
+  EXPECT_EQ(decide_branch(law, 0.01, 0.0, amax), NormalBranch::unloading);
+  EXPECT_NEAR(branch_force(law, NormalBranch::unloading, 0.01, amax), 1.0, kTight);
+  amax = 0.01;
+  EXPECT_EQ(decide_branch(law, 0.009, -1.0, amax), NormalBranch::unloading);
+  EXPECT_EQ(decide_branch(law, 0.007, -1.0, amax), NormalBranch::released);
+  EXPECT_EQ(decide_branch(law, -0.001, -1.0, amax), NormalBranch::separated);
+  EXPECT_EQ(amax, 0.0);
+  const WaltonNormalLaw reset{100.0, 400.0, NormalModel::walton_thesis_reset};
+  amax = 0.01;
+  EXPECT_EQ(decide_branch(reset, 0.007, 1.0, amax), NormalBranch::loading);
+  EXPECT_EQ(amax, 0.0);
+}
+
+TEST(CvodeContact, StiffnessIsWaltonBraunsIncrementRate) {
+  // walton_braun() advances f by −K_t·ds; the rate form uses the same K_t (δ = 0).
+  const WaltonBraunLaw law{1000.0, 0.5};
+  const Vec3 n = Vec3::UnitY();
+  for (double t_star : {0.0, -0.3}) {
+    TangentialHistory h;
+    h.force = Vec3(-0.2, 0, 0);  // opposes a slip along +x: T = 0.2 N
+    h.slip_dir = Vec3::UnitX();
+    h.t_star = t_star;
+    const double N = 1.0, ds = 1e-9;
+    const TangentialResult r = walton_braun(law, N, n, Vec3(ds, 0, 0), h);
+    const double kt = walton_braun_stiffness(law, 0.5 * N, 0.2, t_star);
+    EXPECT_NEAR((-0.2 - r.force[0]) / ds, kt, 1e-6 * kt);
+    const TangentialRate tr = tangential_rate(law, N, 0.0, n, Vec3::Zero(), Vec3(1, 0, 0), Vec3(-0.2, 0, 0), t_star, false, 0.0);
+    EXPECT_NEAR(tr.rate[0], -kt, 1e-9 * kt);
+  }
+}
+
+TEST(CvodeContact, RateKeepsTheForceInTheTurningTangentPlane) {
+  const WaltonBraunLaw law{1000.0, 0.5};
+  const Vec3 n(0, 1, 0), ndot(0.3, 0, -0.2), vrel(0.1, 0, 0.05);
+  const Vec3 f(0.05, 0, -0.1);
+  for (bool sliding : {false, true}) {
+    const TangentialRate tr = tangential_rate(law, 1.0, 7.0, n, ndot, vrel, f, 0.0, sliding, 0.0);
+    EXPECT_NEAR(tr.rate.dot(n) + f.dot(ndot), 0.0, kTight) << "d(F·n)/dt = 0";
+  }
+  // Sliding: the force is μN along F̂ and its magnitude follows μ dN/dt.
+  const Vec3 at(0.5, 0, 0);
+  const TangentialRate s = tangential_rate(law, 1.0, 7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, true, 0.0);
+  EXPECT_NEAR(s.force.norm(), 0.5, kTight);
+  EXPECT_NEAR(s.rate.dot(at.normalized()), 0.5 * 7.0, kTight);
+  // At the cap with the slip straight against F, K_t = 0: sliding goes on only while N falls.
+  EXPECT_NEAR(s.slide_margin, -3.5, kTight);
+  EXPECT_TRUE(decide_sliding(law, 1.0, -7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, 0.0));
+  EXPECT_FALSE(decide_sliding(law, 1.0, 7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, 0.0));
+}
+
+// ---- whole impacts ----
+
+TEST(Cvode, HeadOnSwitchesAtTheKinksAndReachesTheExactRestitution) {
+  for (const char* method : {"adams", "bdf"}) {
+    const double e = 0.6;
+    Simulation sim(parse_scene(head_on(e, 0.01, 0.02, cvode_table(method, 1e-9)), "t"));
+    cvode_of(sim).log_events(true);
+    sim.run_until(4e-4, 0.0, nullptr);
+    const double u = sim.state().vel()(0, 1) - sim.state().vel()(0, 0);
+    EXPECT_NEAR(u, e, 1e-6) << method;
+    const auto& ev = cvode_of(sim).events();
+    ASSERT_EQ(ev.size(), 4u) << method;
+    EXPECT_EQ(ev[0].to, NormalBranch::loading);
+    EXPECT_EQ(ev[1].to, NormalBranch::unloading);
+    EXPECT_EQ(ev[2].to, NormalBranch::released);
+    EXPECT_EQ(ev[3].to, NormalBranch::separated);
+    // Force duration t_c = (π/2)(1+e)√(m*/K1), from the roots.
+    const double m1 = sphere_mass(0.01), m2 = sphere_mass(0.02);
+    const double tc = walton_contact_time(kK1, kK1 / (e * e), m1 * m2 / (m1 + m2));
+    EXPECT_NEAR(ev[2].t - ev[0].t, tc, 1e-7 * tc) << method;
+    EXPECT_NEAR(ev[0].t, 2e-5, 1e-15);
+    const IntegratorCounters& c = sim.integrator().counters();
+    EXPECT_EQ(c.root_events, 4);
+    EXPECT_EQ(c.reinitialisations, 5);  // the first CVodeInit and one restart per switch
+    EXPECT_GT(c.force_evaluations, c.steps);
+    if (std::string(method) == "bdf") {
+      EXPECT_GT(c.jacobian_evaluations, 0);
+      EXPECT_GT(c.linear_solves, 0);
+    } else {
+      EXPECT_EQ(c.jacobian_evaluations, 0);
+    }
+  }
+}
+
+TEST(Cvode, WithoutEventsTheKinksAreIntegratedAcross) {
+  Simulation sim(parse_scene(head_on(0.9, kD, kD, cvode_table("adams", 1e-6, false)), "t"));
+  sim.run_until(4e-4, 0.0, nullptr);
+  const double u = sim.state().vel()(0, 1) - sim.state().vel()(0, 0);
+  EXPECT_NEAR(u, 0.9, 2e-3);
+  EXPECT_EQ(sim.integrator().counters().root_events, 0);
+  EXPECT_EQ(sim.integrator().name(), "cvode_adams_noevents");
+}
+
+TEST(Cvode, ObliqueImpactAgreesWithTheFixedStepLimit) {
+  // μ = 0.8 at 45°: partial slip with a reversal. Velocity Verlet converges as C/n here (with
+  // friction the tangential increments are first order), so its error at n = 2e4 is about
+  // |VV(2e4) − VV(1e4)|; allowed: twice that.
+  auto verlet = [](double n) {
+    auto sim = std::make_unique<Simulation>(parse_scene(
+        oblique_wall(0.8, 0.5, 0.5, fmt::format("[integrator]\nkind = \"fixed\"\nsteps_per_collision = {}\n", n)), "t"));
+    sim->run_until(4e-4, 0.0, nullptr);
+    return sim;
+  };
+  const auto ref = verlet(20000), half = verlet(10000);
+  const double tol_v = 2 * std::abs(ref->state().vel()(0, 0) - half->state().vel()(0, 0));
+  const double tol_w = 2 * std::abs(ref->state().omega()(2, 0) - half->state().omega()(2, 0));
+  for (const char* method : {"adams", "bdf"}) {
+    Simulation sim(parse_scene(oblique_wall(0.8, 0.5, 0.5, cvode_table(method, 1e-8)), "t"));
+    sim.run_until(4e-4, 0.0, nullptr);
+    EXPECT_NEAR(sim.state().vel()(0, 0), ref->state().vel()(0, 0), tol_v) << method;
+    EXPECT_NEAR(sim.state().vel()(1, 0), 0.45, 1e-6) << method;
+    EXPECT_NEAR(sim.state().omega()(2, 0), ref->state().omega()(2, 0), tol_w) << method;
+    EXPECT_GE(sim.integrator().counters().root_events, 6) << method;  // stick/slide and a reversal
+  }
+}
+
+TEST(Cvode, StepsLandOnTheStopTimeAndOutputsAreExact) {
+  struct Times : Observer {
+    std::vector<double> t;
+    void on_output(const Simulation& s) override { t.push_back(s.time()); }
+  } obs;
+  Simulation sim(parse_scene(head_on(0.9, kD, kD, cvode_table("adams", 1e-6)), "t"));
+  sim.run_until(4e-4, 5e-5, &obs);
+  EXPECT_EQ(sim.time(), 4e-4);
+  ASSERT_EQ(obs.t.size(), 8u);
+  for (std::size_t k = 0; k < obs.t.size(); ++k) EXPECT_NEAR(obs.t[k], 5e-5 * (k + 1), 1e-18);
+}
+
+TEST(Cvode, NoContactIsMissedInALongFreeFlight) {
+  // 0.1 m apart at 1 m/s: free flight is a polynomial, so without the approach cap one step would
+  // carry the spheres through each other unseen.
+  const std::string text = fmt::format(
+      "[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\nrestitution = 0.9\n"
+      "[[particle]]\ndiameter = 0.01\nposition = [-0.055, 0, 0]\nvelocity = [0.5, 0, 0]\n"
+      "[[particle]]\ndiameter = 0.01\nposition = [0.055, 0, 0]\nvelocity = [-0.5, 0, 0]\n{}\n[run]\nduration = 0.2\n",
+      kRho, kK1, cvode_table("adams", 1e-6));
+  Simulation sim(parse_scene(text, "t"));
+  sim.run_until(0.2, 0.0, nullptr);
+  EXPECT_NEAR(sim.state().vel()(0, 1), 0.45, 1e-5);
+  EXPECT_GT(sim.integrator().counters().neighbor_rebuilds, 10);  // the list kept up with the flight
+}
+
+TEST(Cvode, ADroppedSphereBouncesOffThePlane) {
+  // Falling from rest: the approach speed starts at zero, so the cap must use the acceleration.
+  const std::string text = fmt::format(
+      "gravity = [0, -9.81, 0]\n[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\nrestitution = 0.9\n"
+      "[[particle]]\ndiameter = 0.01\nposition = [0, 0.01, 0]\n[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n{}\n"
+      "[run]\nduration = 0.05\n",
+      kRho, kK1, cvode_table("adams", 1e-6));
+  Simulation sim(parse_scene(text, "t"));
+  double lowest = 1;
+  struct Low : Observer {
+    double* y;
+    void on_step(const Simulation& s, const EvaluationStats&) override { *y = std::min(*y, s.state().pos()(1, 0)); }
+  } obs;
+  obs.y = &lowest;
+  sim.run_until(0.05, 0.0, &obs);
+  // First impact at √(2·0.005/g) = 0.0319 s with 0.313 m/s; the overlap stays ~ v√(m/K1).
+  EXPECT_GT(lowest, 0.005 - 1e-4);
+  EXPECT_LT(lowest, 0.005);
+  EXPECT_GT(sim.state().vel()(1, 0), 0.0);  // on its way up again at 0.05 s
+}
+
+TEST(Cvode, HistoriesAreWrittenBackToDynamics) {
+  Simulation sim(parse_scene(oblique_wall(0.8, 0.5, 0.5, cvode_table("adams", 1e-7)), "t"));
+  sim.run_until(1.2e-4, 0.0, nullptr);  // in contact (from 4e-5 s), past the end of loading
+  const ContactHistory& h = sim.dynamics().wall_history()[0];
+  EXPECT_TRUE(h.touching);
+  EXPECT_GT(h.alpha_max, 0.0);
+  EXPECT_GT(h.tangential.force.norm(), 0.0);
+  EXPECT_NEAR(h.tangential.force[1], 0.0, 1e-12);  // in the tangent plane of the wall
+  sim.run_until(4e-4, 0.0, nullptr);
+  EXPECT_FALSE(sim.dynamics().wall_history()[0].touching);
+}
+
+TEST(Cvode, PeriodicWrapRebuildsAndContinues) {
+  // Two spheres collide across the periodic boundary of x; the neighbour list rebuilds (and
+  // wraps) mid-run, which re-initialises CVODE.
+  const std::string text = fmt::format(
+      "[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\nrestitution = 0.9\n"
+      "[box]\nperiodic = [\"x\"]\nlo = [0, -1, -1]\nhi = [0.05, 1, 1]\n"
+      "[[particle]]\ndiameter = 0.01\nposition = [0.045, 0, 0]\nvelocity = [0.5, 0, 0]\n"
+      "[[particle]]\ndiameter = 0.01\nposition = [0.015, 0, 0]\nvelocity = [-0.5, 0, 0]\n{}\n[run]\nduration = 0.02\n",
+      kRho, kK1, cvode_table("adams", 1e-8));
+  Simulation sim(parse_scene(text, "t"));
+  sim.run_until(0.02, 0.0, nullptr);
+  EXPECT_NEAR(sim.state().vel()(0, 0), -0.45, 1e-6);
+  EXPECT_NEAR(sim.state().vel()(0, 1), 0.45, 1e-6);
+  EXPECT_GT(sim.integrator().counters().neighbor_rebuilds, 1);
+}
+
+TEST(Cvode, SundialsFailuresNameTheCallAndFlag) {
+  // A non-finite state makes every RHS evaluation fail (recoverably): CVODE gives up.
+  Scene sc = parse_scene(head_on(0.9, kD, kD, cvode_table("adams", 1e-6)), "t");
+  Simulation sim(sc);
+  sim.state().vel()(0, 0) = std::nan("");
+  EvaluationStats st;
+  double t = 0;
+  try {
+    sim.integrator().advance(sim.dynamics(), sim.state(), t, 1e-4, st);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("CVode failed with CV_"), std::string::npos) << what;
+    EXPECT_NE(what.find("at t = "), std::string::npos) << what;
+  }
+}
+
+TEST(Cvode, RefusesLawsWithoutRoots) {
+  const std::string text = fmt::format(
+      "[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\ngamma_n = 100.0\nnormal_model = \"hooke\"\n"
+      "[[particle]]\ndiameter = 0.01\nposition = [-0.006, 0, 0]\nvelocity = [0.5, 0, 0]\n"
+      "[[particle]]\ndiameter = 0.01\nposition = [0.006, 0, 0]\nvelocity = [-0.5, 0, 0]\n{}\n[run]\nduration = 1e-3\n",
+      kRho, kK1, cvode_table("adams", 1e-6));
+  try {
+    Simulation sim(parse_scene(text, "t"));
+    FAIL() << "no exception";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key(), "integrator.kind");
+  }
+}
+
+}  // namespace
+}  // namespace sievedem

@@ -1,0 +1,305 @@
+// Verification case cvode: the CVODE integrator (integrate/cvode.hpp) against exact answers and the
+// fixed-step limit. Writes head_on.csv, oblique.csv, rest_drop.csv, rest_drop_series.csv, prints the
+// tables, exits 1 when a check fails (2 on a usage error).
+//
+// 1. Head-on two-sphere impacts (μ = 0, equal 0.01/0.01 m and unequal 0.01/0.02 m spheres, e in
+//    {0.3, 0.6, 0.9, 1.0}, 1 m/s), Adams and BDF with events, rtol = atol from 1e-4 to 1e-10.
+//    Exact: e = √(K1/K2), force duration t_c = (π/2)(1+e)√(m*/K1) (start root → release root).
+//    Bound. CVODE accepts a step when its local error estimate is ≤ 1 in the weighted RMS norm
+//    over the n_y components, so each component's local error is ≤ √n_y·(rtol|y| + atol·s). The
+//    contact is a linear oscillator on each branch (an isometry in its energy norm) and the switches
+//    are located to round-off, so local errors add without amplification over the N steps taken:
+//      |Δe|   ≤ B_e = 2N√n_y·(rtol·u0 + atol·V)/u0                (two spheres: relative velocity)
+//      |Δt_c| ≤ B_t = [2N√n_y·((rtol + atol)L + (rtol·u0 + atol·V)·t_c)]/(e·u0) + 2·10⁻¹⁴ s
+//    (a position error δα shifts the release root by δα/(e·u0); L and V are the integrator's scales,
+//    cvode.hpp; N all steps of the run). Checked: both bounds everywhere, |Δe| < 1e-6 at rtol = 1e-9,
+//    and the error at rtol = 1e-9 below the one at 1e-5 (it falls with rtol).
+// 2. Oblique impacts with friction (μ = 0.8, ratk = 0.773, e = 0.9): a sphere on a plane at 45°,
+//    0.5 m/s, and two equal spheres, one at rest, hit at 0.5 m/s with impact parameter d/2. CVODE
+//    (Adams and BDF, rtol = 1e-9) against velocity Verlet at n = 1e4. With friction the fixed step is
+//    first order, error ≈ C/n, so VV(1e4) is off by about |VV(1e4) − VV(5e3)|; allowed: twice that
+//    plus CVODE's own error at rtol = 1e-9, 1e-7·v0 (B_e of part 1; the normal rebound of the fixed
+//    step is second order, so there the first term alone is too small), per velocity and spin
+//    component, spin as R·ω. Gross sliding (sphere on a plane, μ = 0.1,
+//    v_t = 1 m/s, v_n = 0.1 m/s): the tangential impulse is μ(1+e)m v_n less what the Walton–Braun
+//    stiffness lags behind a growing cap: with K_t = K0(u/μN)^(1/3) the force hugs μN − u,
+//    u = μN·(μK1 α̇/(K0 v_s))³ while loading, so the shortfall relative to μ(1+e)m v_n is at most
+//    (μK1 v_n/(K0 v_s))³/(4(1+e)), v_s ≥ v_t − 3.5μ(1+e)v_n the slowest slip. Checked: the ratio of
+//    the impulse to μ·m·(v_n + v_n') lies in [1 − that − 1e-7, 1 + 1e-7].
+// 3. A sphere on a plane under gravity (K1 = 1.55e5, e = 0.9, μ = 0), 0.2 s, both integrators:
+//    (i) placed at its static overlap mg/K1 at rest: it stays there (max |α/α_s − 1| ≤ 1e-3 for
+//    CVODE at rtol = 1e-8: positions are held to (rtol + atol)·L = 2e-13 m, 5e-6 α_s; 1e-9 for the
+//    fixed steps: round-off); (ii) dropped from 0.1 mm: after the bounces die out it oscillates on the
+//    unloading line, which dissipates nothing below α_max: the peak-to-peak overlap in the last
+//    0.05 s (about 125 oscillations) equals the one in the 0.05 s before to 1e-2, and the overlap
+//    stays above zero (no more separation). A law that dissipated on each cycle would lose 1 − e² =
+//    19 % of it per oscillation; what CVODE loses or gains is its integration error (≈ 1e-3 at
+//    rtol = 1e-8 over 0.05 s), the fixed steps' 1e-6.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "integrate/cvode.hpp"
+#include "integrate/fixed_step.hpp"
+#include "io/scene.hpp"
+#include "procedure/simulation.hpp"
+
+namespace {
+
+using namespace sievedem;
+
+constexpr double kRho = 1200.0, kK1 = 1.55e5, kRatk = 0.773, kG = 9.81;
+constexpr double kOverlapScale = 1e-3;  // L = 1e-3 d_min (cvode.hpp)
+constexpr double kOwnError = 1e-7;      // CVODE's own error at rtol = 1e-9, relative (B_e of part 1)
+constexpr double kNoDecay = 1e-2;       // drop: allowed change of the oscillation (a loading cycle loses 1 − e² = 19 %)
+
+double mass(double d) { return kRho * M_PI * d * d * d / 6.0; }
+
+std::string material(double e, double mu) {
+  return fmt::format("[[material]]\nname = \"m\"\ndensity = {}\nstiffness = {}\nrestitution = {}\nfriction = {}\n"
+                     "tangential_stiffness_ratio = {}\n\n",
+                     kRho, kK1, e, mu, mu > 0 ? kRatk : 0.0);
+}
+std::string particle(double d, const Vec3& x, const Vec3& v) {
+  return fmt::format("[[particle]]\ndiameter = {:.17g}\nposition = [{:.17g}, {:.17g}, {:.17g}]\nvelocity = [{:.17g}, {:.17g}, {:.17g}]\n\n",
+                     d, x[0], x[1], x[2], v[0], v[1], v[2]);
+}
+std::string cvode(const std::string& method, double rtol) {
+  return fmt::format("[integrator]\nkind = \"cvode\"\nmethod = \"{}\"\nrtol = {:.3g}\natol = {:.3g}\n", method, rtol, rtol);
+}
+std::string fixed(const std::string& scheme, double n) {
+  return fmt::format("[integrator]\nkind = \"fixed\"\nscheme = \"{}\"\nsteps_per_collision = {}\n", scheme, n);
+}
+std::string run_table(double duration) { return fmt::format("\n[run]\nduration = {:.17g}\n", duration); }
+
+std::unique_ptr<Simulation> simulate(const std::string& text, double duration, Observer* obs = nullptr, bool log = false) {
+  auto sim = std::make_unique<Simulation>(parse_scene(text + run_table(duration), "cvode"));
+  if (auto* cv = dynamic_cast<CvodeIntegrator*>(&sim->integrator())) cv->log_events(log);
+  sim->run_until(duration, 0.0, obs);
+  return sim;
+}
+
+std::vector<std::string> failures;
+void require(bool ok, const std::string& what) {
+  if (!ok) failures.push_back(what);
+}
+
+// ---- 1. head-on ----
+void head_on(const std::string& dir) {
+  struct Pair {
+    const char* name;
+    double d1, d2;
+  };
+  std::ofstream csv(dir + "/head_on.csv");
+  csv << "pair,e,method,rtol,e_measured,e_error,e_bound,tc_error,tc_bound,steps,rhs_evaluations,root_evaluations\n";
+  std::printf("1. head-on: |Δe| and |Δt_c| against their bounds\n%-8s %-4s %-6s %-7s %-11s %-11s %-11s %-11s %s\n", "pair", "e", "method",
+              "rtol", "|Δe|", "B_e", "|Δt_c| s", "B_t s", "steps");
+  for (const Pair& p : {Pair{"equal", 0.01, 0.01}, Pair{"unequal", 0.01, 0.02}})
+    for (double e : {0.3, 0.6, 0.9, 1.0})
+      for (const std::string method : {"adams", "bdf"}) {
+        double err_5 = NAN, err_9 = NAN;
+        for (double rtol : {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10}) {
+          const double m1 = mass(p.d1), m2 = mass(p.d2), M = m1 + m2, ms = m1 * m2 / M;
+          const double sep = 0.5 * (p.d1 + p.d2) + 2e-5;
+          const std::string text = material(e, 0) + particle(p.d1, {-sep * m2 / M, 0, 0}, {m2 / M, 0, 0}) +
+                                   particle(p.d2, {sep * m1 / M, 0, 0}, {-m1 / M, 0, 0}) + cvode(method, rtol);
+          const auto sim = simulate(text, 4e-4, nullptr, true);
+          const auto& cv = dynamic_cast<const CvodeIntegrator&>(sim->integrator());
+          const double u = sim->state().vel()(0, 1) - sim->state().vel()(0, 0);
+          const double tc = walton_contact_time(kK1, kK1 / (e * e), ms);
+          double t_start = NAN, t_end = NAN;
+          for (const CvodeEvent& ev : cv.events()) {
+            if (ev.from == NormalBranch::separated && ev.to == NormalBranch::loading) t_start = ev.t;
+            if (ev.to == NormalBranch::released || (ev.to == NormalBranch::separated && std::isnan(t_end))) t_end = ev.t;
+          }
+          const long N = sim->integrator().counters().steps;
+          const double ny = 18;  // 9 entries per particle, no tangential slots (μ = 0)
+          const double L = kOverlapScale * std::min(p.d1, p.d2);
+          const double mlight = std::min(m1, m2);
+          const double V = L * std::sqrt(kK1 / (0.5 * mlight));
+          const double u0 = 1.0;
+          const double be = 2 * N * std::sqrt(ny) * (rtol * u0 + rtol * V) / u0;
+          const double bt = 2 * N * std::sqrt(ny) * ((2 * rtol) * L + (rtol * u0 + rtol * V) * tc) / (e * u0) + 2e-14;
+          const double de = std::abs(u - e), dt = std::abs((t_end - t_start) - tc);
+          csv << fmt::format("{},{},{},{:.1e},{:.15f},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{}\n", p.name, e, method, rtol, u, de, be, dt, bt, N,
+                             sim->integrator().counters().force_evaluations, cv.cvode_counters().root_evaluations);
+          std::printf("%-8s %-4.1f %-6s %-7.0e %-11.3e %-11.3e %-11.3e %-11.3e %ld\n", p.name, e, method.c_str(), rtol, de, be, dt, bt, N);
+          const std::string tag = fmt::format("head-on {} e={} {} rtol={:.0e}", p.name, e, method, rtol);
+          require(de <= be, tag + ": |Δe| above its bound");
+          require(dt <= bt, tag + ": |Δt_c| above its bound");
+          if (rtol == 1e-5) err_5 = de;
+          if (rtol == 1e-9) {
+            err_9 = de;
+            require(de < 1e-6, tag + ": |Δe| not below 1e-6");
+          }
+        }
+        require(err_9 < err_5, fmt::format("head-on {} e={} {}: the error does not fall from rtol 1e-5 to 1e-9", p.name, e, method));
+      }
+}
+
+// ---- 2. oblique ----
+struct Rebound {
+  std::vector<double> v;  // velocity and R·ω components of every particle
+};
+Rebound rebound(const Simulation& sim) {
+  Rebound r;
+  const auto& s = sim.state();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    for (int k = 0; k < 3; ++k) r.v.push_back(s.vel()(k, i));
+    for (int k = 0; k < 3; ++k) r.v.push_back(sim.dynamics().particles().radius[i] * s.omega()(k, i));
+  }
+  return r;
+}
+
+void oblique(const std::string& dir) {
+  constexpr double d = 0.01, e = 0.9, v = 0.5;
+  struct Setup {
+    const char* name;
+    std::string body;  // everything but the integrator
+    double duration;
+  };
+  const std::vector<Setup> setups = {
+      {"sphere_wall", material(e, 0.8) + "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n" +
+                          particle(d, {0, 0.5 * d + 2e-5, 0}, {v / std::sqrt(2.0), -v / std::sqrt(2.0), 0}),
+       4e-4},
+      {"sphere_sphere", material(e, 0.8) + particle(d, {-(d * std::sqrt(0.75) + 2e-5), 0, 0}, {v, 0, 0}) +
+                            particle(d, {0, 0.5 * d, 0}, {0, 0, 0}),
+       4e-4},
+  };
+  std::ofstream csv(dir + "/oblique.csv");
+  csv << "case,integrator,component,value,reference,difference,tolerance\n";
+  std::printf("\n2. oblique impacts with friction (μ = 0.8): CVODE rtol = 1e-9 against velocity Verlet n = 1e4\n");
+  const char* comp[] = {"vx", "vy", "vz", "Rwx", "Rwy", "Rwz"};
+  for (const Setup& s : setups) {
+    const auto vv = simulate(s.body + fixed("velocity_verlet", 10000), s.duration);
+    const auto vh = simulate(s.body + fixed("velocity_verlet", 5000), s.duration);
+    const Rebound r1 = rebound(*vv), r2 = rebound(*vh);
+    for (const std::string method : {"adams", "bdf"}) {
+      const auto cv = simulate(s.body + cvode(method, 1e-9), s.duration);
+      const Rebound rc = rebound(*cv);
+      double worst = 0;
+      for (std::size_t k = 0; k < rc.v.size(); ++k) {
+        const double tol = 2 * std::abs(r1.v[k] - r2.v[k]) + kOwnError * v;
+        const double diff = std::abs(rc.v[k] - r1.v[k]);
+        worst = std::max(worst, diff / tol);
+        csv << fmt::format("{},cvode_{},p{}.{},{:.12f},{:.12f},{:.3e},{:.3e}\n", s.name, method, k / 6, comp[k % 6], rc.v[k], r1.v[k], diff, tol);
+        require(diff <= tol, fmt::format("oblique {} cvode_{} p{}.{}: {:.3e} from VV(1e4), allowed {:.3e}", s.name, method, k / 6,
+                                         comp[k % 6], diff, tol));
+      }
+      std::printf("  %-14s cvode_%-6s largest |CVODE − VV(1e4)| / (2|VV(1e4) − VV(5e3)|) = %.3f   (%ld steps, %ld RHS)\n", s.name,
+                  method.c_str(), worst, cv->integrator().counters().steps, cv->integrator().counters().force_evaluations);
+    }
+  }
+  // Gross sliding against the analytic impulse.
+  constexpr double mu = 0.1, vt = 1.0, vn = 0.1;
+  const std::string body = material(e, mu) + "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n" + particle(d, {0, 0.5 * d + 2e-5, 0}, {vt, -vn, 0});
+  const double vs = vt - 3.5 * mu * (1 + e) * vn;
+  const double lag = std::pow(mu * kK1 * vn / (kRatk * kK1 * vs), 3) / (4 * (1 + e));
+  std::printf("  gross sliding (μ = 0.1, v_t = 1, v_n = 0.1 m/s): J_t / (μ m (v_n + v_n')), allowed [%.7f, %.7f]\n", 1 - lag - 1e-7, 1 + 1e-7);
+  for (const std::string integ : {"cvode_adams", "cvode_bdf", "velocity_verlet"}) {
+    const auto sim = simulate(body + (integ == "velocity_verlet" ? fixed("velocity_verlet", 10000) : cvode(integ.substr(6), 1e-9)), 4e-4);
+    const Vec3 vel = sim->state().vel().col(0);
+    const double ratio = (vt - vel[0]) / (mu * (vn + vel[1]));
+    csv << fmt::format("gross_sliding,{},impulse_ratio,{:.12f},1,{:.3e},{:.3e}\n", integ, ratio, std::abs(ratio - 1), lag + 1e-7);
+    std::printf("  %-16s ratio %.9f (spin %.6f rad/s, analytic %.6f)\n", integ.c_str(), ratio, sim->state().omega()(2, 0),
+                -2.5 * mu * (vn + vel[1]) / (0.5 * d));
+    require(ratio >= 1 - lag - 1e-7 && ratio <= 1 + 1e-7, fmt::format("gross sliding {}: impulse ratio {:.9f}", integ, ratio));
+  }
+}
+
+// ---- 3. at rest and dropped ----
+class Overlap : public Observer {
+ public:
+  explicit Overlap(double every) : every_(every) {}
+  std::vector<double> t, a;
+  void on_step(const Simulation& sim, const EvaluationStats&) override {
+    const double alpha = sim.dynamics().particles().radius[0] - sim.state().pos()(1, 0);
+    all_t.push_back(sim.time());
+    all_a.push_back(alpha);
+    if (sim.time() >= next_) t.push_back(sim.time()), a.push_back(alpha), next_ += every_;
+  }
+  std::vector<double> all_t, all_a;
+  double range(double t0, double t1, double& lo) const {
+    double hi = -HUGE_VAL;
+    lo = HUGE_VAL;
+    for (std::size_t k = 0; k < all_t.size(); ++k)
+      if (all_t[k] >= t0 && all_t[k] <= t1) lo = std::min(lo, all_a[k]), hi = std::max(hi, all_a[k]);
+    return hi - lo;
+  }
+
+ private:
+  double every_, next_ = 0;
+};
+
+void rest_drop(const std::string& dir) {
+  constexpr double d = 0.01, T = 0.2;
+  const double alpha_s = mass(d) * kG / kK1;
+  std::ofstream csv(dir + "/rest_drop.csv"), series(dir + "/rest_drop_series.csv");
+  csv << "case,integrator,check,value,allowed\n";
+  series << "case,integrator,t,overlap\n";
+  std::printf("\n3. a sphere on a plane under gravity (α_s = mg/K1 = %.4e m)\n", alpha_s);
+  const std::vector<std::pair<std::string, std::string>> integrators = {
+      {"cvode_adams", cvode("adams", 1e-8)}, {"cvode_bdf", cvode("bdf", 1e-8)},
+      {"velocity_verlet", fixed("velocity_verlet", 50)}, {"symplectic_euler", fixed("symplectic_euler", 50)}};
+  for (const auto& [name, table] : integrators) {
+    for (const std::string which : {"rest", "drop"}) {
+      const double y0 = which == "rest" ? 0.5 * d - alpha_s : 0.5 * d + 1e-4;
+      const std::string text = "gravity = [0, -9.81, 0]\n\n" + material(0.9, 0) + "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n" +
+                               particle(d, {0, y0, 0}, {0, 0, 0}) + table;
+      Overlap obs(2e-5);
+      const auto sim = simulate(text, T, &obs);
+      for (std::size_t k = 0; k < obs.t.size(); ++k) series << fmt::format("{},{},{:.7e},{:.9e}\n", which, name, obs.t[k], obs.a[k]);
+      const bool fixed_step = name.rfind("cvode", 0) != 0;
+      if (which == "rest") {
+        double lo;
+        const double span = obs.range(0, T, lo);
+        const double dev = std::max(std::abs(lo / alpha_s - 1), std::abs((lo + span) / alpha_s - 1));
+        const double allowed = fixed_step ? 1e-9 : 1e-3;
+        csv << fmt::format("rest,{},max |alpha/alpha_s - 1|,{:.3e},{:.1e}\n", name, dev, allowed);
+        std::printf("  at rest  %-17s max |α/α_s − 1| = %.3e (allowed %.0e), %ld steps\n", name.c_str(), dev, allowed,
+                    sim->integrator().counters().steps);
+        require(dev <= allowed, name + ": the resting sphere moved");
+      } else {
+        double lo1, lo2;
+        const double p1 = obs.range(0.10, 0.15, lo1), p2 = obs.range(0.15, 0.20, lo2);
+        const double change = std::abs(p2 / p1 - 1);
+        csv << fmt::format("drop,{},peak-to-peak overlap change,{:.3e},{:.0e}\n", name, change, kNoDecay);
+        csv << fmt::format("drop,{},lowest overlap / alpha_s,{:.3e},> 0\n", name, std::min(lo1, lo2) / alpha_s);
+        std::printf("  dropped  %-17s peak-to-peak %.4e → %.4e m (change %.2e), lowest α %.3f α_s, %ld steps\n", name.c_str(), p1, p2,
+                    change, std::min(lo1, lo2) / alpha_s, sim->integrator().counters().steps);
+        require(change <= kNoDecay, name + ": the oscillation on the unloading line decays or grows");
+        require(std::min(lo1, lo2) > 0, name + ": the dropped sphere still leaves the plane after 0.1 s");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out = ".";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--help" || a == "-h") {
+      std::printf("usage: verify_cvode [--out DIR]\n  writes head_on.csv, oblique.csv, rest_drop.csv, rest_drop_series.csv into DIR\n");
+      return 0;
+    } else {
+      std::fprintf(stderr, "verify_cvode: unknown argument '%s' (try --help)\n", a.c_str());
+      return 2;
+    }
+  }
+  head_on(out);
+  oblique(out);
+  rest_drop(out);
+  std::printf("\n%s\n", failures.empty() ? "all checks passed" : "FAILED:");
+  for (const auto& f : failures) std::printf("  %s\n", f.c_str());
+  return failures.empty() ? 0 : 1;
+}
