@@ -960,7 +960,7 @@ struct CvodeIntegrator::Impl {
       restart(t0);
     }
     const double cap = std::min(approach_cap(t0), neighbour_cap());
-    double tstop = t_stop > t0 ? t_stop : HUGE_VAL;
+    double tstop = t_stop > t0 ? t_stop : t0 + (h_last > 0 ? h_last : tc_min / 10);
     const bool capped = t0 + cap < tstop;
     if (capped) tstop = t0 + cap;
     if (tstop < HUGE_VAL) check(CVodeSetStopTime(mem, tstop), "CVodeSetStopTime");
@@ -1064,7 +1064,7 @@ std::string CvodeIntegrator::name() const {
   return s;
 }
 void CvodeIntegrator::on_particle_removed(std::size_t) { impl_->stale = true; }
-double CvodeIntegrator::step_size() const { return impl_->h_last; }
+double CvodeIntegrator::step_size() const { return impl_->h_last > 0 ? impl_->h_last : impl_->set.nominal_step; }
 const CvodeSettings& CvodeIntegrator::settings() const { return impl_->set; }
 const CvodeCounters& CvodeIntegrator::cvode_counters() const { return impl_->cc; }
 void CvodeIntegrator::log_events(bool on) { impl_->logging = on; }

@@ -74,6 +74,7 @@ struct CvodeSettings {
   double atol = 1e-9;    // dimensionless, relative to the natural scales (above)
   double max_step = 0;   // s; 0 = none
   bool events = true;
+  double nominal_step = 0;  // s, step_size() before the first step (make_integrator: 1e-6 t_c)
 };
 
 // Cost and event accounting beyond IntegratorCounters (cumulative over re-initialisations).
@@ -111,14 +112,15 @@ class CvodeIntegrator : public TimeIntegrator {
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
   // One CVODE step (CV_ONE_STEP) toward t_stop, never beyond it; it takes further steps in the
-  // same call only to land on t_stop when less than 0.6 of the last step would remain.
+  // same call only to land on t_stop when less than 0.6 of the last step would remain. A t_stop
+  // not after t is no stop: the step is then at most the last step's length.
   void advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override;
   const IntegratorCounters& counters() const override;
   std::string name() const override;  // cvode_adams | cvode_bdf, "_noevents" without events
   // The removal has already happened in Dynamics and State; the next advance() rebuilds the
   // CVODE problem (modes and tangential forces are carried by contact key).
   void on_particle_removed(std::size_t k) override;
-  double step_size() const override;  // the last step's length (s)
+  double step_size() const override;  // the last step's length (s); nominal_step before the first
 
   const CvodeSettings& settings() const;
   const CvodeCounters& cvode_counters() const;

@@ -21,6 +21,9 @@ std::unique_ptr<TimeIntegrator> make_integrator(const Scene& scene, Dynamics& dy
   cs.atol = ig.atol;
   cs.max_step = ig.max_step;
   cs.events = ig.events;
+  // step_size() before the first step: the run loop's output arithmetic needs it positive (it
+  // rounds output times by half a step) and below any output interval.
+  cs.nominal_step = 1e-6 * ig.contact_time;
   return std::make_unique<CvodeIntegrator>(cs);
 }
 
