@@ -114,8 +114,9 @@ void Simulation::run_until(double t_end, double interval, Observer* obs,
   // Output times are multiples of `interval` from t = 0, whatever t_end is, so that a run cut
   // into pieces (checkpoints, restarts) outputs at the same times as one that never stopped.
   // A time within half a step of an output time counts as that output time (already done).
-  const double half = 0.5 * integrator_->step_size();
+  // The step size is read at each call: an adaptive integrator's changes from step to step.
   auto next_output = [&](double t) {
+    const double half = 0.5 * integrator_->step_size();
     return interval > 0 ? interval * (std::floor((t + half) / interval) + 1) : HUGE_VAL;
   };
   double t_out = next_output(t_);
