@@ -309,11 +309,40 @@ void check_start_state(const Scene& sc, const ParticleName& name_of) {
 }
 
 
+// TOML 1.0 text is UTF-8 with no control characters but tab, LF and CR. Checked before toml11 parses
+// it: toml11 3.7 reads past its buffer on invalid UTF-8 in a literal string (fuzz_scene: `'\xa1'`).
+void check_toml_text(const std::string& text, const std::string& file, const std::string& key) {
+  int line = 1, column = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 0;
+    bool ok = n > 0 && i + n <= text.size();
+    uint32_t cp = n == 1 ? c : n == 2 ? c & 0x1F : n == 3 ? c & 0x0F : c & 0x07;
+    for (std::size_t k = 1; ok && k < n; ++k) {
+      const auto b = static_cast<unsigned char>(text[i + k]);
+      ok = (b & 0xC0) == 0x80;
+      cp = (cp << 6) | (b & 0x3F);
+    }
+    const uint32_t least[] = {0, 0, 0x80, 0x800, 0x10000};  // no overlong forms, surrogates or > U+10FFFF
+    if (ok && n > 1) ok = cp >= least[n] && cp <= 0x10FFFF && !(cp >= 0xD800 && cp <= 0xDFFF);
+    if (!ok)
+      throw SceneError(file, line, key, fmt::format("byte 0x{:02x} at column {} is not UTF-8", c, column),
+                       "UTF-8 text (TOML 1.0)");
+    if ((cp < 0x20 && cp != '\t' && cp != '\n' && cp != '\r') || cp == 0x7F)
+      throw SceneError(file, line, key, fmt::format("control character 0x{:02x} at column {}", cp, column),
+                       "text without control characters other than tab (TOML 1.0; escape them in strings)");
+    if (cp == '\n') ++line, column = 1;
+    else ++column;
+    i += n;
+  }
+}
+
 void apply_set(toml::value& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw SceneError("--set", 0, assignment, "not of the form key.path=value", "key.path=TOML value");
   const std::string path = assignment.substr(0, eq);
+  check_toml_text(assignment, "--set", path);
   std::istringstream in("v = " + assignment.substr(eq + 1));
   toml::value parsed;
   try {
@@ -375,6 +404,7 @@ std::string nearest_name(const std::string& key, const std::vector<std::string>&
 
 Scene parse_scene(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
   toml::value root;
+  check_toml_text(text, name, "(file)");
   try {
     std::istringstream in(text);
     root = toml::parse(in, name);

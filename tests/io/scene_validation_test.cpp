@@ -615,12 +615,44 @@ TEST(SceneValidation, DuplicateIdsAndNamesAreRefused) {
 
 TEST(SceneValidation, TomlSyntaxErrorsAreSceneErrors) {
   const char* bad[] = {"density = ", "[[material]\nname = \"a\"", "x = 1\nx = 2", "a = \"unterminated",
-                       "[run]\nduration = 1.0.0", "v = [1, 2", "t = {a = 1", "\x01\x02\x03", "= 5"};
+                       "[run]\nduration = 1.0.0", "v = [1, 2", "t = {a = 1", "= 5"};
   for (const char* text : bad) {
     const SceneError e = refusal(text);
     EXPECT_EQ(e.key(), "(file)") << text;
     EXPECT_NE(std::string(e.what()).find("TOML syntax error"), std::string::npos) << e.what();
   }
+}
+
+// Found by fuzz_scene: toml11 3.7 read past its buffer on `'\xa1'` (invalid UTF-8 in a literal string)
+// and then asked for a huge string (std::length_error, exit 1). The text is checked first.
+TEST(SceneValidation, InvalidUtf8AndControlCharactersAreRefusedBeforeTomlParses) {
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"'\xa1'", "byte 0xa1 at column 2 is not UTF-8"},
+      {"x = 1\n'\xa1\xa1stiffness\xe0 \x00*\x11\n", "byte 0xa1 at column 2 is not UTF-8"},
+      {"x = \"\xe0\"", "byte 0xe0 at column 6 is not UTF-8"},
+      {"x = \"abc\xe2\x82", "byte 0xe2 at column 9 is not UTF-8"},
+      {"x = \"\xc0\xaf\"", "byte 0xc0 at column 6 is not UTF-8"},          // overlong '/'
+      {"x = \"\xed\xa0\x80\"", "byte 0xed at column 6 is not UTF-8"},      // a surrogate
+      {"x = \"\xf4\x90\x80\x80\"", "byte 0xf4 at column 6 is not UTF-8"},  // beyond U+10FFFF
+      {"\n\nx = 1\x01", "control character 0x01 at column 6"},
+      {std::string("x = 1 # \0", 9), "control character 0x00 at column 9"},
+      {"x = 1\x7f", "control character 0x7f at column 6"},
+  };
+  int n = 0;
+  for (const auto& [text, fragment] : bad) {
+    const SceneError e = refusal(text);
+    EXPECT_EQ(e.key(), "(file)") << e.what();
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << "\"" << fragment << "\" not in " << e.what();
+    ++n;
+  }
+  EXPECT_EQ(refusal(kTwo).line(), 10);  // valid text still reaches the checks beyond TOML
+  const SceneError line3 = refusal("\n\nx = 1\x01");
+  EXPECT_EQ(line3.line(), 3);
+  const SceneError set = refusal(kTwo, {"run.duration=\"\xff\""});
+  EXPECT_EQ(set.file(), "--set");
+  EXPECT_NE(std::string(set.what()).find("byte 0xff"), std::string::npos) << set.what();
+  // Valid multi-byte text (σ, μ, ², a 4-byte emoji) passes.
+  EXPECT_NO_THROW(parse_scene(render(particles_base()).text + "# σ μ ² \xf0\x9f\x99\x82\tend\r\n", "test.toml"));
 }
 
 TEST(SceneValidation, BadSetOverridesAreRefusedNamingTheSet) {
