@@ -16,6 +16,9 @@ target_link_libraries(sievedem PUBLIC
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
   ${HDF5_C_LIBRARIES} toml11::toml11 fmt::fmt)
 target_compile_options(sievedem PRIVATE -Wall -Wextra)
+# 3-vectors (contacts, positions) as plain scalar code: Eigen's packets of 2 + 1 for them spend
+# more instructions on shuffles than they save (measured on the force loop with callgrind).
+target_compile_definitions(sievedem PUBLIC EIGEN_UNALIGNED_VECTORIZE=0)
 target_compile_definitions(sievedem PRIVATE SIEVEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(SIEVEDEM_OPENMP AND OpenMP_CXX_FOUND)
   target_link_libraries(sievedem PUBLIC OpenMP::OpenMP_CXX)

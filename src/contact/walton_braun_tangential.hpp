@@ -10,6 +10,9 @@
 // would put a tangential force out of the tangent plane, so the increment used here is the
 // in-plane part ΔS_t only (the normal part is the normal law's business).
 #pragma once
+#include <algorithm>
+#include <cmath>
+
 #include "model/particles.hpp"
 
 namespace sievedem {
@@ -33,7 +36,36 @@ struct TangentialResult {
 
 // n: unit contact normal (from i towards j); ds: relative tangential displacement of i's contact
 // point with respect to j's over the step (m; only its in-plane part is used); normal_force ≥ 0.
-TangentialResult walton_braun(const WaltonBraunLaw& law, double normal_force, const Vec3& n,
-                              const Vec3& ds, TangentialHistory& history);
+// Inline: it is the innermost call of the force loop.
+SIEVEDEM_INLINE TangentialResult walton_braun(const WaltonBraunLaw& law, double normal_force, const Vec3& n,
+                                     const Vec3& ds, TangentialHistory& h) {
+  TangentialResult r;
+  const double mu_n = law.mu * normal_force;
+  // Figure 2.2: the previous force projected onto the current tangent plane.
+  Vec3 f = h.force - h.force.dot(n) * n;
+  const Vec3 ds_t = ds - ds.dot(n) * n;
+  const double step2 = ds_t.squaredNorm();
+  if (step2 > 0.0) {
+    const Vec3 s = ds_t * (1.0 / std::sqrt(step2));
+    const double g = -f.dot(s);  // resistance along the slip: > 0 when f opposes the motion
+    if (h.slip_dir.dot(s) < 0.0) h.t_star = g;  // slip reversal (eq. 2-2-5: T* := T)
+    const double span = mu_n - h.t_star;
+    const double ratio = span > 0.0 ? std::clamp((g - h.t_star) / span, 0.0, 1.0) : 1.0;
+    // eq. 2-2-4, 2-2-5. The cube root is skipped where it is exact: ratio 0 (first increment,
+    // right after a reversal) and 1 (at the Coulomb limit).
+    const double kt = ratio == 0.0 ? law.k0 : ratio == 1.0 ? 0.0 : law.k0 * std::cbrt(1.0 - ratio);
+    f -= kt * ds_t;
+    h.slip_dir = s;
+  }
+  const double mag2 = f.squaredNorm();
+  if (mag2 > mu_n * mu_n) {
+    f *= mu_n / std::sqrt(mag2);
+    r.sliding = true;
+  }
+  h.force = f;
+  r.force = f;
+  r.elastic_energy = law.k0 > 0.0 ? 0.5 * f.squaredNorm() / law.k0 : 0.0;
+  return r;
+}
 
 }  // namespace sievedem

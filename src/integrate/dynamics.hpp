@@ -107,6 +107,46 @@ class Dynamics {
   std::vector<double> x_at_build_;
   double last_build_t_ = 0.0;
   long rebuilds_ = 0;
+
+  // The force loop's layout, rebuilt with the lists (see dynamics.cpp): each pair's periodic
+  // image, the threads' shares of the pair and bump lists, the particle each thread owns, and
+  // the slots where a thread leaves a force on a particle it does not own (added by the owner
+  // after a barrier, in a fixed order: same thread count, same bits).
+ public:
+  int threads() const { return threads_; }
+  // Threads of the force loop (0: OpenMP's default, then at most one per 2000 particles).
+  void set_threads(int n) { requested_threads_ = n; }
+
+ private:
+  struct ThreadStats {
+    std::vector<ContactEvent> started[3];  // pairs, bumps, walls
+    double elastic_energy = 0.0;
+    int contacts = 0;
+    double max_overlap_ratio = 0.0;
+    int max_overlap_particle = -1;
+  };
+  struct ContactSlots {
+    std::vector<int32_t> slot_j;           // per pair: −1 = the thread owns the second particle
+    std::vector<double> value;             // 6 per slot: force, torque
+    std::vector<std::vector<int32_t>> incoming_slot;  // per thread: slots to add, in order
+    std::vector<std::vector<int32_t>> incoming_particle;
+  };
+  void plan_threads(int n);
+  template <class Law> void evaluate_with(const Law& law, double t, double t_mid, double dt_inc, const State& s,
+                                          Forces& out, EvaluationStats* stats);
+  ImageShifts shifts_{PeriodicBox{}};
+  std::vector<uint8_t> pair_image_, bump_image_;
+  CellListWork cell_work_;
+  BumpGrid bump_grid_;
+  int requested_threads_ = 0;
+  int threads_ = 1;
+  std::vector<std::size_t> pair_chunk_, bump_chunk_;  // threads_ + 1 bounds each
+  ContactSlots slots_;
+  std::vector<ThreadStats> thread_stats_;
+  std::vector<IndexPair> fresh_pairs_;
+  std::vector<uint8_t> fresh_image_;
+  std::vector<ContactHistory> carried_;
+  std::vector<Vec3> wall_point_, wall_velocity_;  // this evaluation's wall positions and velocities
 };
 
 // Kinetic energy of translation and rotation (J).

@@ -9,24 +9,47 @@ const char* to_string(Scheme s) {
   return s == Scheme::symplectic_euler ? "symplectic_euler" : "velocity_verlet";
 }
 
+// Element by element, so threads (large N only) change nothing in the result.
+constexpr long kParallelParticles = 20000;
+
 void FixedStep::kick(const Dynamics& dyn, State& s, double h) const {
   const Particles& p = dyn.particles();
-  const std::size_t n = s.size();
+  const long n = static_cast<long>(s.size());
   double* v = s.vel_ptr();
   const double* F = forces_.force.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = h * p.inv_mass[i];
+  const double* inv_m = p.inv_mass.data();
+#if defined(SIEVEDEM_HAVE_OPENMP)
+#pragma omp parallel for schedule(static) if (n > kParallelParticles)
+#endif
+  for (long i = 0; i < n; ++i) {
+    const double a = h * inv_m[i];
     for (int c = 0; c < 3; ++c) v[3 * i + c] += a * F[3 * i + c];
   }
   if (dyn.rotation()) {
     double* w = s.omega_ptr();
     const double* T = forces_.torque.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a = h * p.inv_inertia[i];
+    const double* inv_i = p.inv_inertia.data();
+#if defined(SIEVEDEM_HAVE_OPENMP)
+#pragma omp parallel for schedule(static) if (n > kParallelParticles)
+#endif
+    for (long i = 0; i < n; ++i) {
+      const double a = h * inv_i[i];
       for (int c = 0; c < 3; ++c) w[3 * i + c] += a * T[3 * i + c];
     }
   }
 }
+
+namespace {
+void drift(State& s, double dt) {
+  double* x = s.pos_ptr();
+  const double* v = s.vel_ptr();
+  const long m = 3 * static_cast<long>(s.size());
+#if defined(SIEVEDEM_HAVE_OPENMP)
+#pragma omp parallel for schedule(static) if (m > 3 * kParallelParticles)
+#endif
+  for (long k = 0; k < m; ++k) x[k] += v[k] * dt;
+}
+}  // namespace
 
 void FixedStep::step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats) {
   const double dt = dt_;
@@ -35,9 +58,7 @@ void FixedStep::step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats)
     dyn.evaluate(t, t - 0.5 * dt, primed_ ? dt : 0.0, s, forces_, &stats);
     primed_ = true;
     kick(dyn, s, dt);
-    double* x = s.pos_ptr();
-    const double* v = s.vel_ptr();
-    for (std::size_t k = 0; k < 3 * s.size(); ++k) x[k] += v[k] * dt;
+    drift(s, dt);
     t += dt;
     ++counters_.force_evaluations;
     if (dyn.maintain_neighbors(s, t, dt)) ++counters_.neighbor_rebuilds;
@@ -48,9 +69,7 @@ void FixedStep::step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats)
       primed_ = true;
     }
     kick(dyn, s, 0.5 * dt);
-    double* x = s.pos_ptr();
-    const double* v = s.vel_ptr();
-    for (std::size_t k = 0; k < 3 * s.size(); ++k) x[k] += v[k] * dt;
+    drift(s, dt);
     t += dt;
     if (dyn.maintain_neighbors(s, t, dt)) ++counters_.neighbor_rebuilds;
     // The springs advance by v_{n+½}·dt, exactly the drift just made.
@@ -89,9 +108,12 @@ StabilityBound stability_bound(const Model& m, const Particles& p) {
   const int ma = p.material[lightest];
   auto visit = [&](const ContactLaw& law, double inv_m_normal, double inv_m_tangential,
                    const std::string& what) {
-    consider(law.normal.k2 * inv_m_normal, what + " normal unloading spring K2");
+    // Hertz and Mindlin springs stiffen with the overlap: no bound without an impact speed.
+    consider(law.normal_stiffness_bound() * inv_m_normal,
+             what + (law.walton() ? " normal unloading spring K2" : " normal spring kn"));
     if (law.tangential_model != TangentialModel::none)
-      consider(law.tangential.k0 * inv_m_tangential, what + " tangential spring K0");
+      consider(law.tangential_stiffness_bound() * inv_m_tangential,
+               what + (law.tangential_model == TangentialModel::walton_braun ? " tangential spring K0" : " tangential spring kt"));
   };
   for (std::size_t b2 = 0; b2 < m.materials.size(); ++b2)
     visit(m.law(ma, b2), 2.0 / mass, 7.0 / mass, "sphere-sphere");

@@ -19,12 +19,32 @@ std::string describe(const Scene& sc) {
                      sc.pour->diameter, sc.pour->seed, sc.pour->aperture);
   if (!sc.packing.empty()) o += fmt::format("packing: {}\n", sc.packing);
   for (const auto& mat : m.materials)
+    if (mat.normal_model == NormalModel::walton || mat.normal_model == NormalModel::walton_thesis_reset)
     o += fmt::format("material {}: density {} kg/m^3, K1 {} N/m, K2 {:.6g} N/m (e = {}), mu {}, K0 {:.6g} N/m (ratk {:.4g}), normal model {}\n",
                      mat.name, mat.density, mat.stiffness, mat.unloading_stiffness(), mat.restitution, mat.friction,
                      mat.tangential_stiffness(), mat.tangential_stiffness_ratio, to_string(mat.normal_model));
   const bool rot = m.needs_rotation();
-  o += fmt::format("contact model: normal walton (partially latching spring); tangential {}\n",
-                   rot ? "walton_braun (with rotation)" : "none (mu = 0: no tangential history, no rotation)");
+  const ContactLaw& law0 = m.laws.empty() ? ContactLaw{} : m.laws[0];
+  const char* normal_text = law0.normal_model == NormalModel::hooke   ? "hooke (linear spring-dashpot, LAMMPS gran/hooke/history)"
+                            : law0.normal_model == NormalModel::hertz ? "hertz (Tsuji dashpot, LAMMPS granular hertz/material + tsuji)"
+                                                                      : "walton (partially latching spring)";
+  o += fmt::format("contact model: normal {}; tangential {}\n", normal_text,
+                   rot ? fmt::format("{} (with rotation)", to_string(law0.tangential_model))
+                       : std::string("none (mu = 0: no tangential history, no rotation)"));
+  for (const auto& mat : m.materials) {
+    if (mat.normal_model == NormalModel::hooke)
+      o += fmt::format("material {}: hooke kn {} N/m, gamma_n {} 1/s{}\n", mat.name, mat.stiffness, mat.gamma_n,
+                       mat.tangential_model == TangentialModel::history && mat.friction > 0
+                           ? fmt::format(", history kt {:.6g} N/m, gamma_t {} 1/s, dampflag {}", mat.tangential_stiffness(),
+                                         mat.gamma_t, mat.tangential_damping ? 1 : 0)
+                           : std::string());
+    if (mat.normal_model == NormalModel::hertz)
+      o += fmt::format("material {}: hertz E {} Pa, nu {}, e {} (Tsuji alpha {:.5g}){}\n", mat.name, mat.youngs_modulus,
+                       mat.poisson_ratio, mat.restitution, tsuji_alpha(mat.restitution),
+                       mat.tangential_model == TangentialModel::mindlin && mat.friction > 0
+                           ? fmt::format(", mindlin kt = 8 G* a, damping ratio {}", mat.tangential_damping_ratio)
+                           : std::string());
+  }
   o += fmt::format("gravity: {}\n", m.gravity ? fmt::format("[{}, {}, {}] m/s^2", m.gravity->x(), m.gravity->y(), m.gravity->z())
                                               : std::string("none"));
   std::string per;
@@ -43,7 +63,7 @@ std::string describe(const Scene& sc) {
                      s.lattice == Lattice::rectangular ? "rectangular" : "triangular", s.pitch, s.apertures, s.cell_x(),
                      s.cell_z(), s.bump_diameter, s.aperture());
     if (s.motion.moving())
-      o += fmt::format("sieve motion: vamp [{:.4g}, {:.4g}, {:.4g}] m/s, frequency [{:.4g}, {:.4g}, {:.4g}] Hz\n",
+      o += fmt::format("sieve motion: vamp [{:.10g}, {:.10g}, {:.10g}] m/s, frequency [{:.10g}, {:.10g}, {:.10g}] Hz\n",
                        s.motion.velocity_amplitude[0], s.motion.velocity_amplitude[1], s.motion.velocity_amplitude[2],
                        s.motion.frequency[0], s.motion.frequency[1], s.motion.frequency[2]);
   }

@@ -8,7 +8,11 @@ namespace sievedem::keys {
 inline const std::vector<std::string> top = {"gravity", "material", "particle", "wall", "box", "integrator",
                                              "run", "neighbor", "sieve", "pour", "output"};
 inline const std::vector<std::string> material = {"name", "density", "stiffness", "restitution", "friction",
-                                                  "tangential_stiffness_ratio", "normal_model"};
+                                                  "tangential_stiffness_ratio", "normal_model",
+                                                  // the peers' laws (hooke, hertz; history, mindlin)
+                                                  "tangential_model", "gamma_n", "gamma_t", "dampflag",
+                                                  "youngs_modulus", "poisson_ratio", "tangential_damping_ratio",
+                                                  "limit_damping"};
 inline const std::vector<std::string> particle = {"id", "material", "diameter", "position", "velocity",
                                                   "angular_velocity"};
 inline const std::vector<std::string> wall = {"kind", "point", "normal", "material", "motion"};

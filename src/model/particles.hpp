@@ -5,6 +5,14 @@
 #include <cstdint>
 #include <vector>
 
+// The force loop's small functions (contact laws, vector helpers) are forced inline: GCC stops
+// inlining into a large loop body and would keep even a cross product out of line.
+#if defined(__GNUC__)
+#define SIEVEDEM_INLINE inline __attribute__((always_inline))
+#else
+#define SIEVEDEM_INLINE inline
+#endif
+
 namespace sievedem {
 
 using Vec3 = Eigen::Vector3d;
