@@ -200,7 +200,6 @@ class Table {
                      "unknown key" + (near.empty() ? std::string() : " (did you mean '" + near + "'?)"),
                      "one of " + allowed);
   }
-
   const toml::value& v_;
   std::string path_, file_;
   std::set<std::string> used_;
@@ -310,6 +309,67 @@ void check_start_state(const Scene& sc, const ParticleName& name_of) {
   }
 }
 
+// The contact-law keys of a [[material]] (normal_model already read): each law takes only its
+// own parameters, and refuses the others' by name.
+void read_contact_parameters(Table& t, Material& mat) {
+  const NormalModel nm = mat.normal_model;
+  const bool walton = nm == NormalModel::walton || nm == NormalModel::walton_thesis_reset;
+  const std::string law = std::string("normal_model = \"") + to_string(nm) + "\"";
+  auto refuse = [&](const std::string& k, const std::string& why) {
+    if (t.has(k)) t.fail(k, "given with " + law, why);
+  };
+  if (nm == NormalModel::hertz) {
+    refuse("stiffness", "youngs_modulus and poisson_ratio (hertz has no linear stiffness)");
+    mat.youngs_modulus = t.number("youngs_modulus", between(1, 1e15, "Pa"));
+    mat.poisson_ratio = t.number("poisson_ratio", between(-1, 0.5, "1", true, true));
+  } else {
+    mat.stiffness = t.number("stiffness", between(1, 1e12, "N/m"));
+    refuse("youngs_modulus", "stiffness (N/m); youngs_modulus is the hertz law's");
+    refuse("poisson_ratio", "stiffness (N/m); poisson_ratio is the hertz law's");
+  }
+  if (nm == NormalModel::hooke) {
+    refuse("restitution", "gamma_n (1/s): hooke's damping is F = m_eff·gamma_n·(rate of overlap), as LAMMPS's gamman");
+    mat.gamma_n = t.number("gamma_n", nonnegative("1/s"), 0.0);
+  } else {
+    mat.restitution = t.number("restitution", between(0, 1, "1", true, false));
+    refuse("gamma_n", "restitution (gamma_n is the hooke law's damping)");
+  }
+  if (nm != NormalModel::hooke && nm != NormalModel::hertz) refuse("limit_damping", "hooke or hertz (the laws with a dashpot)");
+  mat.limit_damping = t.boolean("limit_damping", false);
+  mat.friction = t.number("friction", between(0, 10, "1"), 0.0);
+  const TangentialModel fallback = walton                     ? TangentialModel::walton_braun
+                                   : nm == NormalModel::hooke ? TangentialModel::history
+                                                              : TangentialModel::mindlin;
+  mat.tangential_model = t.choice<TangentialModel>(
+      "tangential_model", {{"none", TangentialModel::none}, {"walton_braun", TangentialModel::walton_braun},
+                           {"history", TangentialModel::history}, {"mindlin", TangentialModel::mindlin}},
+      fallback);
+  const TangentialModel tm = mat.tangential_model;
+  if (tm == TangentialModel::none) mat.friction = 0.0;
+  if ((tm == TangentialModel::walton_braun || tm == TangentialModel::history) && nm == NormalModel::hertz)
+    t.fail("tangential_model", std::string("\"") + to_string(tm) + "\" with " + law,
+           "\"mindlin\" or \"none\" (a linear tangential spring needs a linear normal stiffness)");
+  if (tm == TangentialModel::mindlin && nm != NormalModel::hertz)
+    t.fail("tangential_model", "\"mindlin\" with " + law, "normal_model = \"hertz\" (k_t = 8G*·a needs the Hertz contact radius)");
+  if (tm == TangentialModel::walton_braun || tm == TangentialModel::history) {
+    // K0/K1 (Walton–Braun: Mindlin's ratio for acrylic) or k_t/k_n (LAMMPS's default 2/7).
+    const double ratio = tm == TangentialModel::history ? 2.0 / 7.0 : kDefaultTangentialStiffnessRatio;
+    mat.tangential_stiffness_ratio = t.number("tangential_stiffness_ratio", between(0, 10, "1"), ratio);
+  } else {
+    refuse("tangential_stiffness_ratio", "tangential_model = \"walton_braun\" or \"history\"");
+  }
+  if (tm == TangentialModel::history) {
+    mat.gamma_t = t.number("gamma_t", nonnegative("1/s"), 0.5 * mat.gamma_n);  // LAMMPS: NULL = gamman/2
+    mat.tangential_damping = t.integer("dampflag", 0, 1, 1) == 1;
+  } else {
+    refuse("gamma_t", "tangential_model = \"history\"");
+    refuse("dampflag", "tangential_model = \"history\"");
+  }
+  if (tm == TangentialModel::mindlin)
+    mat.tangential_damping_ratio = t.number("tangential_damping_ratio", nonnegative("1 (eta_t/eta_n)"), 0.0);
+  else
+    refuse("tangential_damping_ratio", "tangential_model = \"mindlin\"");
+}
 
 // TOML 1.0 text is UTF-8 with no control characters but tab, LF and CR. Checked before toml11 parses
 // it: toml11 3.7 reads past its buffer on invalid UTF-8 in a literal string (fuzz_scene: `'\xa1'`).
@@ -437,19 +497,24 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     if (mat.name.empty()) t.fail("name", "\"\"", "a unique, non-empty name");
     if (material_index.count(mat.name)) t.fail("name", "\"" + mat.name + "\" used twice", "a unique name");
     mat.density = t.number("density", between(1, 1e5, "kg/m^3"));
-    mat.stiffness = t.number("stiffness", between(1, 1e12, "N/m"));
-    mat.restitution = t.number("restitution", between(0, 1, "1", true, false));
-    mat.friction = t.number("friction", between(0, 10, "1"), 0.0);
-    mat.tangential_stiffness_ratio =
-        t.number("tangential_stiffness_ratio", between(0, 10, "1"), kDefaultTangentialStiffnessRatio);
     mat.normal_model = t.choice<NormalModel>(
-        "normal_model", {{"walton", NormalModel::walton}, {"walton_thesis_reset", NormalModel::walton_thesis_reset}},
+        "normal_model", {{"walton", NormalModel::walton}, {"walton_thesis_reset", NormalModel::walton_thesis_reset},
+                         {"hooke", NormalModel::hooke}, {"hertz", NormalModel::hertz}},
         NormalModel::walton);
+    read_contact_parameters(t, mat);
     t.finish(keys::material);
     material_index[mat.name] = static_cast<int>(m.materials.size());
     m.materials.push_back(mat);
   }
   if (m.materials.empty()) top.fail_missing("material", "at least one [[material]] table");
+  // One contact model per scene (LAMMPS, too, refuses to mix functional forms); parameters mix.
+  for (const Material& mat : m.materials)
+    if (mat.normal_model != m.materials[0].normal_model || mat.tangential_model != m.materials[0].tangential_model)
+      throw SceneError(name, 0, "material.normal_model / material.tangential_model",
+                       "\"" + mat.name + "\" uses " + to_string(mat.normal_model) + " + " + to_string(mat.tangential_model) +
+                           ", \"" + m.materials[0].name + "\" " + to_string(m.materials[0].normal_model) + " + " +
+                           to_string(m.materials[0].tangential_model),
+                       "the same normal_model and tangential_model in every [[material]]");
   auto material_of = [&](Table& t, const std::string& k) {
     std::string allowed;
     for (const auto& kv : material_index) allowed += (allowed.empty() ? "" : " | ") + ("\"" + kv.first + "\"");
@@ -756,7 +821,6 @@ void check_start(const Scene& scene, const std::string& source) {
   });
 }
 
-
 void resolve_time_step(Scene& sc) {
   IntegratorSettings& ig = sc.integrator;
   const Particles& p = sc.particles;
@@ -764,8 +828,14 @@ void resolve_time_step(Scene& sc) {
   // t_c of the two smallest equal spheres of the lightest particle's material (eq. 2-3-1's intent).
   const std::size_t k = std::min_element(p.mass.begin(), p.mass.end()) - p.mass.begin();
   const ContactLaw& law = sc.model.law(p.material[k], p.material[k]);
-  ig.contact_time = walton_contact_time(law.normal.k1, law.normal.k2, 0.5 * p.mass[k]);
+  ig.contact_time = contact_duration(law, 0.5 * p.mass[k]);
   if (ig.kind != IntegratorKind::fixed) return;
+  if (!(ig.contact_time > 0.0 && std::isfinite(ig.contact_time)) && !(ig.dt > 0))
+    throw SceneError(sc.path, 0, "integrator.dt",
+                     std::string("steps_per_collision with normal_model = \"") + to_string(law.normal_model) +
+                         "\", whose contact time " +
+                         (law.normal_model == NormalModel::hertz ? "depends on the impact speed" : "is infinite (overdamped)"),
+                     "integrator.dt (s)");
   if (ig.dt > 0) ig.steps_per_collision = ig.contact_time / ig.dt;
   else ig.dt = ig.contact_time / ig.steps_per_collision;
   const StabilityBound b = stability_bound(sc.model, p);
