@@ -6,7 +6,9 @@
 //   η_n = α(e)·√(m_eff·k)            ∝ δ^{1/4}
 //   F_n = k·δ + η_n·δ̇
 //   α(e) = 1.2728 − 4.2783e + 11.087e² − 22.348e³ + 27.467e⁴ − 18.022e⁵ + 4.8218e⁶
-// (LAMMPS's fit to Tsuji's curve; α(1) ≈ 3e-4, not 0). E* = [(1−ν_i²)/E_i + (1−ν_j²)/E_j]⁻¹,
+// (LAMMPS's fit to Tsuji's curve; α(1) ≈ 3e-4, not 0). The fit does not give e back for this
+// dashpot: a head-on impact rebounds at 0.343, 0.529, 0.699, 0.853, 0.9996 for e = 0.2, 0.4, 0.6,
+// 0.8, 1 (LAMMPS and sievedem alike: verification/peers). E* = [(1−ν_i²)/E_i + (1−ν_j²)/E_j]⁻¹,
 // R* = R_i R_j/(R_i + R_j), R* = R_i against a plane. With this dashpot the restitution depends on
 // e only, not on the impact speed (Tsuji's reason for δ^{1/4}).
 // Undamped head-on impact at relative speed v0 (Johnson 1985, §11.4):

@@ -320,7 +320,7 @@ void read_contact_parameters(Table& t, Material& mat) {
   };
   if (nm == NormalModel::hertz) {
     refuse("stiffness", "youngs_modulus and poisson_ratio (hertz has no linear stiffness)");
-    mat.youngs_modulus = t.number("youngs_modulus", between(1, 1e15, "Pa"));
+    mat.youngs_modulus = t.number("youngs_modulus", between(1, 1e30, "Pa (1e30: rigid)"));
     mat.poisson_ratio = t.number("poisson_ratio", between(-1, 0.5, "1", true, true));
   } else {
     mat.stiffness = t.number("stiffness", between(1, 1e12, "N/m"));
