@@ -121,6 +121,31 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
     return;
   }
   const int total = nc[0] * nc[1] * nc[2];
+  // Cells are numbered along a Morton (Z-order) curve, so that the 27 cells around any cell, and
+  // the particles in them, lie close together in memory (a row-major numbering puts the cells
+  // of the next layer a whole layer away). Recomputed only when the grid's shape changes.
+  if (w.rank_shape[0] != nc[0] || w.rank_shape[1] != nc[1] || w.rank_shape[2] != nc[2]) {
+    auto spread = [](uint64_t v) {  // 21 bits → every third bit
+      v &= 0x1fffff;
+      v = (v | v << 32) & 0x1f00000000ffffULL;
+      v = (v | v << 16) & 0x1f0000ff0000ffULL;
+      v = (v | v << 8) & 0x100f00f00f00f00fULL;
+      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+      v = (v | v << 2) & 0x1249249249249249ULL;
+      return v;
+    };
+    std::vector<std::pair<uint64_t, int>> keyed(total);
+    for (int c0 = 0; c0 < nc[0]; ++c0)
+      for (int c1 = 0; c1 < nc[1]; ++c1)
+        for (int c2 = 0; c2 < nc[2]; ++c2) {
+          const int g = (c0 * nc[1] + c1) * nc[2] + c2;
+          keyed[g] = {spread(c0) | spread(c1) << 1 | spread(c2) << 2, g};
+        }
+    std::sort(keyed.begin(), keyed.end());
+    w.cell_rank.resize(total);
+    for (int r = 0; r < total; ++r) w.cell_rank[keyed[r].second] = r;
+    w.rank_shape = {nc[0], nc[1], nc[2]};
+  }
   // Counting sort of the particles into cells: bins are contiguous runs of slots.
   w.particle_cell.resize(n);
   w.cell_count.assign(total + 1, 0);
@@ -131,7 +156,7 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
       if (box.periodic[k]) ck = ((ck % nc[k]) + nc[k]) % nc[k];
       c[k] = std::clamp(ck, 0, nc[k] - 1);
     }
-    const int id = (c[0] * nc[1] + c[1]) * nc[2] + c[2];
+    const int id = w.cell_rank[(c[0] * nc[1] + c[1]) * nc[2] + c[2]];
     w.particle_cell[i] = id;
     ++w.cell_count[id + 1];
   }
@@ -159,7 +184,7 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
   for (int c0 = 0; c0 < nc[0]; ++c0)
     for (int c1 = 0; c1 < nc[1]; ++c1)
       for (int c2 = 0; c2 < nc[2]; ++c2) {
-        const int id = (c0 * nc[1] + c1) * nc[2] + c2;
+        const int id = w.cell_rank[(c0 * nc[1] + c1) * nc[2] + c2];
         int* nb = &w.cell_neighbors[27 * static_cast<std::size_t>(id)];
         int m = 0;
         for (int a = -1; a <= 1; ++a)
@@ -172,7 +197,7 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
                 else if (q[k] < 0 || q[k] >= nc[k]) ok = false;
               }
               if (!ok) continue;
-              const int cid = (q[0] * nc[1] + q[1]) * nc[2] + q[2];
+              const int cid = w.cell_rank[(q[0] * nc[1] + q[1]) * nc[2] + q[2]];
               bool seen = false;
               for (int u = 0; u < m; ++u) seen = seen || nb[u] == cid;
               if (!seen) nb[m++] = cid;

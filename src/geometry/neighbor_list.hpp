@@ -2,6 +2,7 @@
 // than `skin` (nearest periodic image); the list is valid until some particle has moved more than
 // skin/2 since the build (then no pair outside the list can touch).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -41,6 +42,8 @@ uint8_t image_code(const PeriodicBox& box, const Vec3& d);
 // spatial order: slot → index) and slot_of_index its inverse.
 struct CellListWork {
   std::vector<int> cell_count, cell_start, cell_neighbors;
+  std::vector<int> cell_rank;                   // grid cell (row-major) → its place on the Morton curve
+  std::array<int, 3> rank_shape{0, 0, 0};
   std::vector<int> particle_cell;
   std::vector<double> xs, rs;          // positions and radii in cell order
   std::vector<int> index_of_slot, slot_of_index;

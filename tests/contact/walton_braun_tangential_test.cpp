@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace sievedem {
@@ -65,6 +66,15 @@ TEST(WaltonBraun, InitialLoadingMatchesClosedForm) {
   const double s = 0.5 * s_full;
   const double exact = muN * (1 - std::pow(1 - 2 * kLaw.k0 * s / (3 * muN), 1.5));
   EXPECT_NEAR(-h.force.x(), exact, 1e-3 * muN);
+}
+
+TEST(WaltonBraun, FastCubeRootMatchesTheLibrary) {
+  // detail::cbrt_unit stands for std::cbrt on (0, 1]: within a few ulp (1e-15 relative) there.
+  double worst = 0;
+  for (double x = 1e-12; x <= 1.0; x *= 1.0007) worst = std::max(worst, std::abs(detail::cbrt_unit(x) / std::cbrt(x) - 1));
+  for (double x : {1e-300, 1e-160, 0.5, 0.999999999999, 1.0})
+    worst = std::max(worst, std::abs(detail::cbrt_unit(x) / std::cbrt(x) - 1));
+  EXPECT_LT(worst, 1e-15);
 }
 
 }  // namespace
