@@ -21,15 +21,11 @@ if ! command -v clang++ > /dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linu
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends clang libclang-rt-dev
 fi
 
-# Until the top-level CMakeLists.txt adds fuzz/ itself (if(SIEVEDEM_FUZZ) add_subdirectory(fuzz) endif()),
-# add it through a project include.
-hook=()
-grep -q 'add_subdirectory(fuzz)' CMakeLists.txt || hook=(-DCMAKE_PROJECT_INCLUDE="$PWD/fuzz/standalone.cmake")
 san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
 cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DSIEVEDEM_FUZZ=ON \
   -DSIEVEDEM_OPENMP=OFF -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_FLAGS_RELEASE="-O1 -g1" -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" \
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  "${hook[@]}" > /dev/null
+  > /dev/null
 cmake --build build-fuzz --target fuzz_scene fuzz_checkpoint fuzz_checkpoint_sealed fuzz_make_seeds -j "$jobs"
 built=$SECONDS
 

@@ -77,6 +77,11 @@ Scene parse_scene(const std::string& text, const std::string& name,
 // created them). Throws SceneError when dt exceeds the stability bound.
 void resolve_time_step(Scene& scene);
 
+// Refuses (SceneError naming `source` and the particle id) a starting state with a centre outside the
+// box on a bounded non-periodic axis, or spheres overlapping each other, a wall or a sieve bump by
+// more than kMaxStartOverlap of the smaller diameter. For a packing installed into a scene.
+void check_start(const Scene& scene, const std::string& source);
+
 // A human-readable account of what the scene builds (for `sievedem info`).
 std::string describe(const Scene& scene);
 

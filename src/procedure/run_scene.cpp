@@ -174,8 +174,11 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
 
   // Everything that can be refused is checked before the output folder is touched.
   Packing packing;
-  if (!do_pour && do_shake && !packing_path.empty())
+  if (!do_pour && do_shake && !packing_path.empty()) {
     packing = read_packing(packing_path, sc, sc.pour ? sc.pour->material : 0);
+    install_packing(sc, packing);  // sizes dt from the packing's spheres: refused past the stability bound
+    check_start(sc, packing_path);
+  }
   if (do_shake && !do_pour && packing_path.empty() && sc.particles.size() == 0)
     throw SceneError(sc.path, 0, "run.packing", "no particles to shake", "a packing (run.packing or --from) or [[particle]] entries");
   if (opt.prepare_output) opt.prepare_output();
@@ -190,7 +193,7 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
                             pr.wall_seconds, dir);
   }
   if (!do_shake) return rep;
-  if (do_pour || !packing_path.empty()) install_packing(sc, packing);
+  if (do_pour) install_packing(sc, packing);
 
   Simulation sim(sc);
   SieveMonitor mon(sim, reference_diameter(sc), floor_area(sc),

@@ -812,9 +812,8 @@ TEST_F(SceneValidationCli, BadScenesExitTwoAndLeaveTheOutputFolderAsItWas) {
   std::printf("[ scene validation ] %d bad command lines tried, each into an existing and an absent folder\n", tried);
 }
 
-// A packing is checked like [[particle]] entries, before the output folder exists. Needs run_scene to
-// install the packing (resolve_time_step) and call check_start before prepare_output: enable with it.
-TEST_F(SceneValidationCli, DISABLED_APackingInsideTheBumpsOrUnstableIsRefusedBeforeTheFolderExists) {
+// A packing is checked like [[particle]] entries, before the output folder exists.
+TEST_F(SceneValidationCli, APackingInsideTheBumpsOrUnstableIsRefusedBeforeTheFolderExists) {
   const std::string thesis = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/thesis-sieve.toml";
   const std::string inside = write("inside.csv", "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz\n7,0.01,0,0.004,0,0,0,0,0,0,0\n");
   const std::string one = write("one.csv", "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz\n0,0.01,0,0.1,0,0,0,0,0,0,0\n");
