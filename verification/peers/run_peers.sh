@@ -12,4 +12,7 @@ if [ ! -x "$build/sievedem_peer_case" ]; then
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
   cmake --build "$build" -j "$(nproc)" --target sievedem_peer_case > /dev/null
 fi
-exec python3 "$here/run_peers.py" --build "$build" --out "$out"
+python3 "$here/run_peers.py" --build "$build" --out "$out"
+# The statistics of a vibrated bed in both codes (vibrated_bed.py; needs the sievedem command).
+[ -x "$build/sievedem" ] || cmake --build "$build" -j "$(nproc)" --target sievedem_cli > /dev/null
+python3 "$here/vibrated_bed.py" --sievedem "$build/sievedem" --out "$out/vibrated-bed"
