@@ -359,6 +359,9 @@ void Dynamics::evaluate(double t, double t_mid, double dt_inc, const State& s, F
 // then the slots other threads left, sphere–bump contacts (the sieve mesh: fixed spheres moving
 // with the floor), sphere–plane contacts and gravity. A thread's work is fixed by the plan of the
 // last build; with one thread the loop adds in exactly this order.
+constexpr std::size_t kPrefetchAhead = 8;  // pairs: ~ two particles' runs
+constexpr int kGatherAhead = 16;            // particles
+
 template <class Law>
 void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc, const State& s, Forces& out,
                              EvaluationStats* stats) {
@@ -419,6 +422,14 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
     // The state into cell order; forces and torques cleared.
     for (int q = q0; q < q1; ++q) {
       const int i = order[q];
+      if (q + kGatherAhead < q1) {  // the caller's order is not the cells': fetched ahead
+        const int ia = order[q + kGatherAhead];
+        __builtin_prefetch(x + 3 * ia);
+        if constexpr (Law::kVelocity) {
+          __builtin_prefetch(v + 3 * ia);
+          if (rot) __builtin_prefetch(w + 3 * ia);
+        }
+      }
       for (int c = 0; c < 3; ++c) X[3 * q + c] = x[3 * i + c];
       if constexpr (Law::kVelocity) {
         for (int c = 0; c < 3; ++c) V[3 * q + c] = v[3 * i + c];
@@ -453,6 +464,17 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
       }
       Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
       for (; k < k_end && pr[k].i == i_index; ++k) {
+        // The partners of the next particles are in the neighbouring cells, but on a large bed
+        // those lie beyond the cache: their state is fetched a few pairs ahead.
+        if (k + kPrefetchAhead < k_end) {
+          const int jp = partner[k + kPrefetchAhead];
+          __builtin_prefetch(X + 3 * jp);
+          __builtin_prefetch(R + jp);
+          if constexpr (Law::kVelocity) {
+            __builtin_prefetch(V + 3 * jp);
+            if (rot) __builtin_prefetch(W + 3 * jp);
+          }
+        }
         const int j = partner[k];
         const Vec3& sh = shifts_[img[k]];
         const Vec3 d(X[3 * j] - xi[0] + sh[0], X[3 * j + 1] - xi[1] + sh[1], X[3 * j + 2] - xi[2] + sh[2]);

@@ -711,7 +711,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
       ig.method = t.choice<CvodeMethod>("method", {{"adams", CvodeMethod::adams}, {"bdf", CvodeMethod::bdf}},
                                         CvodeMethod::adams);
       ig.rtol = t.number("rtol", between(1e-14, 1e-1, "1"), 1e-6);
-      ig.atol = t.number("atol", between(1e-20, 1, "state units (m, m/s, rad/s, N)", true), 1e-9);
+      ig.atol = t.number("atol", between(1e-20, 1, "dimensionless: a fraction of the natural scales L = 1e-3 d_min, V = L sqrt(K1/m*), V/R, K1 L", true), 1e-9);
       ig.max_step = t.number("max_step", nonnegative("s"), 0.0);
       ig.events = t.boolean("events", true);
       t.finish(keys::integrator_cvode);
