@@ -143,7 +143,9 @@ void SieveMonitor::on_output(const Simulation& sim) {
       h5_->append_profiles(sim.time(), {a.solid_fraction, a.velocity_x, a.velocity_y, a.velocity_z,
                                         a.granular_temperature, w, a.kinetic_stress_yy, cf});
     }
-    if (snapshot_interval_ > 0 && sim.time() >= next_snapshot_ - 1e-12) write_snapshot(sim);
+    // Outputs fall on the step nearest each multiple of the output interval (within half a step,
+    // Simulation::run_until); snapshots take the same rule on their own grid.
+    if (snapshot_interval_ > 0 && sim.time() >= next_snapshot_ - 0.5 * sim.dt()) write_snapshot(sim);
     h5_->flush();
   }
   if (csv_) csv_->append(row);
@@ -153,10 +155,15 @@ void SieveMonitor::on_output(const Simulation& sim) {
 }
 
 void SieveMonitor::write_snapshot(const Simulation& sim) {
-  if (!h5_) return;
+  // The procedures ask for the first and last states, which the interval may have written already.
+  if (!h5_ || sim.time() == last_snapshot_time_) return;
+  last_snapshot_time_ = sim.time();
   const auto& p = sim.dynamics().particles();
   h5_->write_snapshot(sim.time(), p.id, sim.state().pos_ptr(), sim.state().vel_ptr(), sim.state().omega_ptr(), p.radius);
-  if (snapshot_interval_ > 0) next_snapshot_ = sim.time() + snapshot_interval_;
+  // The next multiple of snapshot_interval after the one this output stands for (t = time + interval
+  // would drift by the output's offset from its grid point and skip snapshots).
+  if (snapshot_interval_ > 0)
+    next_snapshot_ = snapshot_interval_ * (std::floor((sim.time() + 0.5 * sim.dt()) / snapshot_interval_) + 1);
 }
 
 void SieveMonitor::close() {

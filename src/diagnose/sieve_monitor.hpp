@@ -13,6 +13,7 @@
 // up and on it while the floor is down, so it flickers; mass_holdup_remaining counts every sphere
 // that has not yet passed (fallen a diameter below the floor), which only falls.
 #pragma once
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,6 +72,7 @@ class SieveMonitor : public Observer {
   std::unique_ptr<io::RunFile> h5_;
   std::unique_ptr<io::CsvSeries> csv_;
   double snapshot_interval_ = 0, next_snapshot_ = 0;
+  double last_snapshot_time_ = std::nan("");  // s; no snapshot twice of one state
   double sample_dt_ = 0;      // profiles are sampled once per sample_dt (s), not every step
   double last_sample_ = -1;   // index of the last sample period, floor(t / sample_dt)
 };

@@ -16,6 +16,7 @@ namespace {
 constexpr const char* kFormat = "sievedem-run";
 constexpr int64_t kFormatVersion = 1;
 constexpr hsize_t kVector3 = 3;
+constexpr auto kXdmfInterval = std::chrono::seconds(5);
 constexpr int kSnapshotDigits = 6;  // /snapshots/000000 ...: names sort in time order up to 10^6 snapshots
 
 constexpr const char* kUnitLength = "m";
@@ -192,7 +193,13 @@ void RunFile::write_snapshot(double t, const std::vector<int64_t>& id, const dou
   snapshots_.push_back({name, t, static_cast<std::size_t>(n)});
 
   flush();  // the sidecar must never refer to a snapshot that is not on disk
-  write_xdmf();
+  xdmf_stale_ = true;
+  const auto now = std::chrono::steady_clock::now();
+  if (snapshots_.size() == 1 || now - xdmf_written_ >= kXdmfInterval) {
+    write_xdmf();
+    xdmf_written_ = now;
+    xdmf_stale_ = false;
+  }
 }
 
 void RunFile::append_passage(int64_t id, double t, const double v[3]) {
@@ -208,9 +215,19 @@ void RunFile::flush() {
   check(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), "H5Fflush", path_);
 }
 
+RunFile::~RunFile() {
+  if (!file_ || !xdmf_stale_) return;
+  try {
+    write_xdmf();
+  } catch (...) {  // a destructor cannot report it; close() does
+  }
+}
+
 void RunFile::close() {
   require_open("close");
   flush();
+  if (xdmf_stale_) write_xdmf();
+  xdmf_stale_ = false;
   for (ExtendibleDataset& dataset : series_) dataset.close();
   for (ExtendibleDataset& dataset : profiles_) dataset.close();
   if (profiles_group_) profile_time_.close();

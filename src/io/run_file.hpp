@@ -20,6 +20,7 @@
 // The writer takes no HDF5 file lock, so a reader (h5py, scripts/plot_run.py) may open a running run.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -43,8 +44,9 @@ class RunFile {
   RunFile(const std::string& path, const std::string& scene_text, std::vector<Column> series_columns);
   RunFile(RunFile&&) noexcept = default;
   RunFile& operator=(RunFile&&) noexcept = default;
-  // Closes the file; a failure here cannot be reported: call close() to see it.
-  ~RunFile() = default;
+  // Closes the file (and brings the XDMF sidecar up to date); a failure here cannot be reported:
+  // call close() to see it.
+  ~RunFile();
 
   // One row: one value per series column, in the order they were declared.
   void append_series(const std::vector<double>& row);
@@ -57,7 +59,7 @@ class RunFile {
 
   // Writes /snapshots/<k> for the N = id.size() particles: pos, vel and omega point to N*3 doubles
   // (x0, y0, z0, x1, ...); radius has N values. N may differ from one snapshot to the next. Then
-  // flushes and rewrites the XDMF sidecar.
+  // flushes; the XDMF sidecar follows within a few seconds (and at close).
   void write_snapshot(double t, const std::vector<int64_t>& id, const double* pos, const double* vel,
                       const double* omega, const std::vector<double>& radius);
 
@@ -98,6 +100,10 @@ class RunFile {
   ExtendibleDataset profile_time_;
   std::vector<ExtendibleDataset> profiles_;
   std::vector<SnapshotRecord> snapshots_;
+  // The sidecar lists every snapshot, so rewriting it at each one costs O(snapshots): it is
+  // rewritten at the first snapshot, then at most every kXdmfInterval of wall time, and at close.
+  std::chrono::steady_clock::time_point xdmf_written_{};
+  bool xdmf_stale_ = false;
   ExtendibleDataset passage_id_, passage_time_, passage_velocity_;
 };
 

@@ -2,6 +2,7 @@
 // consistent lengths and a sidecar that names every snapshot; misuse and HDF5 failures throw IoError.
 #include "io/run_file.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -202,6 +203,22 @@ TEST_F(RunFileTest, SnapshotsWithChangingParticleCountAndXdmf) {
   EXPECT_NE(xdmf.find("Dimensions=\"4 3\""), std::string::npos);
   for (const auto& entry : fs::directory_iterator(dir_))
     EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+}
+
+// The sidecar is rewritten at most every few seconds while snapshots come (its cost grows with
+// their number), at the first one, and at close: then it lists every snapshot.
+TEST_F(RunFileTest, XdmfFollowsTheFirstSnapshotAndListsAllAtClose) {
+  RunFile run(path_, kScene, kSeries);
+  const std::vector<int64_t> id{1, 2};
+  const std::vector<double> pos(6, 0.5), vel(6, 0.0), omega(6, 0.0), radius(2, 0.005);
+  run.write_snapshot(0.0, id, pos.data(), vel.data(), omega.data(), radius);
+  EXPECT_NE(slurp((dir_ / "run.xdmf").string()).find("/snapshots/000000/position<"), std::string::npos);
+  const int n = 200;
+  for (int k = 1; k < n; ++k) run.write_snapshot(1e-3 * k, id, pos.data(), vel.data(), omega.data(), radius);
+  run.close();
+  const std::string xdmf = slurp((dir_ / "run.xdmf").string());
+  for (int k = 0; k < n; ++k)
+    EXPECT_NE(xdmf.find(fmt::format("/snapshots/{:06d}/position<", k)), std::string::npos) << k;
 }
 
 TEST_F(RunFileTest, PassageRowsRoundTrip) {

@@ -7,6 +7,7 @@
 
 #include "diagnose/sieve_monitor.hpp"
 #include "io/checkpoint.hpp"
+#include "io/hdf5_util.hpp"
 #include "procedure/checkpointing.hpp"
 #include "procedure/packing.hpp"
 #include "procedure/simulation.hpp"
@@ -92,6 +93,24 @@ TEST(Sieve, MassHoldupOfHandPlacedSpheresIsExact) {
   Simulation sim(sc);
   SieveMonitor mon(sim, 0.01, 0.04 * 0.04, 0.01);
   EXPECT_NEAR(mon.holdup(sim), n * M_PI * 1e-4 / (6 * 0.0016), 1e-12);
+}
+
+// A snapshot at every multiple of snapshot_interval, though dt does not divide the output interval
+// (outputs fall within half a step of their grid points, ahead or behind).
+TEST(Sieve, SnapshotsFallOnEveryMultipleOfTheirInterval) {
+  Scene sc = thesis_bed({"output.interval=0.0001"});  // dt = 5.375e-6 s: 18.6 steps per output
+  Simulation sim(sc);
+  SieveMonitor mon(sim, 0.01, 0.0016, 0.0001);
+  const std::string dir = ::testing::TempDir() + "/snapshot_grid_test";
+  std::filesystem::create_directories(dir);
+  mon.attach_output(dir + "/run.h5", dir + "/series.csv", 0.0002);
+  sim.run_until(0.004, 0.0001, &mon);
+  mon.close();
+  io::File f = io::open_file(dir + "/run.h5");
+  io::Group g = io::open_group(f.get(), "snapshots", dir + "/run.h5");
+  const auto names = io::link_names(g.get(), dir + "/run.h5");
+  EXPECT_EQ(names.size(), 21u) << "t = 0, 0.0002, ..., 0.004 s";
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Sieve, RestartFromACheckpointContinuesBitForBit) {
