@@ -176,6 +176,35 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
+// What a case or pour was run with: its command line after the binary, with the sweep's output
+// folder written as <out> (the folder may move), and the base scene's text. Recorded beside the
+// results, so that a sweep run again into the same folder reuses a result only if it would be the
+// same run, and refuses (rather than mixes in or overwrites) results of other settings.
+constexpr const char* kRecipeFile = "sweep-recipe.txt";
+
+std::string recipe_of(const std::vector<std::string>& cmd, const fs::path& out, const std::string& scene_text) {
+  std::string r;
+  const std::string prefix = out.string();
+  for (std::size_t k = 1; k < cmd.size(); ++k) {
+    std::string a = cmd[k];
+    for (std::size_t at = a.find(prefix); at != std::string::npos; at = a.find(prefix, at + 5))
+      a.replace(at, prefix.size(), "<out>");
+    r += a + "\n";
+  }
+  return r + "--- base scene\n" + scene_text;
+}
+
+// A result folder that holds a result is reused only when its recipe is this run's.
+void require_same_recipe(const fs::path& dir, const std::string& recipe, const char* what) {
+  const std::string recorded = read_text((dir / kRecipeFile).string());
+  if (recorded == recipe) return;
+  throw std::runtime_error(fmt::format(
+      "{}: this {} was run {} (recorded in {}): its result is not reused or overwritten; give the sweep a "
+      "new -o folder, or remove {} to run it again",
+      dir.string(), what, recorded.empty() ? "by an older sievedem that recorded no settings" : "with other settings",
+      kRecipeFile, dir.string()));
+}
+
 struct Series {
   std::vector<double> time, holdup, remaining, mass;
 };
@@ -742,22 +771,51 @@ Summary run(const Spec& spec, const Options& opt) {
     }
   }
   const std::vector<std::string> quiet = {"--no-plot", "--progress", "none"};
+  const std::string scene_text = read_text(spec.scene);
+  std::vector<std::string> packing_path(pours.size());
+  for (std::size_t j = 0; j < pours.size(); ++j)
+    packing_path[j] = (out / "packings" / pours[j].name / "packing.csv").string();
+  auto pour_command = [&](std::size_t j) {
+    std::vector<std::string> c = {binary, "pour", spec.scene, "-o", (out / "packings" / pours[j].name).string()};
+    for (const auto& s : pours[j].sets) c.insert(c.end(), {"--set", s});
+    c.insert(c.end(), quiet.begin(), quiet.end());
+    c.insert(c.end(), opt.extra_args.begin(), opt.extra_args.end());
+    return c;
+  };
+  auto case_command = [&](std::size_t i) {
+    const Case& c = cases[i];
+    std::vector<std::string> cmd = {binary, spec.command, spec.scene, "-o", (out / "cases" / c.name).string()};
+    for (const auto& s : c.sets) cmd.insert(cmd.end(), {"--set", s});
+    if (c.packing >= 0) {
+      const std::string& p = packing_path[c.packing];
+      if (spec.command == "shake") cmd.insert(cmd.end(), {"--from", p});
+      else cmd.insert(cmd.end(), {"--set", "run.packing=\"" + p + "\""});
+    }
+    cmd.insert(cmd.end(), quiet.begin(), quiet.end());
+    cmd.insert(cmd.end(), opt.extra_args.begin(), opt.extra_args.end());
+    return cmd;
+  };
+  // 0. Results already in the folder are this sweep's own, or nothing runs (every rank checks all,
+  // before any barrier, so that all refuse alike).
+  for (std::size_t j = 0; j < pours.size(); ++j)
+    if (fs::exists(packing_path[j]))
+      require_same_recipe(out / "packings" / pours[j].name, recipe_of(pour_command(j), out, scene_text), "pour");
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const fs::path dir = out / "cases" / cases[i].name;
+    if (case_complete(dir.string())) require_same_recipe(dir, recipe_of(case_command(i), out, scene_text), "case");
+  }
 
   // 1. Shared packings, one pour per distinct value (round-robin over the ranks as well).
-  std::vector<std::string> packing_path(pours.size());
   {
     std::vector<std::vector<std::string>> cmds;
     std::vector<std::string> logs;
     std::vector<std::size_t> which;
     for (std::size_t j = 0; j < pours.size(); ++j) {
-      const fs::path dir = out / "packings" / pours[j].name;
-      packing_path[j] = (dir / "packing.csv").string();
       if (fs::exists(packing_path[j]) || !mine(j)) continue;
       const fs::path tmp = out / "packings" / (pours[j].name + ".partial");
-      std::vector<std::string> c = {binary, "pour", spec.scene, "-o", tmp.string()};
-      for (const auto& s : pours[j].sets) c.insert(c.end(), {"--set", s});
-      c.insert(c.end(), quiet.begin(), quiet.end());
-      c.insert(c.end(), opt.extra_args.begin(), opt.extra_args.end());
+      std::vector<std::string> c = pour_command(j);
+      const std::string recipe = recipe_of(c, out, scene_text);
+      c[4] = tmp.string();  // poured into a partial folder, renamed when complete
       if (opt.dry_run) {
         std::string line;
         for (const auto& a : c) line += (line.empty() ? "" : " ") + a;
@@ -765,6 +823,7 @@ Summary run(const Spec& spec, const Options& opt) {
         continue;
       }
       fs::create_directories(tmp);
+      write_text_atomically((tmp / kRecipeFile).string(), recipe);
       cmds.push_back(c);
       logs.push_back((tmp / "sweep.log").string());
       which.push_back(j);
@@ -797,26 +856,19 @@ Summary run(const Spec& spec, const Options& opt) {
       if (!mine(i)) continue;
       const Case& c = cases[i];
       const fs::path dir = out / "cases" / c.name;
-      if (case_complete(dir.string())) {
+      if (case_complete(dir.string())) {  // checked above: run with the same settings
         ++sum.skipped;
         continue;
       }
-      std::vector<std::string> cmd = {binary, spec.command, spec.scene, "-o", dir.string()};
-      for (const auto& s : c.sets) cmd.insert(cmd.end(), {"--set", s});
-      if (c.packing >= 0) {
-        const std::string& p = packing_path[c.packing];
-        if (!opt.dry_run && !fs::exists(p)) {
-          fs::create_directories(dir);
-          write_text_atomically((dir / "sweep-exit").string(), "1\n");
-          log(fmt::format("case {}: not run (its packing {} failed)", c.name, pours[c.packing].name));
-          ++sum.failed;
-          continue;
-        }
-        if (spec.command == "shake") cmd.insert(cmd.end(), {"--from", p});
-        else cmd.insert(cmd.end(), {"--set", "run.packing=\"" + p + "\""});
+      if (c.packing >= 0 && !opt.dry_run && !fs::exists(packing_path[c.packing])) {
+        fs::create_directories(dir);
+        write_text_atomically((dir / "sweep-exit").string(), "1\n");
+        log(fmt::format("case {}: not run (its packing {} failed)", c.name, pours[c.packing].name));
+        ++sum.failed;
+        continue;
       }
-      cmd.insert(cmd.end(), quiet.begin(), quiet.end());
-      cmd.insert(cmd.end(), opt.extra_args.begin(), opt.extra_args.end());
+      const std::vector<std::string> cmd = case_command(i);
+      const std::string recipe = recipe_of(cmd, out, scene_text);
       if (opt.dry_run) {
         std::string line;
         for (const auto& a : cmd) line += (line.empty() ? "" : " ") + a;
@@ -826,6 +878,7 @@ Summary run(const Spec& spec, const Options& opt) {
       fs::create_directories(dir);
       std::error_code ec;
       fs::remove(dir / "sweep-exit", ec);
+      write_text_atomically((dir / kRecipeFile).string(), recipe);
       cmds.push_back(cmd);
       logs.push_back((dir / "sweep.log").string());
       which.push_back(i);

@@ -240,6 +240,17 @@ TEST(SweepCommand, TwoCaseSweepRunsAndResumes) {
   const std::string log = slurp(out + "/log");
   EXPECT_NE(log.find("1 case(s) already complete, skipped"), std::string::npos) << log;
   EXPECT_NE(log.find("vn2-3.0: done"), std::string::npos) << log;
+  // Run again with other settings into the same folder: refused by name, nothing rerun or changed.
+  const std::string before = slurp(out + "/cases/vn2-1.0/summary.json");
+  const std::string other = "\"" + bin + "\" sweep \"" + sweep + "\" -j 2 -o \"" + out +
+                            "\" --set run.duration=0.003 > \"" + out + "/log2\" 2>&1";
+  EXPECT_NE(std::system(other.c_str()), 0);
+  const std::string log2 = slurp(out + "/log2");
+  EXPECT_NE(log2.find("was run with other settings (recorded in sweep-recipe.txt)"), std::string::npos) << log2;
+  EXPECT_EQ(slurp(out + "/cases/vn2-1.0/summary.json"), before);
+  // And the same settings again reuse everything.
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out + "/log");
+  EXPECT_NE(slurp(out + "/log").find("2 case(s) already complete, skipped"), std::string::npos) << slurp(out + "/log");
   fs::remove_all(out);
 }
 

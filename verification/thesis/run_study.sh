@@ -1,28 +1,38 @@
 #!/usr/bin/env bash
 # One command for the whole study of the thesis's chapter 3: the case matrix (Cases 2-5) with its
 # figures, the time-step sensitivity table, the Case 1 depth profiles and the generated REPORT.md.
-#   bash verification/thesis/run_study.sh [--full] [-j N] [-o OUT]
+#   bash verification/thesis/run_study.sh [--full] [--matrix-duration S] [--dt quick|full]
+#                                         [--case1-duration S] [-j N] [-o OUT]
 # Default (reduced): all 72 cases at 0.5 s each, the quick dt study (0.3 s, 3 floor phases),
-# Case 1 for 1 s — about 40 min of two free cores. --full: 72 cases at 5 s each, the full dt study
-# (3 poured packings × 7 n × 2 rules, 0.5 s) and Case 1 for 5 s — many hours; under OpenMPI spread
-# it with SIEVEDEM_LAUNCH="mpirun -np K".
+# Case 1 for 1 s — about 9 min of two free cores. --full: 72 cases at 5 s each, the full dt study
+# (3 poured packings × 7 n × 2 rules, 0.5 s) and Case 1 for 5 s — about 80 min of two free cores;
+# the three parts can also be chosen one by one. Under OpenMPI spread the sweeps with
+# SIEVEDEM_LAUNCH="mpirun -np K".
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 bin="$root/build/sievedem"
-jobs=2 out="$root/out/thesis-study" full=0
+jobs=2 out="$root/out/thesis-study" dur=0.5 dt=quick c1=1.0
+usage="usage: $0 [--full] [--matrix-duration S] [--dt quick|full] [--case1-duration S] [-j N] [-o OUT]"
 while [ $# -gt 0 ]; do
   case "$1" in
-    --full) full=1 ;;
+    --full) dur=5.0 dt=full c1=5.0 ;;
+    --matrix-duration) dur="$2"; shift ;;
+    --dt) dt="$2"; shift ;;
+    --case1-duration) c1="$2"; shift ;;
     -j) jobs="$2"; shift ;;
     -o) out="$2"; shift ;;
-    *) echo "usage: $0 [--full] [-j N] [-o OUT]" >&2; exit 2 ;;
+    *) echo "$usage" >&2; exit 2 ;;
   esac
   shift
 done
+case "$dt" in
+  quick) dt_sweep=dt-sensitivity-quick.toml ;;
+  full) dt_sweep=dt-sensitivity.toml ;;
+  *) echo "$0: --dt must be quick or full, not '$dt'" >&2; exit 2 ;;
+esac
 [ -x "$bin" ] || bash "$root/scripts/build.sh"
 launch=${SIEVEDEM_LAUNCH:-}
-if [ $full -eq 1 ]; then dur=5.0 dt_sweep=dt-sensitivity.toml c1=5.0; else dur=0.5 dt_sweep=dt-sensitivity-quick.toml c1=1.0; fi
 mkdir -p "$out"
 $launch "$bin" sweep "$root/scenes/thesis-matrix.toml" -j "$jobs" -o "$out/matrix" --set run.duration=$dur
 $launch "$bin" sweep "$root/scenes/sweeps/$dt_sweep" -j "$jobs" -o "$out/dt"
