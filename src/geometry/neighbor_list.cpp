@@ -72,19 +72,12 @@ void sort_with_images(std::vector<IndexPair>& v, std::vector<uint8_t>& img) {
 
 }  // namespace
 
-void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, double skin,
-                   std::vector<IndexPair>& out, std::vector<uint8_t>& out_img, std::vector<int32_t>& out_partner,
-                   CellListWork& w, int threads) {
+void cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box, double skin,
+                     std::vector<IndexPair>& out, std::vector<uint8_t>& out_img, CellListWork& w, int threads) {
   const int n = static_cast<int>(s.size());
   out.clear();
   out_img.clear();
-  out_partner.clear();
-  w.index_of_slot.resize(n);
-  w.slot_of_index.resize(n);
-  if (n < 2) {
-    for (int i = 0; i < n; ++i) w.index_of_slot[i] = w.slot_of_index[i] = i;
-    return;
-  }
+  if (n < 2) return;
   const double* x = s.pos_ptr();
   const double cell_min = 2.0 * p.max_radius() + skin;
   // Grid bounds: the box on periodic axes, the particles' extent on the others.
@@ -92,7 +85,7 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
   int nc[3];
   for (int k = 0; k < 3; ++k) {
     // Cell counts are capped in floating point before the cast (a long axis and small spheres
-    // would overflow an int); a capped periodic axis only gets wider cells.
+    // would overflow an int: UB, found by UBSan); a capped periodic axis only gets wider cells.
     if (box.periodic[k]) {
       lo[k] = box.lo[k];
       nc[k] = static_cast<int>(std::clamp(std::floor(box.length(k) / cell_min), 1.0, double(1 << 20)));
@@ -105,47 +98,18 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
       cw[k] = cell_min;
     }
   }
-  // Grids too large for memory (a very sparse, far-flung scene) fall back to the brute force, in
-  // index order.
+  // Grids too large for memory (a very sparse, far-flung scene) fall back to the brute force.
   if (double(nc[0]) * nc[1] * nc[2] > 8.0 * n + 1e6) {
     out = brute_force_pairs(s, p, box, skin);
     out_img.resize(out.size());
-    out_partner.resize(out.size());
     for (std::size_t k = 0; k < out.size(); ++k) {
       Vec3 d(x[3 * out[k].j] - x[3 * out[k].i], x[3 * out[k].j + 1] - x[3 * out[k].i + 1],
              x[3 * out[k].j + 2] - x[3 * out[k].i + 2]);
       out_img[k] = image_code(box, d);
-      out_partner[k] = out[k].j;
     }
-    for (int i = 0; i < n; ++i) w.index_of_slot[i] = w.slot_of_index[i] = i;
     return;
   }
   const int total = nc[0] * nc[1] * nc[2];
-  // Cells are numbered along a Morton (Z-order) curve, so that the 27 cells around any cell, and
-  // the particles in them, lie close together in memory (a row-major numbering puts the cells
-  // of the next layer a whole layer away). Recomputed only when the grid's shape changes.
-  if (w.rank_shape[0] != nc[0] || w.rank_shape[1] != nc[1] || w.rank_shape[2] != nc[2]) {
-    auto spread = [](uint64_t v) {  // 21 bits → every third bit
-      v &= 0x1fffff;
-      v = (v | v << 32) & 0x1f00000000ffffULL;
-      v = (v | v << 16) & 0x1f0000ff0000ffULL;
-      v = (v | v << 8) & 0x100f00f00f00f00fULL;
-      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-      v = (v | v << 2) & 0x1249249249249249ULL;
-      return v;
-    };
-    std::vector<std::pair<uint64_t, int>> keyed(total);
-    for (int c0 = 0; c0 < nc[0]; ++c0)
-      for (int c1 = 0; c1 < nc[1]; ++c1)
-        for (int c2 = 0; c2 < nc[2]; ++c2) {
-          const int g = (c0 * nc[1] + c1) * nc[2] + c2;
-          keyed[g] = {spread(c0) | spread(c1) << 1 | spread(c2) << 2, g};
-        }
-    std::sort(keyed.begin(), keyed.end());
-    w.cell_rank.resize(total);
-    for (int r = 0; r < total; ++r) w.cell_rank[keyed[r].second] = r;
-    w.rank_shape = {nc[0], nc[1], nc[2]};
-  }
   // Counting sort of the particles into cells: bins are contiguous runs of slots.
   w.particle_cell.resize(n);
   w.cell_count.assign(total + 1, 0);
@@ -156,7 +120,7 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
       if (box.periodic[k]) ck = ((ck % nc[k]) + nc[k]) % nc[k];
       c[k] = std::clamp(ck, 0, nc[k] - 1);
     }
-    const int id = w.cell_rank[(c[0] * nc[1] + c[1]) * nc[2] + c[2]];
+    const int id = (c[0] * nc[1] + c[1]) * nc[2] + c[2];
     w.particle_cell[i] = id;
     ++w.cell_count[id + 1];
   }
@@ -165,6 +129,7 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
   for (int c = 0; c < total; ++c) w.cell_start[c + 1] = w.cell_start[c] + w.cell_count[c + 1];
   w.xs.resize(3 * n);
   w.rs.resize(n);
+  w.index_of_slot.resize(n);
   w.id_of_slot.resize(n);
   {
     std::vector<int>& fill = w.cell_count;  // reused as the fill pointer of each bin
@@ -174,7 +139,6 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
       for (int k = 0; k < 3; ++k) w.xs[3 * slot + k] = x[3 * i + k];
       w.rs[slot] = p.radius[i];
       w.index_of_slot[slot] = i;
-      w.slot_of_index[i] = slot;
       w.id_of_slot[slot] = p.id[i];
     }
   }
@@ -184,7 +148,7 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
   for (int c0 = 0; c0 < nc[0]; ++c0)
     for (int c1 = 0; c1 < nc[1]; ++c1)
       for (int c2 = 0; c2 < nc[2]; ++c2) {
-        const int id = w.cell_rank[(c0 * nc[1] + c1) * nc[2] + c2];
+        const int id = (c0 * nc[1] + c1) * nc[2] + c2;
         int* nb = &w.cell_neighbors[27 * static_cast<std::size_t>(id)];
         int m = 0;
         for (int a = -1; a <= 1; ++a)
@@ -197,7 +161,7 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
                 else if (q[k] < 0 || q[k] >= nc[k]) ok = false;
               }
               if (!ok) continue;
-              const int cid = w.cell_rank[(q[0] * nc[1] + q[1]) * nc[2] + q[2]];
+              const int cid = (q[0] * nc[1] + q[1]) * nc[2] + q[2];
               bool seen = false;
               for (int u = 0; u < m; ++u) seen = seen || nb[u] == cid;
               if (!seen) nb[m++] = cid;
@@ -208,8 +172,8 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
   threads = std::max(1, std::min(threads, n / 256 + 1));
   w.pairs.resize(threads);
   w.images.resize(threads);
-  w.partners.resize(threads);
-  // Slots (particles in cell order) in `threads` contiguous ranges, whose outputs are joined in order.
+  // Each particle i emits its pairs with larger-id partners, in partner-id order; particles are
+  // visited in index order, in `threads` contiguous ranges whose outputs are joined in order.
 #if defined(SIEVEDEM_HAVE_OPENMP)
 #pragma omp parallel num_threads(threads) if (threads > 1)
 #endif
@@ -221,16 +185,13 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
 #endif
     std::vector<IndexPair>& mine = w.pairs[t];
     std::vector<uint8_t>& mine_img = w.images[t];
-    std::vector<int32_t>& mine_partner = w.partners[t];
     mine.clear();
     mine_img.clear();
-    mine_partner.clear();
-    const int s0 = static_cast<int>(int64_t(n) * t / threads), s1 = static_cast<int>(int64_t(n) * (t + 1) / threads);
-    for (int si = s0; si < s1; ++si) {
-      const int i = w.index_of_slot[si];
-      const double xi0 = w.xs[3 * si], xi1 = w.xs[3 * si + 1], xi2 = w.xs[3 * si + 2];
-      const double ri = w.rs[si] + skin;
-      const int64_t idi = w.id_of_slot[si];
+    const int i0 = static_cast<int>(int64_t(n) * t / threads), i1 = static_cast<int>(int64_t(n) * (t + 1) / threads);
+    for (int i = i0; i < i1; ++i) {
+      const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
+      const double ri = p.radius[i] + skin;
+      const int64_t idi = p.id[i];
       const std::size_t first = mine.size();
       const int* nb = &w.cell_neighbors[27 * static_cast<std::size_t>(w.particle_cell[i])];
       for (int u = 0; u < 27 && nb[u] >= 0; ++u) {
@@ -249,9 +210,9 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
           }
           const double cut = ri + w.rs[slot];
           if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut) {
-            mine.push_back({i, w.index_of_slot[slot], pair_key(idi, w.id_of_slot[slot])});
+            const int j = w.index_of_slot[slot];
+            mine.push_back({i, j, pair_key(idi, w.id_of_slot[slot])});
             mine_img.push_back(static_cast<uint8_t>(code));
-            mine_partner.push_back(slot);
           }
         }
       }
@@ -260,7 +221,6 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
         for (std::size_t b = a; b > first && mine[b - 1].key > mine[b].key; --b) {
           std::swap(mine[b - 1], mine[b]);
           std::swap(mine_img[b - 1], mine_img[b]);
-          std::swap(mine_partner[b - 1], mine_partner[b]);
         }
     }
   }
@@ -268,22 +228,20 @@ void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, d
   for (int t = 0; t < threads; ++t) total_pairs += w.pairs[t].size();
   out.reserve(total_pairs);
   out_img.reserve(total_pairs);
-  out_partner.reserve(total_pairs);
   for (int t = 0; t < threads; ++t) {
     out.insert(out.end(), w.pairs[t].begin(), w.pairs[t].end());
     out_img.insert(out_img.end(), w.images[t].begin(), w.images[t].end());
-    out_partner.insert(out_partner.end(), w.partners[t].begin(), w.partners[t].end());
   }
+  // Sorted already when ids increase with the index (every scene and packing): else sort.
+  sort_with_images(out, out_img);
 }
 
 std::vector<IndexPair> cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box,
                                        double skin) {
   std::vector<IndexPair> out;
   std::vector<uint8_t> img;
-  std::vector<int32_t> partner;
   CellListWork w;
-  spatial_pairs(s, p, box, skin, out, img, partner, w, 1);
-  sort_with_images(out, img);
+  cell_list_pairs(s, p, box, skin, out, img, w, 1);
   return out;
 }
 
@@ -307,18 +265,17 @@ BumpGrid make_bump_grid(const PeriodicBox& box, const std::vector<Vec3>& c, doub
     const int k = axes[a];
     if (box.periodic[k]) {
       l0[a] = box.lo[k];
-      nb[a] = static_cast<int>(std::clamp(std::floor(box.length(k) / reach), 1.0, 4096.0));
+      nb[a] = static_cast<int>(std::clamp(std::floor(box.length(k) / reach), 1.0, 1024.0));
       wd[a] = box.length(k) / nb[a];
     } else {
       l0[a] = lo[a] - reach;
       wd[a] = reach;
-      nb[a] = static_cast<int>(std::clamp(std::floor((hi[a] - lo[a] + 2 * reach) / reach) + 1.0, 1.0, 4096.0));
-      wd[a] = std::max(reach, (hi[a] - lo[a] + 2 * reach) / (nb[a] - 1 > 0 ? nb[a] - 1 : 1));
+      nb[a] = static_cast<int>(std::clamp(std::floor((hi[a] - lo[a] + 2 * reach) / reach) + 1.0, 1.0, 1024.0));
     }
   }
   g.nx = nb[0], g.nz = nb[1], g.lo_x = l0[0], g.lo_z = l0[1], g.width_x = wd[0], g.width_z = wd[1];
   auto bin = [&](double v, int a) {
-    int q = static_cast<int>(std::floor((v - l0[a]) / wd[a]));
+    int q = static_cast<int>(std::clamp(std::floor((v - l0[a]) / wd[a]), -1e9, 1e9));
     if (box.periodic[axes[a]]) q = ((q % nb[a]) + nb[a]) % nb[a];
     return std::clamp(q, 0, nb[a] - 1);
   };
@@ -364,9 +321,8 @@ void bump_pairs(const State& s, const Particles& p, const PeriodicBox& box, cons
     if (!grid_ok) {
       for (int b = 0; b < static_cast<int>(bump_centre.size()); ++b) visit(b);
     } else {
-      // Clamped before the cast: a sphere far off the mesh in x or z only sees no bin.
-      const int qa = static_cast<int>(std::clamp(std::floor((x(0, i) - g.lo_x) / g.width_x), -2.0, g.nx + 1.0));
-      const int qc = static_cast<int>(std::clamp(std::floor((x(2, i) - g.lo_z) / g.width_z), -2.0, g.nz + 1.0));
+      const int qa = static_cast<int>(std::clamp(std::floor((x(0, i) - g.lo_x) / g.width_x), -1e9, 1e9));
+      const int qc = static_cast<int>(std::clamp(std::floor((x(2, i) - g.lo_z) / g.width_z), -1e9, 1e9));
       int m = 0;
       for (int da = -1; da <= 1; ++da)
         for (int dc = -1; dc <= 1; ++dc) {

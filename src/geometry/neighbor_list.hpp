@@ -2,7 +2,6 @@
 // than `skin` (nearest periodic image); the list is valid until some particle has moved more than
 // skin/2 since the build (then no pair outside the list can touch).
 #pragma once
-#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -38,28 +37,23 @@ struct ImageShifts {
 uint8_t image_code(const PeriodicBox& box, const Vec3& d);
 
 // Buffers of the cell-list build, kept from one build to the next so that a rebuild allocates
-// nothing once they have grown. After a build, index_of_slot is the particles in cell order (the
-// spatial order: slot → index) and slot_of_index its inverse.
+// nothing once they have grown.
 struct CellListWork {
-  std::vector<int> cell_count, cell_start, cell_neighbors;
-  std::vector<int> cell_rank;                   // grid cell (row-major) → its place on the Morton curve
-  std::array<int, 3> rank_shape{0, 0, 0};
+  std::vector<int> cell_count, cell_start, slot_of_cell_item, cell_neighbors;
   std::vector<int> particle_cell;
   std::vector<double> xs, rs;          // positions and radii in cell order
-  std::vector<int> index_of_slot, slot_of_index;
+  std::vector<int> index_of_slot;
   std::vector<int64_t> id_of_slot;
   std::vector<std::vector<IndexPair>> pairs;    // per thread
   std::vector<std::vector<uint8_t>> images;     // per thread
-  std::vector<std::vector<int32_t>> partners;   // per thread
 };
 
-// The half list for the force loop, in spatial order: particles are visited in cell order, each
-// emitting its run of pairs with larger-id partners (sorted by key within the run); with each pair
-// its image and the partner's slot (its place in cell order). The same set as cell_list_pairs;
-// `threads` threads share the cells, and the result does not depend on their number.
-void spatial_pairs(const State& s, const Particles& p, const PeriodicBox& box, double skin,
-                   std::vector<IndexPair>& pairs, std::vector<uint8_t>& images, std::vector<int32_t>& partner_slot,
-                   CellListWork& work, int threads = 1);
+// cell_list_pairs with each pair's image, built by `threads` threads (the result does not depend
+// on their number): particles are binned once into cell order, and each particle's candidates
+// are read from the contiguous bins of its 27 neighbour cells.
+void cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box, double skin,
+                     std::vector<IndexPair>& pairs, std::vector<uint8_t>& images, CellListWork& work,
+                     int threads = 1);
 
 // Bumps binned in x and z once (they move rigidly, and the bump list's margin covers their
 // excursion), so that a bump-list build visits only the bumps near each particle.

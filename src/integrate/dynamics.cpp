@@ -113,75 +113,27 @@ Dynamics::Dynamics(Model model, Particles particles, NeighborSettings neighbors)
   shifts_ = ImageShifts(model_.box);
 }
 
-// Indices of a list sorted by key. A pair list is sorted within each particle's run and the runs
-// hold disjoint key ranges (the first member's id), so ordering the runs is enough.
-std::vector<std::size_t> Dynamics::key_order(const std::vector<IndexPair>& list) const {
-  std::vector<std::size_t> order(list.size());
-  for (std::size_t k = 0; k < list.size(); ++k) order[k] = k;
-  auto by_key = [](const IndexPair& a, const IndexPair& b) { return a.key < b.key; };
-  if (std::is_sorted(list.begin(), list.end(), by_key)) return order;
-  std::vector<std::pair<uint64_t, std::size_t>> runs;  // (first key, start)
-  for (std::size_t k = 0; k < list.size(); ++k)
-    if (k == 0 || list[k].i != list[k - 1].i) runs.emplace_back(list[k].key, k);
-  std::sort(runs.begin(), runs.end());
-  std::size_t o = 0;
-  for (const auto& [key, start] : runs)
-    for (std::size_t k = start; k < list.size() && (k == start || list[k].i == list[k - 1].i); ++k) order[o++] = k;
-  return order;
-}
-
-namespace {
-
-// Histories from an old list into a new one, matched by key (both visited in key order).
-void carry_by_key(const std::vector<IndexPair>& fresh, const std::vector<std::size_t>& fresh_order,
-                  const std::vector<uint64_t>& old_keys, const std::vector<std::size_t>& old_order,
-                  const std::vector<ContactHistory>& old_hist, std::vector<ContactHistory>& out) {
-  out.assign(fresh.size(), ContactHistory{});
-  std::size_t o = 0;
-  for (const std::size_t k : fresh_order) {
-    const uint64_t key = fresh[k].key;
-    while (o < old_order.size() && old_keys[old_order[o]] < key) ++o;
-    if (o < old_order.size() && old_keys[old_order[o]] == key) out[k] = old_hist[old_order[o]];
-  }
-}
-
-}  // namespace
-
 void Dynamics::build_lists(const State& s) {
-  const int n = static_cast<int>(s.size());
   int build_threads = 1;
 #if defined(SIEVEDEM_HAVE_OPENMP)
   // As many threads as the force loop will use (an idle OpenMP thread spins for a while after a
   // parallel region: a small scene keeps to one).
-  build_threads = requested_threads_ > 0 ? requested_threads_ : std::min(omp_get_max_threads(), std::max(1, n / 2000));
+  const int n_now = static_cast<int>(s.size());
+  build_threads = requested_threads_ > 0 ? requested_threads_ : std::min(omp_get_max_threads(), std::max(1, n_now / 2000));
 #endif
   if (settings_.brute_force) {
     fresh_pairs_ = brute_force_pairs(s, particles_, model_.box, skin_);
     fresh_image_.resize(fresh_pairs_.size());
-    fresh_partner_.resize(fresh_pairs_.size());
     const double* x = s.pos_ptr();
-    for (std::size_t k = 0; k < fresh_pairs_.size(); ++k) {
+    for (std::size_t k = 0; k < fresh_pairs_.size(); ++k)
       fresh_image_[k] = image_code(model_.box, load3(x, fresh_pairs_[k].j) - load3(x, fresh_pairs_[k].i));
-      fresh_partner_[k] = fresh_pairs_[k].j;
-    }
-    order_.resize(n);
-    slot_.resize(n);
-    for (int i = 0; i < n; ++i) order_[i] = slot_[i] = i;
   } else {
-    spatial_pairs(s, particles_, model_.box, skin_, fresh_pairs_, fresh_image_, fresh_partner_, cell_work_,
-                  build_threads);
-    order_ = cell_work_.index_of_slot;
-    slot_ = cell_work_.slot_of_index;
+    cell_list_pairs(s, particles_, model_.box, skin_, fresh_pairs_, fresh_image_, cell_work_, build_threads);
   }
-  {
-    std::vector<uint64_t> old_keys(pairs_.size());
-    for (std::size_t k = 0; k < pairs_.size(); ++k) old_keys[k] = pairs_[k].key;
-    carry_by_key(fresh_pairs_, key_order(fresh_pairs_), old_keys, key_order(pairs_), pair_hist_, carried_);
-  }
+  carry_histories(fresh_pairs_, pairs_, pair_hist_, carried_);
   pair_hist_.swap(carried_);
   pairs_.swap(fresh_pairs_);
   pair_image_.swap(fresh_image_);
-  partner_.swap(fresh_partner_);
   if (!bump_centre_.empty()) {
     const double bump_skin = skin_ + bump_margin_;
     const double reach = particles_.max_radius() + bump_radius_ + bump_skin;
@@ -193,25 +145,7 @@ void Dynamics::build_lists(const State& s) {
     bump_pairs_.swap(fresh_pairs_);
     bump_image_.swap(fresh_image_);
   }
-  // Constants in cell order; the state is copied in at each evaluation.
-  rs_.resize(n), ms_.resize(n), mats_.resize(n);
-  for (int q = 0; q < n; ++q) {
-    rs_[q] = particles_.radius[order_[q]];
-    ms_[q] = particles_.mass[order_[q]];
-    mats_[q] = particles_.material[order_[q]];
-  }
-  xs_.resize(3 * static_cast<std::size_t>(n)), vs_.resize(3 * static_cast<std::size_t>(n));
-  ws_.resize(3 * static_cast<std::size_t>(n)), fs_.resize(3 * static_cast<std::size_t>(n));
-  ts_.resize(3 * static_cast<std::size_t>(n));
-  // The build's spare buffers are released: they are as large as the lists.
-  std::vector<IndexPair>().swap(fresh_pairs_);
-  std::vector<uint8_t>().swap(fresh_image_);
-  std::vector<int32_t>().swap(fresh_partner_);
-  std::vector<ContactHistory>().swap(carried_);
-  for (auto& v : cell_work_.pairs) std::vector<IndexPair>().swap(v);
-  for (auto& v : cell_work_.images) std::vector<uint8_t>().swap(v);
-  for (auto& v : cell_work_.partners) std::vector<int32_t>().swap(v);
-  plan_threads(n);
+  plan_threads(static_cast<int>(s.size()));
 }
 
 // The threads' shares: contiguous runs of the pair list (cut where the first particle changes,
@@ -247,11 +181,10 @@ void Dynamics::plan_threads(int n) {
     sl.slot_j.clear(), sl.value.clear();
     return;
   }
-  // Owners, slots and incoming lists are in cell order (the force loop's copies).
   std::vector<int> owner(n, -1);
   for (int t = 0; t < T; ++t)
     for (std::size_t k = pair_chunk_[t]; k < pair_chunk_[t + 1]; ++k)
-      if (owner[slot_[pairs_[k].i]] < 0) owner[slot_[pairs_[k].i]] = t;
+      if (owner[pairs_[k].i] < 0) owner[pairs_[k].i] = t;
   for (int p = 0; p < n; ++p)
     if (owner[p] < 0) owner[p] = static_cast<int>(int64_t(p) * T / n);
   sl.slot_j.assign(pairs_.size(), -1);
@@ -259,7 +192,7 @@ void Dynamics::plan_threads(int n) {
   for (int t = 0; t < T; ++t)
     for (std::size_t k = pair_chunk_[t]; k < pair_chunk_[t + 1]; ++k) {
       // The first particle's run never straddles two threads, so it is always the thread's own.
-      const int p = partner_[k];
+      const int p = pairs_[k].j;
       if (owner[p] == t) continue;
       sl.slot_j[k] = slots;
       sl.incoming_slot[owner[p]].push_back(slots);
@@ -359,35 +292,23 @@ void Dynamics::evaluate(double t, double t_mid, double dt_inc, const State& s, F
 // then the slots other threads left, sphere–bump contacts (the sieve mesh: fixed spheres moving
 // with the floor), sphere–plane contacts and gravity. A thread's work is fixed by the plan of the
 // last build; with one thread the loop adds in exactly this order.
-constexpr std::size_t kPrefetchAhead = 8;  // pairs: ~ two particles' runs
-constexpr int kGatherAhead = 16;            // particles
-
 template <class Law>
 void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc, const State& s, Forces& out,
                              EvaluationStats* stats) {
   const int n = static_cast<int>(s.size());
-  // Lists not built for this state yet (an evaluation before the first maintain_neighbors): built
-  // from it as it is; maintain_neighbors rebuilds (and wraps) at its first call.
-  if (static_cast<int>(order_.size()) != n) build_lists(s);
+  if (static_cast<int>(thread_stats_.size()) != threads_ || (threads_ > 1 && slots_.slot_j.size() != pairs_.size()))
+    plan_threads(n);
   const int T = threads_;
   out.force.resize(3 * static_cast<std::size_t>(n));
   out.torque.resize(3 * static_cast<std::size_t>(n));
-  double* F_out = out.force.data();
-  double* T_out = out.torque.data();
-  // The loop's copies, in cell order (slot q holds particle order_[q]).
-  double* X = xs_.data();
-  double* V = vs_.data();
-  double* W = ws_.data();
-  double* F = fs_.data();
-  double* Tq = ts_.data();
-  const double* R = rs_.data();
-  const double* mass = ms_.data();
-  const int* mat = mats_.data();
-  const int* order = order_.data();
-  const int* slot = slot_.data();
+  double* F = out.force.data();
+  double* Tq = out.torque.data();
   const double* x = s.pos_ptr();
   const double* v = s.vel_ptr();
   const double* w = s.omega_ptr();
+  const double* R = particles_.radius.data();
+  const double* mass = particles_.mass.data();
+  const int* mat = particles_.material.data();
   const bool rot = Law::kTangential && rotation_;
   const bool want = stats != nullptr;
   const int nw = static_cast<int>(model_.walls.size());
@@ -399,6 +320,7 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
     bump_v = model_.sieve->motion.velocity(t_mid);
     bump_material = model_.sieve->material;
   }
+
   for (int wi = 0; wi < nw; ++wi) {
     wall_point_[wi] = model_.walls[wi].point + model_.walls[wi].motion.displacement(t);
     wall_velocity_[wi] = model_.walls[wi].motion.velocity(t_mid);
@@ -418,66 +340,36 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
     ThreadStats& st = thread_stats_[tid];
     for (auto& e : st.started) e.clear();
     st.elastic_energy = 0.0, st.contacts = 0, st.max_overlap_ratio = 0.0, st.max_overlap_particle = -1;
-    const int q0 = static_cast<int>(int64_t(n) * tid / T), q1 = static_cast<int>(int64_t(n) * (tid + 1) / T);
-    // The state into cell order; forces and torques cleared.
-    for (int q = q0; q < q1; ++q) {
-      const int i = order[q];
-      if (q + kGatherAhead < q1) {  // the caller's order is not the cells': fetched ahead
-        const int ia = order[q + kGatherAhead];
-        __builtin_prefetch(x + 3 * ia);
-        if constexpr (Law::kVelocity) {
-          __builtin_prefetch(v + 3 * ia);
-          if (rot) __builtin_prefetch(w + 3 * ia);
-        }
-      }
-      for (int c = 0; c < 3; ++c) X[3 * q + c] = x[3 * i + c];
-      if constexpr (Law::kVelocity) {
-        for (int c = 0; c < 3; ++c) V[3 * q + c] = v[3 * i + c];
-        if (rot)
-          for (int c = 0; c < 3; ++c) W[3 * q + c] = w[3 * i + c];
-      }
-    }
-    std::fill(F + 3 * q0, F + 3 * q1, 0.0);
-    std::fill(Tq + 3 * q0, Tq + 3 * q1, 0.0);
+    const int i0 = static_cast<int>(int64_t(n) * tid / T), i1 = static_cast<int>(int64_t(n) * (tid + 1) / T);
+    std::fill(F + 3 * i0, F + 3 * i1, 0.0);
+    std::fill(Tq + 3 * i0, Tq + 3 * i1, 0.0);
     if (T > 1) barrier();
 
-    // Sphere–sphere, by runs of pairs with the same first particle i (its state loaded once, its
-    // force and torque summed in registers). The plan never cuts a run, so i is always the
-    // thread's own; the partner j may not be: then its share goes to the pair's slot.
+    // Sphere–sphere, by runs of pairs with the same first particle i (the list is sorted by key,
+    // so each particle's run is contiguous and, the plan never cutting a run, one thread's): i's
+    // state is loaded once and its force and torque summed in registers. The partner j may belong
+    // to another thread: then its share goes to the pair's slot.
     const int32_t* slot_j = T > 1 ? slots_.slot_j.data() : nullptr;
     double* slot_value = T > 1 ? slots_.value.data() : nullptr;
     const IndexPair* pr = pairs_.data();
-    const int32_t* partner = partner_.data();
     const uint8_t* img = pair_image_.data();
     ContactHistory* hist = pair_hist_.data();
     std::size_t k = pair_chunk_[tid];
     const std::size_t k_end = pair_chunk_[tid + 1];
     while (k < k_end) {
-      const int i_index = pr[k].i;
-      const int i = slot[i_index];
-      const Vec3 xi = load3(X, i);
+      const int i = pr[k].i;
+      const Vec3 xi = load3(x, i);
       const double Ri = R[i];
       Vec3 vi = Vec3::Zero(), wi = Vec3::Zero();
       if constexpr (Law::kVelocity) {
-        vi = load3(V, i);
-        if (rot) wi = Ri * load3(W, i);
+        vi = load3(v, i);
+        if (rot) wi = Ri * load3(w, i);
       }
       Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-      for (; k < k_end && pr[k].i == i_index; ++k) {
-        // The partners of the next particles are in the neighbouring cells, but on a large bed
-        // those lie beyond the cache: their state is fetched a few pairs ahead.
-        if (k + kPrefetchAhead < k_end) {
-          const int jp = partner[k + kPrefetchAhead];
-          __builtin_prefetch(X + 3 * jp);
-          __builtin_prefetch(R + jp);
-          if constexpr (Law::kVelocity) {
-            __builtin_prefetch(V + 3 * jp);
-            if (rot) __builtin_prefetch(W + 3 * jp);
-          }
-        }
-        const int j = partner[k];
+      for (; k < k_end && pr[k].i == i; ++k) {
+        const int j = pr[k].j;
         const Vec3& sh = shifts_[img[k]];
-        const Vec3 d(X[3 * j] - xi[0] + sh[0], X[3 * j + 1] - xi[1] + sh[1], X[3 * j + 2] - xi[2] + sh[2]);
+        const Vec3 d(x[3 * j] - xi[0] + sh[0], x[3 * j + 1] - xi[1] + sh[1], x[3 * j + 2] - xi[2] + sh[2]);
         const double dist2 = d.squaredNorm();
         const double rsum = Ri + R[j];
         ContactHistory& h = hist[k];
@@ -493,8 +385,8 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
         g.dt = dt_inc;
         const ContactLaw& law = L.get(mat[i], mat[j]);
         if constexpr (Law::kVelocity) {
-          g.v = vi - load3(V, j);
-          if (rot) g.v += cross(wi + R[j] * load3(W, j), g.n);
+          g.v = vi - load3(v, j);
+          if (rot) g.v += cross(wi + R[j] * load3(w, j), g.n);
         }
         if constexpr (Law::kMass) g.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
         if constexpr (Law::kRadius) g.r_eff = Ri * R[j] / rsum;
@@ -514,7 +406,7 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
           sv[0] = -r.force[0], sv[1] = -r.force[1], sv[2] = -r.force[2];
           sv[3] = tj[0], sv[4] = tj[1], sv[5] = tj[2];
         }
-        if (want) note(st, 0, r, g.overlap, 2 * std::min(Ri, R[j]), {ContactEvent::pair, i_index, pr[k].j});
+        if (want) note(st, 0, r, g.overlap, 2 * std::min(Ri, R[j]), {ContactEvent::pair, i, j});
       }
       add3(F, i, fi);
       if (rot) add3(Tq, i, Ri * ti);
@@ -529,23 +421,23 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
         F[3 * p] += d[0], F[3 * p + 1] += d[1], F[3 * p + 2] += d[2];
         if (rot) Tq[3 * p] += d[3], Tq[3 * p + 1] += d[4], Tq[3 * p + 2] += d[5];
       }
-      barrier();
+      if (bumps || nw > 0 || model_.gravity) barrier();
     }
 
-    // Sphere–bump (each particle's bumps within one thread's share).
+    // Sphere–bump.
     if (bumps) {
       const IndexPair* bp = bump_pairs_.data();
       const uint8_t* bimg = bump_image_.data();
       ContactHistory* bh = bump_hist_.data();
       const double rb = bump_radius_;
-      for (std::size_t kb = bump_chunk_[tid]; kb < bump_chunk_[tid + 1]; ++kb) {
-        const int i = slot[bp[kb].i], b = bp[kb].j;
-        const Vec3& sh = shifts_[bimg[kb]];
+      for (std::size_t k = bump_chunk_[tid]; k < bump_chunk_[tid + 1]; ++k) {
+        const int i = bp[k].i, b = bp[k].j;
+        const Vec3& sh = shifts_[bimg[k]];
         const Vec3 c = bump_centre_[b] + bump_u;
-        const Vec3 d(c[0] - X[3 * i] + sh[0], c[1] - X[3 * i + 1] + sh[1], c[2] - X[3 * i + 2] + sh[2]);
+        const Vec3 d(c[0] - x[3 * i] + sh[0], c[1] - x[3 * i + 1] + sh[1], c[2] - x[3 * i + 2] + sh[2]);
         const double rsum = R[i] + rb;
         const double dist2 = d.squaredNorm();
-        ContactHistory& h = bh[kb];
+        ContactHistory& h = bh[k];
         if (dist2 >= rsum * rsum) {
           if (h.touching) h = ContactHistory{};
           continue;
@@ -557,50 +449,50 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
         g.dt = dt_inc;
         const ContactLaw& law = L.get(mat[i], bump_material);
         if constexpr (Law::kVelocity) {
-          g.v = load3(V, i) - bump_v;
-          if (rot) g.v += R[i] * cross(load3(W, i), g.n);
+          g.v = load3(v, i) - bump_v;
+          if (rot) g.v += R[i] * cross(load3(w, i), g.n);
         }
         if constexpr (Law::kMass) g.m_eff = mass[i];
         if constexpr (Law::kRadius) g.r_eff = R[i] * rb / rsum;
         const ContactResult r = L.eval(law, g, h);
         add3(F, i, r.force);
         if (rot) add3(Tq, i, R[i] * cross(g.n, r.tangential));
-        if (want) note(st, 1, r, g.overlap, 2 * std::min(R[i], rb), {ContactEvent::bump, bp[kb].i, b});
+        if (want) note(st, 1, r, g.overlap, 2 * std::min(R[i], rb), {ContactEvent::bump, i, b});
       }
-      if (T > 1) barrier();
+      if (T > 1 && (nw > 0 || model_.gravity)) barrier();
     }
 
-    // Sphere–plane contacts, gravity, and the sums back into the caller's order, slot by slot.
-    const Vec3 g0 = model_.gravity ? *model_.gravity : Vec3::Zero();
-    for (int q = q0; q < q1; ++q) {
-      const int i = order[q];
-      for (int wi = 0; wi < nw; ++wi) {
-        const PlaneWall& wall = model_.walls[wi];
-        ContactHistory& h = wall_hist_[static_cast<std::size_t>(i) * nw + wi];
-        const double alpha = R[q] - (load3(X, q) - wall_point_[wi]).dot(wall.normal);
-        if (alpha <= 0) {
-          if (h.touching) h = ContactHistory{};
-          continue;
+    // Sphere–plane contacts, then gravity, particle by particle.
+    if (nw > 0 || model_.gravity) {
+      const Vec3 g0 = model_.gravity ? *model_.gravity : Vec3::Zero();
+      for (int i = i0; i < i1; ++i) {
+        for (int wi = 0; wi < nw; ++wi) {
+          const PlaneWall& wall = model_.walls[wi];
+          const Vec3& p0 = wall_point_[wi];
+          ContactHistory& h = wall_hist_[static_cast<std::size_t>(i) * nw + wi];
+          const double alpha = R[i] - (load3(x, i) - p0).dot(wall.normal);
+          if (alpha <= 0) {
+            if (h.touching) h = ContactHistory{};
+            continue;
+          }
+          ContactGeometry g;
+          g.n = -wall.normal;  // from the particle towards the wall
+          g.overlap = alpha;
+          g.dt = dt_inc;
+          const ContactLaw& law = L.get(mat[i], wall.material);
+          if constexpr (Law::kVelocity) {
+            g.v = load3(v, i) - wall_velocity_[wi];
+            if (rot) g.v += R[i] * cross(load3(w, i), g.n);
+          }
+          if constexpr (Law::kMass) g.m_eff = mass[i];
+          if constexpr (Law::kRadius) g.r_eff = R[i];
+          const ContactResult r = L.eval(law, g, h);
+          add3(F, i, r.force);
+          if (rot) add3(Tq, i, R[i] * cross(g.n, r.tangential));
+          if (want) note(st, 2, r, alpha, 2 * R[i], {ContactEvent::wall, i, wi});
         }
-        ContactGeometry g;
-        g.n = -wall.normal;  // from the particle towards the wall
-        g.overlap = alpha;
-        g.dt = dt_inc;
-        const ContactLaw& law = L.get(mat[q], wall.material);
-        if constexpr (Law::kVelocity) {
-          g.v = load3(V, q) - wall_velocity_[wi];
-          if (rot) g.v += R[q] * cross(load3(W, q), g.n);
-        }
-        if constexpr (Law::kMass) g.m_eff = mass[q];
-        if constexpr (Law::kRadius) g.r_eff = R[q];
-        const ContactResult r = L.eval(law, g, h);
-        add3(F, q, r.force);
-        if (rot) add3(Tq, q, R[q] * cross(g.n, r.tangential));
-        if (want) note(st, 2, r, alpha, 2 * R[q], {ContactEvent::wall, i, wi});
+        if (model_.gravity) add3(F, i, mass[i] * g0);
       }
-      if (model_.gravity) add3(F, q, mass[q] * g0);
-      for (int c = 0; c < 3; ++c) F_out[3 * i + c] = F[3 * q + c];
-      for (int c = 0; c < 3; ++c) T_out[3 * i + c] = Tq[3 * q + c];
     }
   };
 
@@ -649,18 +541,10 @@ void Dynamics::remove_particle(State& s, std::size_t k) {
 void Dynamics::restore_histories(const std::vector<uint64_t>& pk, const std::vector<ContactHistory>& ph,
                                  const std::vector<uint64_t>& bk, const std::vector<ContactHistory>& bh,
                                  const std::vector<ContactHistory>& wh) {
-  // The saved lists are in their force-loop order: matched by key.
-  auto sorted = [](const std::vector<uint64_t>& keys) {
-    std::vector<std::size_t> o(keys.size());
-    for (std::size_t k = 0; k < o.size(); ++k) o[k] = k;
-    std::sort(o.begin(), o.end(), [&](std::size_t a, std::size_t b) { return keys[a] < keys[b]; });
-    return o;
-  };
-  carry_by_key(pairs_, key_order(pairs_), pk, sorted(pk), ph, carried_);
-  pair_hist_.swap(carried_);
-  carry_by_key(bump_pairs_, key_order(bump_pairs_), bk, sorted(bk), bh, carried_);
-  bump_hist_.swap(carried_);
-  std::vector<ContactHistory>().swap(carried_);
+  pair_hist_ = carry_histories(
+      pairs_.size(), [&](std::size_t k) { return pairs_[k].key; }, pk.size(), pk, ph);
+  bump_hist_ = carry_histories(
+      bump_pairs_.size(), [&](std::size_t k) { return bump_pairs_[k].key; }, bk.size(), bk, bh);
   if (wh.size() == wall_hist_.size()) wall_hist_ = wh;
 }
 

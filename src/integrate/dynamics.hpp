@@ -72,8 +72,7 @@ class Dynamics {
   // Removes particle k (state, constants, contact histories), keeping the others' order.
   void remove_particle(State& s, std::size_t k);
 
-  // Contact lists and histories, for checkpoints and tests. pairs() is in the force loop's order
-  // (particles in cell order, each with its run of larger-id partners); a pair's key names it.
+  // Contact lists and histories, for checkpoints and tests.
   const std::vector<IndexPair>& pairs() const { return pairs_; }
   const std::vector<ContactHistory>& pair_history() const { return pair_hist_; }
   const std::vector<IndexPair>& bumps() const { return bump_pairs_; }
@@ -137,13 +136,6 @@ class Dynamics {
                                           Forces& out, EvaluationStats* stats);
   ImageShifts shifts_{PeriodicBox{}};
   std::vector<uint8_t> pair_image_, bump_image_;
-  // The force loop works on copies in cell order (particles near in space near in memory):
-  // slot s holds particle order_[s]; pair k's partner is in slot partner_[k].
-  std::vector<int> order_, slot_;
-  std::vector<int32_t> partner_, fresh_partner_;
-  std::vector<double> xs_, vs_, ws_, fs_, ts_, rs_, ms_;
-  std::vector<int> mats_;
-  std::vector<std::size_t> key_order(const std::vector<IndexPair>& list) const;
   CellListWork cell_work_;
   BumpGrid bump_grid_;
   int requested_threads_ = 0;

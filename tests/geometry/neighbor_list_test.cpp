@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <random>
 
 namespace sievedem {
@@ -60,37 +59,6 @@ TEST(NeighborList, FreeCloudWithoutPeriodicAxes) {
   Particles p;
   fill(s, p, box, 400, 0.012, 11);
   expect_same(cell_list_pairs(s, p, box, 0.002), brute_force_pairs(s, p, box, 0.002));
-}
-
-// The force loop's list: spatial order, runs by first particle, each pair with its image and the
-// partner's slot. Same set as the all-pairs search; the image reproduces the nearest image.
-TEST(NeighborList, SpatialPairsCarryImagesAndPartnerSlots) {
-  PeriodicBox box;
-  box.hi = Vec3(0.04, 0.1, 0.04);
-  box.periodic = {true, false, true};
-  State s;
-  Particles p;
-  fill(s, p, box, 600, 0.01, 5);
-  std::vector<IndexPair> pairs;
-  std::vector<uint8_t> img;
-  std::vector<int32_t> partner;
-  CellListWork w;
-  for (int threads : {1, 2}) {
-    spatial_pairs(s, p, box, 0.001, pairs, img, partner, w, threads);
-    const ImageShifts shift(box);
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      EXPECT_EQ(w.index_of_slot[partner[k]], pairs[k].j);
-      EXPECT_EQ(w.slot_of_index[pairs[k].j], partner[k]);
-      Vec3 d = s.pos().col(pairs[k].j) - s.pos().col(pairs[k].i);
-      const Vec3 shifted = d + shift[img[k]];
-      box.min_image(d);
-      EXPECT_EQ(shifted, d);
-      if (k > 0 && pairs[k].i == pairs[k - 1].i) EXPECT_LT(pairs[k - 1].key, pairs[k].key);
-    }
-    std::vector<IndexPair> sorted = pairs;
-    std::sort(sorted.begin(), sorted.end(), [](const IndexPair& a, const IndexPair& b) { return a.key < b.key; });
-    expect_same(sorted, brute_force_pairs(s, p, box, 0.001));
-  }
 }
 
 TEST(NeighborList, BumpGridFindsWhatTheBruteForceFinds) {
