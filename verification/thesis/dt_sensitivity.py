@@ -31,11 +31,23 @@ def main():
     ap.add_argument("-o", "--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "figures"))
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    rows = [r for r in read_index(a.sweep_dir) if r["status"] == "complete"]
+    every = read_index(a.sweep_dir)
+    rows = [r for r in every if r["status"] == "complete"]
     real_key = "seed" if "seed" in rows[0] else "phase"
     by = defaultdict(list)
     for r in rows:
         by[(r["rule"], int(round(r["n"])))].append(r)
+    # Cases that did not complete (the numerical watchdog stops a run whose overlaps or energy run
+    # away): counted per setting, with the reason from the case's log; a finding, not noise.
+    stopped = defaultdict(list)
+    for r in every:
+        if r["status"] != "complete":
+            reason = "no log"
+            log = os.path.join(a.sweep_dir, "cases", r["name"], "sweep.log")
+            if os.path.exists(log):
+                errs = [ln.strip() for ln in open(log, errors="replace") if ln.startswith("error:")]
+                reason = errs[-1].split(" [")[0] if errs else "no error line"
+            stopped[(r["rule"], int(round(r["n"])))].append((r["name"], reason))
     dur = max(r["simulated_seconds"] for r in rows)
 
     stats = {}
@@ -61,11 +73,23 @@ def main():
 
     lines = [f"Flow rate q = −dm_t/dt (least squares from t = 0 until the hold-up halves, or over the whole run when it does not), {dur:.2g} s of shaking, "
              f"{stats[('safe', safe[0])]['k']} realizations ({real_key}) per setting; mean ± sample sd\n",
-             "| rule | n | dt [s] | q [1/s] | t½ [s] | m_t at end | wall per case [s] |", "|---|---|---|---|---|---|---|"]
-    for (rule, n), s in sorted(stats.items(), key=lambda x: (x[0][0], x[0][1])):
-        f = lambda ms, p=3: f"{ms[0]:.{p}g} ± {ms[1]:.2g}" if math.isfinite(ms[1]) else f"{ms[0]:.{p}g}"
-        lines.append(f"| {rule} | {n} | {s['dt']:.3g} | {f(s['q'])} | {f(s['t_half'])} | {f(s['end'])} | {s['wall'][0]:.0f} |")
+             "| rule | n | dt [s] | q [1/s] | t½ [s] | m_t at end | wall per case [s] | runs stopped |",
+             "|---|---|---|---|---|---|---|---|"]
+    f = lambda ms, p=3: f"{ms[0]:.{p}g} ± {ms[1]:.2g}" if math.isfinite(ms[1]) else f"{ms[0]:.{p}g}"
+    for key in sorted(set(stats) | set(stopped)):
+        rule, n = key
+        bad = f"{len(stopped[key])} of {len(stopped[key]) + len(by[key])}"
+        if key not in stats:
+            lines.append(f"| {rule} | {n} | — | — | — | — | — | {bad} |")
+            continue
+        s = stats[key]
+        lines.append(f"| {rule} | {n} | {s['dt']:.3g} | {f(s['q'])} | {f(s['t_half'])} | {f(s['end'])} | {s['wall'][0]:.0f} | {bad} |")
     lines.append("")
+    for key in sorted(stopped):
+        for name, reason in stopped[key]:
+            lines.append(f"Stopped: {name}: {reason}")
+    if stopped:
+        lines.append("")
     lines.append(f"Pooled realization-to-realization sd of q (safe rule): {pooled:.3g} 1/s. Reference: n = {safe[-1]} "
                  f"(q = {ref[0]:.3g}).")
     lines.append(f"Test 1 (two standard errors of the difference q(n) − q({safe[-1]}), for every n' ≥ n): q stops moving "

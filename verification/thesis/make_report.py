@@ -306,10 +306,15 @@ def main():
             w(f"- {f_}")
         w("")
     w("## What is left\n")
-    w("- The full-length matrix (72 cases × several seconds, as the thesis ran) and the full dt study "
-      "(scenes/sweeps/dt-sensitivity.toml: 3 poured packings × 7 n × 2 rules) need a bigger machine: "
-      "`sievedem sweep ... -j N` or `mpirun -np K sievedem sweep ...`.")
+    dur_m = max((r["simulated_seconds"] for r in rows if math.isfinite(r["simulated_seconds"])), default=0.0)
+    full_dt = a.dt and os.path.exists(os.path.join(a.dt, "index.csv")) and "seed" in read_index(a.dt)[0]
+    if dur_m < 4.5 or not full_dt:
+        w("- The full-length matrix (72 cases × 5 s) and the full dt study (scenes/sweeps/dt-sensitivity.toml: "
+          "3 poured packings × 7 n × 2 rules): `bash verification/thesis/run_study.sh --full` (about 45 minutes "
+          "of two free cores), or spread with `mpirun -np K`.")
     w("- Single realizations per matrix case: repeat with more pour seeds where differences are near the spread.")
+    w("- The time-step study has 3 poured packings per setting: its standard deviations are themselves uncertain "
+      "by about ±50 %; more seeds would sharpen the n from which q stops moving.")
     with open(a.out, "w") as f:
         f.write("\n".join(L) + "\n")
     print("wrote", a.out)

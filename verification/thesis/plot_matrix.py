@@ -10,6 +10,7 @@ Figures A3.9-A3.13), the Richman-Wang comparison through `sievedem compare` when
 """
 import argparse
 import math
+import re
 import os
 import subprocess
 import sys
@@ -65,6 +66,9 @@ def main():
     ap.add_argument("sweep_dir")
     ap.add_argument("-o", "--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "figures"))
     ap.add_argument("--sievedem", default=None)
+    ap.add_argument("--case5", default=None,
+                    help="output of the Case 5 sweep (scenes/sweeps/thesis-case5.toml: the mu = 0.8, Vn^2 = 3 "
+                         "cases with y-zone profiles); without it, the matrix's own mu = 0.8, Vn^2 = 3 cases")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     rows = read_index(a.sweep_dir)
@@ -126,21 +130,37 @@ def main():
     # Case 5: the Richman-Wang curve through `sievedem compare` (another subcommand), when present.
     bin_ = find_sievedem(a.sievedem)
     note = ""
+    ratios = []
     helptext = subprocess.run([bin_, "--help"], capture_output=True, text=True).stdout if bin_ else ""
     has_compare = any(line.split()[:1] == ["compare"] for line in helptext.splitlines())
     if not has_compare:
         note = "`sievedem compare` is not available in this build: the Case 5 Richman–Wang comparison was skipped."
     else:
-        for r in rows:
-            if close(r["mu"], 0.8) and close(r["vn2"], 3.0) and r["status"] == "complete":
-                d = os.path.join(cases, r["name"])
+        if a.case5:
+            rows5, cases5 = read_index(a.case5), os.path.join(a.case5, "cases")
+        else:
+            rows5 = [r for r in rows if close(r["mu"], 0.8) and close(r["vn2"], 3.0)]
+            cases5 = cases
+        done = 0
+        for r in rows5:
+            if r["status"] == "complete":
+                d = os.path.join(cases5, r["name"])
                 res = subprocess.run([bin_, "compare", os.path.join(d, "run.h5"), "-o", os.path.join(a.out, "case5", r["name"])],
                                      capture_output=True, text=True)
                 if res.returncode != 0:
                     note = f"`sievedem compare` failed on {r['name']}: {res.stderr.strip()[:300]}"
                     break
+                done += 1
+                m = re.search(r"overall ratio measured/predicted = ([-+0-9.eE]+|nan|inf)", res.stdout)
+                ratios.append((r["name"], float(m.group(1)) if m else math.nan))
         else:
-            note = f"Case 5 comparisons written under {os.path.join(a.out, 'case5')}."
+            note = (f"{done} Case 5 comparisons (μ = 0.8, Vn² = 3) written under {os.path.join(a.out, 'case5')}; "
+                    "measured/predicted mass flow rate: " + ", ".join(f"{n}: {q:.3g}" for n, q in ratios) + ".")
+            for r in rows5:
+                if r["status"] != "complete":
+                    log = os.path.join(cases5, r["name"], "sweep.log")
+                    errs = [ln.strip() for ln in open(log, errors="replace") if ln.startswith("error:")] if os.path.exists(log) else []
+                    note += f" Not complete: {r['name']} ({errs[-1].split(' [')[0] if errs else r['status']})."
     with open(os.path.join(a.out, "case5_note.txt"), "w") as f:
         f.write(note + "\n")
     print(note)
