@@ -61,6 +61,17 @@ def run(cmd, cwd):
     return r.stdout
 
 
+def fixed_run(dt, steps):
+    """The scene tail both codes share: velocity Verlet at a fixed dt for `steps` steps."""
+    return f"""[integrator]
+kind = "fixed"
+scheme = "velocity_verlet"
+dt = {dt!r}
+[run]
+duration = {steps * dt!r}
+"""
+
+
 def sievedem_case(build, folder, name, toml):
     path = os.path.join(folder, name + ".toml")
     with open(path, "w") as f:
@@ -163,13 +174,7 @@ gamma_t = {GN / 2!r}
 dampflag = 1
 friction = {mu}
 {particle(0, "acrylic", D, (-(D + gap) / 2, 0, 0), (vx, vy, 0))}{particle(1, "acrylic", D, ((D + gap) / 2, 0, 0), (-vx, -vy, 0))}
-[integrator]
-kind = "fixed"
-scheme = "velocity_verlet"
-dt = {dt!r}
-[run]
-duration = {steps * dt!r}
-"""
+{fixed_run(dt, steps)}"""
             sd = sievedem_case(build, folder, name, toml)
             atoms = [(1, 1, D, RHO, -(D + gap) / 2, 0.0, 0.0, vx, vy, 0.0), (2, 1, D, RHO, (D + gap) / 2, 0.0, 0.0, -vx, -vy, 0.0)]
             lm = lammps_case(folder, name, atoms, f"pair_style gran/hooke/history {KN} NULL {GN} NULL {mu} 1\npair_coeff * *",
@@ -240,13 +245,7 @@ point = [0.0, 0.0, 0.0]
 normal = [0.0, 1.0, 0.0]
 material = "plane"
 {particle(0, "s", 2 * R, (0, R + gap, 0), (vt, -vn, 0))}
-[integrator]
-kind = "fixed"
-scheme = "velocity_verlet"
-dt = {dt!r}
-[run]
-duration = {steps * dt!r}
-"""
+{fixed_run(dt, steps)}"""
     sd = sievedem_case(build, folder, name, toml)
     big = 1000.0
     atoms = [(1, 1, 2 * R, rho, 0.0, R + gap, 0.0, vt, -vn, 0.0), (2, 2, 2 * big, rho, 0.0, -big, 0.0, 0.0, 0.0, 0.0)]
