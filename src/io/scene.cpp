@@ -771,6 +771,16 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     t.finish(keys::output);
   }
 
+  // Watchdog limits (a stiff-enough contact keeps overlaps to a few percent; a soft spring hit hard,
+  // e.g. the thesis's K1 at alpha = 1, can reach 10 % of a diameter physically).
+  if (top.has("watchdog")) {
+    Table t = top.table("watchdog");
+    t.refuse_unknown(keys::watchdog);
+    sc.watchdog_max_overlap = t.number("max_overlap", between(0, 0.5, "of the smaller diameter", true), 0.1);
+    sc.watchdog_max_energy_rise = t.number("max_energy_rise", nonnegative("of the energy scale; 0 = no check"), 1.0);
+    t.finish(keys::watchdog);
+  }
+
   top.finish(keys::top);
 
   // Consistency across tables.

@@ -59,6 +59,11 @@ struct Scene {
   State state;
   IntegratorSettings integrator;
   NeighborSettings neighbor;
+  // [watchdog]: a run stops when an overlap exceeds max_overlap of the smaller diameter, or the
+  // total energy of a system without work input rises by more than max_energy_rise of its scale
+  // (0: no energy check). Simulation's WatchdogSettings take these.
+  double watchdog_max_overlap = 0.1;
+  double watchdog_max_energy_rise = 1.0;
   OutputSettings output;
   double duration = 0;     // s
   std::optional<PourSettings> pour;

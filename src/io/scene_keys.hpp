@@ -6,7 +6,7 @@
 namespace sievedem::keys {
 
 inline const std::vector<std::string> top = {"gravity", "material", "particle", "wall", "box", "integrator",
-                                             "run", "neighbor", "sieve", "pour", "output"};
+                                             "run", "neighbor", "sieve", "pour", "output", "watchdog"};
 inline const std::vector<std::string> material = {"name", "density", "stiffness", "restitution", "friction",
                                                   "tangential_stiffness_ratio", "normal_model",
                                                   // the peers' laws (hooke, hertz; history, mindlin)
@@ -30,5 +30,7 @@ inline const std::vector<std::string> motion = {"velocity_amplitude", "frequency
 inline const std::vector<std::string> motion_thesis = {"alpha", "vn2", "gamma", "g", "phase"};
 inline const std::vector<std::string> output = {"interval", "checkpoint_interval", "snapshot_interval", "zones",
                                                 "zone_height", "samples_per_interval", "progress"};
+// [watchdog]: the limits at which a run stops as numerically broken.
+inline const std::vector<std::string> watchdog = {"max_overlap", "max_energy_rise"};
 
 }  // namespace sievedem::keys

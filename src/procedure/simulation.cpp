@@ -9,6 +9,8 @@
 namespace sievedem {
 
 Simulation::Simulation(const Scene& scene) : scene_(scene), state_(scene.state) {
+  watchdog_.max_overlap_ratio = scene_.watchdog_max_overlap;
+  watchdog_.max_energy_rise = scene_.watchdog_max_energy_rise;
   dyn_ = std::make_unique<Dynamics>(scene_.model, scene_.particles, scene_.neighbor);
   integrator_ = make_integrator(scene_, *dyn_, state_);
   dyn_->rebuild_neighbors(state_, t_);

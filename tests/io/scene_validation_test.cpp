@@ -67,7 +67,8 @@ Base particles_base() {
             {"zones", "10"},
             {"zone_height", "0.01"},
             {"samples_per_interval", "50"},
-            {"progress", "\"none\""}}}};
+            {"progress", "\"none\""}}},
+          {"[watchdog]", {{"max_overlap", "0.1"}, {"max_energy_rise", "1.0"}}}};
 }
 
 // The same with CVODE.
@@ -206,6 +207,7 @@ const std::vector<Case>& cases() {
       {"sieve", "top", Kind::type, "", "sieve", "1", "sieve", "is not a table", {}, "[sieve]"},
       {"sieve", "top", Kind::type, "", "pour", "1", "pour", "is not a table", {}, "[pour]"},
       {"particles", "top", Kind::type, "", "output", "true", "output", "is not a table", {}, "[output]"},
+      {"particles", "top", Kind::type, "", "watchdog", "true", "watchdog", "is not a table", {}, "[watchdog]"},
       {"particles", "top", Kind::unknown, "", "gravty", "[0.0, 0.0, 0.0]", "gravty", "did you mean 'gravity'"},
       {"particles", "top", Kind::unknown, "", "partcle", "1", "partcle", "did you mean 'particle'"},
 
@@ -428,6 +430,12 @@ const std::vector<Case>& cases() {
       {"particles", "output", Kind::type, "[output]", "progress", "1", "output.progress", kNotString},
       {"particles", "output", Kind::range, "[output]", "progress", "\"fancy\"", "output.progress", "\"auto\" | \"bar\" | \"lines\" | \"none\""},
       {"particles", "output", Kind::unknown, "[output]", "intervall", "0.001", "output.intervall", "did you mean 'interval'"},
+      {"particles", "watchdog", Kind::type, "[watchdog]", "max_overlap", "\"small\"", "watchdog.max_overlap", kNotNumber},
+      {"particles", "watchdog", Kind::range, "[watchdog]", "max_overlap", "0.6", "watchdog.max_overlap", "0 < value <= 0.5 (of the smaller diameter)"},
+      {"particles", "watchdog", Kind::range, "[watchdog]", "max_overlap", "0.0", "watchdog.max_overlap", "0 < value <= 0.5 (of the smaller diameter)"},
+      {"particles", "watchdog", Kind::type, "[watchdog]", "max_energy_rise", "true", "watchdog.max_energy_rise", kNotNumber},
+      {"particles", "watchdog", Kind::range, "[watchdog]", "max_energy_rise", "-1.0", "watchdog.max_energy_rise", "0 <= value (of the energy scale; 0 = no check)"},
+      {"particles", "watchdog", Kind::unknown, "[watchdog]", "max_overlapp", "0.1", "watchdog.max_overlapp", "did you mean 'max_overlap'"},
 
       // Start state of [[particle]] entries.
       {"particles", "particle", Kind::consistency, "[[particle]]", "position", "[0.01, 0.004, 0.01]", "particle[0].position", "overlaps wall[0]"},
@@ -492,11 +500,11 @@ TEST(SceneValidation, TheTableCoversEveryKeyOfSceneKeys) {
       {"box", &keys::box},           {"integrator_fixed", &keys::integrator_fixed},
       {"integrator_cvode", &keys::integrator_cvode}, {"neighbor", &keys::neighbor},
       {"run", &keys::run},           {"sieve", &keys::sieve},
-      {"pour", &keys::pour},         {"output", &keys::output},
+      {"pour", &keys::pour},         {"output", &keys::output},     {"watchdog", &keys::watchdog},
       {"motion", &keys::motion},     {"motion_thesis", &keys::motion_thesis}};
   // Keys with no range: tables, free text, booleans.
   const std::set<std::string> rangeless = {"top.material", "top.particle", "top.wall", "top.box", "top.integrator",
-                                           "top.run", "top.neighbor", "top.sieve", "top.pour", "top.output",
+                                           "top.run", "top.neighbor", "top.sieve", "top.pour", "top.output", "top.watchdog",
                                            "wall.motion", "sieve.motion", "run.packing", "integrator_cvode.events"};
   std::set<std::string> typed, ranged, unknown;
   for (const Case& c : cases()) {

@@ -89,6 +89,10 @@ TEST(Watchdog, OverlapBeyondTheFractionStops) {
   Simulation tight(parse_scene(two_spheres(0.5), "two.toml"));
   tight.watchdog().max_overlap_ratio = 0.001;
   expect_names(run_to_fault(tight, 3e-4), {"(limit 0.001)"});
+  // The limit is a scene key: at 0.2 the 15 m/s impact (about 0.135 d deep) goes through.
+  Simulation loose(parse_scene(two_spheres(15.0, "[watchdog]\nmax_overlap = 0.2\n"), "two.toml"));
+  EXPECT_NO_THROW(loose.run_until(1e-3, 0.0, nullptr));
+  EXPECT_EQ(loose.watchdog().max_overlap_ratio, 0.2);
 }
 
 TEST(Watchdog, EnergyGrowingWithoutWorkStops) {
