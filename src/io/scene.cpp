@@ -771,8 +771,9 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     t.finish(keys::output);
   }
 
-  // Watchdog limits (a stiff-enough contact keeps overlaps to a few percent; a soft spring hit hard,
-  // e.g. the thesis's K1 at alpha = 1, can reach 10 % of a diameter physically).
+  // Watchdog limits. A head-on impact at relative speed v overlaps by v·sqrt(m*/K1): at the thesis's
+  // K1 = 1.55e5 N/m and 1 m/s about 0.006 of a 0.01 m sphere, so the default 0.1 of the smaller
+  // diameter (for a sphere–bump contact, the bump's) flags a fault, not an impact.
   if (top.has("watchdog")) {
     Table t = top.table("watchdog");
     t.refuse_unknown(keys::watchdog);
