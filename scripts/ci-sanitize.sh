@@ -6,7 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${JOBS:-$(nproc)}
 start=$SECONDS
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DSIEVEDEM_SANITIZE=ON \
+source scripts/compiler-launcher.sh
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DSIEVEDEM_SANITIZE=ON "${LAUNCHER[@]}" \
   -DCMAKE_C_FLAGS_RELEASE="-O1 -g1" -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" \
   -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined" > /dev/null
 cmake --build build-asan --target sievedem_cli sievedem_tests -j "$jobs"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages sievedem builds and plots with, when any is missing.
 set -euo pipefail
-packages=(cmake g++ make pkg-config
+packages=(cmake g++ make pkg-config ccache
   libsundials-dev libeigen3-dev libgsl-dev libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtoml11-dev libcli11-dev libfmt-dev
   openmpi-bin libopenmpi-dev

@@ -3,5 +3,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh
+TARGETS=sievedem_cli bash scripts/build.sh
 ./build/sievedem run scenes/thesis-sieve.toml -o out/thesis-sieve "$@"
