@@ -3,8 +3,12 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>  // fmt::join (moved here in fmt 11)
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
+#include <utility>
 
 namespace sievedem::io {
 
@@ -27,8 +31,12 @@ CsvSeries::CsvSeries(const std::string& path, std::vector<Column> columns)
     if (!header.empty()) header += ',';
     header += fmt::format("{} [{}]", column.name, column.unit);
   }
-  file_.reset(std::fopen(path_.c_str(), "w"));
-  if (!file_) throw IoError(fmt::format("{}: cannot create: {}", path_, std::strerror(errno)));
+  file_ = std::make_unique<Fd>();
+  file_->fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (file_->fd < 0) {
+    file_.reset();
+    throw IoError(fmt::format("{}: cannot create: {}", path_, std::strerror(errno)));
+  }
   write(header + '\n');
 }
 
@@ -44,13 +52,31 @@ void CsvSeries::append(const std::vector<double>& row) {
 
 void CsvSeries::close() {
   if (!file_) return;
-  std::FILE* file = file_.release();
-  if (std::fclose(file) != 0) throw IoError(fmt::format("{}: cannot close: {}", path_, std::strerror(errno)));
+  const int fd = std::exchange(file_->fd, -1);
+  file_.reset();
+  if (::close(fd) != 0) throw IoError(fmt::format("{}: cannot close: {}", path_, std::strerror(errno)));
+}
+
+CsvSeries::Fd::~Fd() {
+  if (fd >= 0) ::close(fd);
 }
 
 void CsvSeries::write(const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), file_.get()) != text.size() || std::fflush(file_.get()) != 0)
-    throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t w = ::write(file_->fd, text.data() + done, text.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const int err = w < 0 ? errno : ENOSPC;
+      // Cut the partial row off again: the file ends with its last complete row. Then refuse more.
+      const bool cut = ::ftruncate(file_->fd, static_cast<off_t>(bytes_)) == 0;
+      file_.reset();
+      throw IoError(fmt::format("{}: cannot write: {} (the file keeps its {} complete row(s){})", path_,
+                                std::strerror(err), rows_, cut ? "" : "; the partial row could not be cut off"));
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  bytes_ += text.size();
 }
 
 }  // namespace sievedem::io

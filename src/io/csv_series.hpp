@@ -1,8 +1,9 @@
 // The main time series as CSV, for a quick look: header `name [unit],...`, then one row per append,
-// each value in the shortest form that reads back to the same double, flushed after every row.
+// each value in the shortest form that reads back to the same double, written (write(2)) with every row.
+// A row the disk cannot take whole (a short write, ENOSPC) throws IoError and is cut off again, so the
+// file ends with the last complete row; the series then refuses further rows.
 #pragma once
 
-#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,15 +27,20 @@ class CsvSeries {
   std::size_t rows() const { return rows_; }
 
  private:
-  struct Closer {
-    void operator()(std::FILE* file) const { std::fclose(file); }
-  };
   void write(const std::string& text);
 
   std::string path_;
   std::size_t n_columns_ = 0;
   std::size_t rows_ = 0;
-  std::unique_ptr<std::FILE, Closer> file_;
+  std::size_t bytes_ = 0;  // complete rows (and header) on disk
+  struct Fd {
+    int fd = -1;
+    Fd() = default;
+    Fd(const Fd&) = delete;
+    Fd& operator=(const Fd&) = delete;
+    ~Fd();
+  };
+  std::unique_ptr<Fd> file_;
 };
 
 }  // namespace sievedem::io

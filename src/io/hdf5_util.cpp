@@ -139,13 +139,24 @@ std::vector<T> read_array(hid_t loc, const std::string& name, hid_t memory_type,
 
 void silence_hdf5_errors() {
   static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  std::call_once(once, [] {
+    // No H5_term_library at exit: a file whose H5Fclose failed (a full disk: the close flushes)
+    // stays registered in the library, and closing it again from the exit handler crashed
+    // (SIGSEGV in H5F__close_cb). Every file is closed by its Handle before main returns; what
+    // a failed close leaves behind the process's exit releases. Only possible before the library
+    // is initialised: this is called before our first HDF5 call.
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  });
 }
 
 void throw_hdf5_error(const char* call, const std::string& path) {
   std::string innermost;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_innermost, &innermost);
   H5Eclear2(H5E_DEFAULT);
+  // HDF5's file-driver messages carry ctime()'s line break: the error is one line.
+  for (char& c : innermost)
+    if (c == '\n' || c == '\r') c = ' ';
   if (innermost.empty()) throw IoError(fmt::format("{}: {} failed", path, call));
   throw IoError(fmt::format("{}: {} failed: {}", path, call, innermost));
 }

@@ -23,7 +23,9 @@ class IoError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Switches off HDF5's automatic error printing (H5Eset_auto2), once per process.
+// Switches off HDF5's automatic error printing (H5Eset_auto2), once per process, and (when it comes
+// before any other HDF5 call, as in the sievedem command) HDF5's exit handler (H5dont_atexit): files are
+// closed by their handles, never from atexit, where a file a full disk kept from closing crashed.
 void silence_hdf5_errors();
 
 // Throws IoError "<path>: <call> failed: <HDF5's innermost error messages>", clearing HDF5's error stack.
@@ -68,8 +70,13 @@ class Handle {
   }
 
  private:
+  // The error path: closes and swallows a failure (the error that brought us here is being reported).
+  // A file whose close failed stays registered in HDF5 and is never touched again (H5dont_atexit).
   void reset() noexcept {
-    if (id_ >= 0) Close(id_);  // errors on this path are already being reported, or cannot be
+    if (id_ >= 0) {
+      Close(id_);
+      H5Eclear2(H5E_DEFAULT);
+    }
     id_ = H5I_INVALID_HID;
   }
   hid_t id_ = H5I_INVALID_HID;

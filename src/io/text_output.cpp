@@ -14,21 +14,25 @@ namespace sievedem {
 
 void write_file_atomically(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error(fmt::format("{}: cannot create ({})", tmp, std::strerror(errno)));
+  // Any failure (a short write on a full disk, fsync, close) removes the temporary: `path` keeps its
+  // old contents or does not exist, never a truncated file.
+  auto fail = [&](const char* what, int err, bool open) {
+    if (open) ::close(fd);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(fmt::format("{}: {} failed ({})", tmp, what, std::strerror(err)));
+  };
   std::size_t done = 0;
   while (done < content.size()) {
     const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
-    if (w < 0) {
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw std::runtime_error(fmt::format("{}: write failed ({})", tmp, std::strerror(err)));
-    }
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) fail("write", errno, true);
+    if (w == 0) fail("write", ENOSPC, true);
     done += static_cast<std::size_t>(w);
   }
-  ::fsync(fd);
-  ::close(fd);
+  if (::fsync(fd) != 0) fail("fsync", errno, true);
+  if (::close(fd) != 0) fail("close", errno, false);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());

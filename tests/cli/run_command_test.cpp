@@ -1,0 +1,58 @@
+// `sievedem run | pour | shake | restart` as a process (issue 12): a full disk is exit 1 with the
+// reason, never a crash; a second writer into a locked folder is refused by name; SIGTERM/SIGINT stop
+// a pour without leaving a packing; a new run into an old folder leaves none of the old run's results.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+
+#include "cli_test_util.hpp"
+#include "io/checkpoint.hpp"
+
+namespace sievedem {
+namespace {
+
+using namespace testing_cli;
+
+const std::string kThesis = source("scenes/thesis-sieve.toml");
+const std::string kQuiet = " --no-plot --progress none";
+
+// ---------------------------------------------------------------------------------------------------
+// Item 3: disk full.
+
+TEST(RunCommandDiskFull, TheIssuesRunExitsOneNamingTheReasonNotACrash) {
+  TempDir tmp("full");
+  SmallDisk disk(tmp.path / "disk", "700k");
+  if (!disk.ok) GTEST_SKIP() << "cannot mount a tmpfs here (needs root): the disk-full case is not tried";
+  const Result r = run_cli("run '" + kThesis + "' -o '" + (disk.path / "o").string() +
+                               "' --set run.duration=0.15 --set output.checkpoint_interval=0.005" + kQuiet,
+                           tmp.path);
+  EXPECT_EQ(r.rc, 1) << r.err;  // was 139: SIGSEGV in H5F__close_cb from H5_term_library at exit
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  for (const auto& e : fs::directory_iterator(disk.path / "o"))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left " << e.path();
+}
+
+TEST(RunCommandDiskFull, TheLastGoodCheckpointStaysReadable) {
+  TempDir tmp("full2");
+  // Room for the run file and one checkpoint (313 kB) but not for a second beside it.
+  SmallDisk disk(tmp.path / "disk", "900k");
+  if (!disk.ok) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  const fs::path out = disk.path / "o";
+  const Result r = run_cli("run '" + kThesis + "' -o '" + out.string() +
+                               "' --set run.duration=0.15 --set output.checkpoint_interval=0.005"
+                               " --set output.snapshot_interval=0.0 --set output.zones=0" + kQuiet,
+                           tmp.path);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << r.err;
+  const io::Checkpoint c = io::read_checkpoint((out / "checkpoint.h5").string());
+  EXPECT_GT(c.scalar.at("time"), 0.0);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left " << e.path();
+}
+
+}  // namespace
+}  // namespace sievedem
