@@ -6,6 +6,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
+#include "io/folder_lock.hpp"
 #include "io/scene.hpp"
 #include "procedure/run_scene.hpp"
 
@@ -50,10 +51,12 @@ void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "
     throw SceneError("restart", 0, "-o", "missing", "an output folder for the continued run");
   }
   opt.output_dir = out;
-  opt.prepare_output = [out] {
+  io::FolderLock lock;  // held until the run is over (and released by the kernel however it ends)
+  opt.prepare_output = [out, &lock] {
     std::error_code ec;
     std::filesystem::create_directories(out, ec);
     if (ec) throw std::runtime_error(fmt::format("{}: cannot create output folder ({})", out, ec.message()));
+    lock = io::FolderLock::acquire(out);  // one writer per folder: a second one is refused by name
   };
   opt.plot = !a.no_plot;
   std::unique_ptr<Progress> bar;

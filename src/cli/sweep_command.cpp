@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "cli/commands.hpp"
+#include "io/folder_lock.hpp"
 #include "procedure/sweep.hpp"
 
 #ifdef SIEVEDEM_HAVE_MPI
@@ -110,6 +111,8 @@ void execute_sweep(const SweepArgs& a) {
   sweep::Summary sum;
   if (a.index_only) {
     if (rank == 0) {
+      std::filesystem::create_directories(opt.out);
+      const io::FolderLock lock = io::FolderLock::acquire(opt.out);  // not while a sweep writes there
       std::vector<sweep::CaseResult> results;
       for (const auto& c : cases) results.push_back(sweep::analyse_case(opt.out + "/cases/" + c.name));
       sweep::write_index(opt.out, spec, cases, results);

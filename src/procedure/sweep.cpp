@@ -2,7 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "io/folder_lock.hpp"
 #include "io/hdf5_util.hpp"
 
 extern char** environ;
@@ -203,6 +204,19 @@ void require_same_recipe(const fs::path& dir, const std::string& recipe, const c
       "new -o folder, or remove {} to run it again",
       dir.string(), what, recorded.empty() ? "by an older sievedem that recorded no settings" : "with other settings",
       kRecipeFile, dir.string()));
+}
+
+// Waits (up to `patience`) until no process holds dir's lock: the cases of a sweep that was killed a
+// moment ago are dying (PR_SET_PDEATHSIG) and release their folders as they go. The pid of a holder that
+// stays is returned (0: the folder is free).
+pid_t wait_for_free_folder(const fs::path& dir, std::chrono::milliseconds patience = std::chrono::seconds(10)) {
+  const auto until = std::chrono::steady_clock::now() + patience;
+  for (;;) {
+    pid_t holder = 0;
+    if (io::FolderLock::try_acquire(dir.string(), &holder)) return 0;  // released at once: the case takes it
+    if (std::chrono::steady_clock::now() > until) return holder > 0 ? holder : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
 }
 
 struct Series {
@@ -708,16 +722,25 @@ std::vector<int> run_processes(const std::vector<std::vector<std::string>>& comm
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
-      posix_spawn_file_actions_t fa;
-      posix_spawn_file_actions_init(&fa);
       const std::string log = i < logs.size() ? logs[i] : "/dev/null";
-      posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      posix_spawn_file_actions_adddup2(&fa, 1, 2);
-      posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-      pid_t pid = 0;
-      const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), envp.data());
-      posix_spawn_file_actions_destroy(&fa);
-      if (rc != 0) {
+      const pid_t parent = ::getpid();
+      // fork + exec (not posix_spawn): the child must die with this process. Only async-signal-safe
+      // calls between fork and exec; everything they use is prepared above.
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        // A sweep killed by SIGKILL takes its cases with it: a resumed sweep must not find them still
+        // writing into the folders it starts them in again. getppid() after prctl closes the race
+        // with a parent that died before the prctl.
+        if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(128 + SIGKILL);
+        const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        const int in = ::open("/dev/null", O_RDONLY);
+        if (out < 0 || in < 0 || ::dup2(out, 1) < 0 || ::dup2(out, 2) < 0 || ::dup2(in, 0) < 0) ::_exit(127);
+        if (out > 2) ::close(out);
+        if (in > 2) ::close(in);
+        ::execve(argv[0], argv.data(), envp.data());
+        ::_exit(127);
+      }
+      if (pid < 0) {
         codes[i] = 127;
         if (on_exit) on_exit(i, 127);
         continue;
@@ -763,8 +786,10 @@ Summary run(const Spec& spec, const Options& opt) {
   const bool mine_all = opt.ranks <= 1;
   auto mine = [&](std::size_t i) { return mine_all || static_cast<int>(i % opt.ranks) == opt.rank; };
 
+  io::FolderLock sweep_lock;  // one sweep per folder (per rank set: ranks share the folder)
   if (!opt.dry_run) {
     fs::create_directories(out / "cases");
+    if (opt.ranks <= 1) sweep_lock = io::FolderLock::acquire(out.string());
     if (opt.rank == 0) {
       const std::string text = read_text(spec.path);
       if (!text.empty()) write_text_atomically((out / "sweep.toml").string(), text);
@@ -823,6 +848,10 @@ Summary run(const Spec& spec, const Options& opt) {
         continue;
       }
       fs::create_directories(tmp);
+      if (const pid_t holder = wait_for_free_folder(tmp)) {
+        log(fmt::format("pour {}: not run: {} is in use by another sievedem (pid {})", pours[j].name, tmp.string(), holder));
+        continue;
+      }
       write_text_atomically((tmp / kRecipeFile).string(), recipe);
       cmds.push_back(c);
       logs.push_back((tmp / "sweep.log").string());
@@ -876,6 +905,11 @@ Summary run(const Spec& spec, const Options& opt) {
         continue;
       }
       fs::create_directories(dir);
+      if (const pid_t holder = wait_for_free_folder(dir)) {
+        log(fmt::format("case {}: not run: {} is in use by another sievedem (pid {})", c.name, dir.string(), holder));
+        ++sum.failed;
+        continue;
+      }
       std::error_code ec;
       fs::remove(dir / "sweep-exit", ec);
       write_text_atomically((dir / kRecipeFile).string(), recipe);

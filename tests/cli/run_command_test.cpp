@@ -54,5 +54,44 @@ TEST(RunCommandDiskFull, TheLastGoodCheckpointStaysReadable) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left " << e.path();
 }
 
+// ---------------------------------------------------------------------------------------------------
+// Item 4: one writer per output folder.
+
+// The pid written in DIR/.sievedem.lock, 0 while there is none.
+pid_t lock_holder(const fs::path& dir) {
+  const std::string s = slurp(dir / ".sievedem.lock");
+  return s.empty() ? 0 : static_cast<pid_t>(std::stol(s));
+}
+
+TEST(RunCommandLock, ASecondRunIntoTheSameFolderIsRefusedNamingTheFolderAndThePid) {
+  TempDir tmp("lock");
+  const fs::path out = tmp.path / "o";
+  Background first({"shake", kThesis, "--from", source("scenes/thesis-sieve-packing.csv"), "-o", out.string(),
+                    "--set", "run.duration=2.0", "--set", "output.checkpoint_interval=0.0", "--no-plot", "--progress", "none"},
+                   tmp.path / "first.log");
+  ASSERT_TRUE(wait_for([&] { return lock_holder(out) == first.pid || !process_alive(first.pid); })) << slurp(tmp.path / "first.log");
+  ASSERT_EQ(lock_holder(out), first.pid) << slurp(tmp.path / "first.log");
+  const Result second = run_cli("shake '" + kThesis + "' --from '" + source("scenes/thesis-sieve-packing.csv") + "' -o '" +
+                                    out.string() + "' --set run.duration=0.01" + kQuiet,
+                                tmp.path);
+  EXPECT_EQ(second.rc, 1) << second.err;  // was 0: both wrote series.csv
+  EXPECT_NE(second.err.find(out.string() + ": in use by another sievedem (pid " + std::to_string(first.pid)),
+            std::string::npos)
+      << second.err;
+  ::kill(first.pid, SIGTERM);
+  EXPECT_EQ(first.wait(), 1) << slurp(tmp.path / "first.log");
+  // The first run's series is whole: every row has the header's number of fields.
+  std::istringstream rows(slurp(out / "series.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(rows, line));
+  const auto fields = std::count(line.begin(), line.end(), ',');
+  int n = 0;
+  while (std::getline(rows, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), fields) << "row " << n << ": " << line;
+    ++n;
+  }
+  EXPECT_GT(n, 0);
+}
+
 }  // namespace
 }  // namespace sievedem

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "../cli/cli_test_util.hpp"
+#include "io/folder_lock.hpp"
 #include "procedure/sweep.hpp"
 
 namespace sievedem::sweep {
@@ -252,6 +254,40 @@ TEST(SweepCommand, TwoCaseSweepRunsAndResumes) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out + "/log");
   EXPECT_NE(slurp(out + "/log").find("2 case(s) already complete, skipped"), std::string::npos) << slurp(out + "/log");
   fs::remove_all(out);
+}
+
+// Item 4 of issue 12: a sweep folder has one writer, and a sweep killed by SIGKILL takes its running
+// cases with it (they held their folders, which a resumed sweep would start them in again).
+TEST(SweepCommand, ASecondSweepIsRefusedAndAKilledSweepsCasesDieWithIt) {
+  namespace t = testing_cli;
+  t::TempDir tmp("sweeplock");
+  const fs::path out = tmp.path / "sweep";
+  const std::string sweep = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/sweeps/ci-two-case.toml";
+  t::Background parent({"sweep", sweep, "-j", "1", "-o", out.string(), "--set", "run.duration=5.0"}, tmp.path / "parent.log");
+  const fs::path case_dir = out / "cases" / "vn2-1.0";
+  pid_t child = 0;
+  ASSERT_TRUE(t::wait_for([&] {
+    const std::string s = t::slurp(case_dir / io::kLockFileName);
+    child = s.empty() ? 0 : static_cast<pid_t>(std::stol(s));
+    return (child > 0 && child != parent.pid) || !t::process_alive(parent.pid);
+  })) << t::slurp(tmp.path / "parent.log");
+  ASSERT_GT(child, 0) << t::slurp(tmp.path / "parent.log");
+  ASSERT_TRUE(t::process_alive(child));
+  EXPECT_FALSE(io::FolderLock::try_acquire(case_dir.string()));  // the case holds its own folder
+
+  const t::Result second = t::run_cli("sweep '" + sweep + "' -j 1 -o '" + out.string() + "' --set run.duration=5.0", tmp.path);
+  EXPECT_EQ(second.rc, 1) << second.err;
+  EXPECT_NE(second.err.find(out.string() + ": in use by another sievedem (pid " + std::to_string(parent.pid)),
+            std::string::npos)
+      << second.err;
+
+  ::kill(parent.pid, SIGKILL);
+  EXPECT_EQ(parent.wait(), 128 + SIGKILL);
+  // The case dies with it (was: it ran on, holding and writing its folder).
+  EXPECT_TRUE(t::wait_for([&] { return bool(io::FolderLock::try_acquire(case_dir.string())); }, std::chrono::seconds(5)))
+      << "case pid " << child << " still holds " << case_dir;
+  const std::string stat = t::slurp("/proc/" + std::to_string(child) + "/stat");
+  EXPECT_TRUE(stat.empty() || stat.find(") Z ") != std::string::npos) << stat;
 }
 
 }  // namespace
