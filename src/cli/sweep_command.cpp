@@ -10,6 +10,7 @@
 
 #include "cli/commands.hpp"
 #include "io/folder_lock.hpp"
+#include "io/scene_error.hpp"
 #include "procedure/sweep.hpp"
 
 #ifdef SIEVEDEM_HAVE_MPI
@@ -46,13 +47,13 @@ bool under_mpi_launcher() {
 void execute_sweep(const SweepArgs& a) {
   sweep::Spec spec = sweep::load_spec(a.file);
   for (const auto& s : a.sets) {
-    if (s.find('=') == std::string::npos) throw std::invalid_argument("--set " + s + ": not of the form key.path=value");
+    if (s.find('=') == std::string::npos) throw SceneError("--set", 0, s, "not of the form key.path=value", "key.path=TOML value");
     spec.sets.push_back(s);
   }
-  if (a.jobs < 1) throw std::invalid_argument(fmt::format("-j {}: at least 1", a.jobs));
+  if (a.jobs < 1) throw SceneError("-j", 0, "--jobs", std::to_string(a.jobs), "an integer >= 1");
   if (a.mpi != "auto" && a.mpi != "on" && a.mpi != "off")
-    throw std::invalid_argument("--mpi " + a.mpi + ": one of auto, on, off");
-  if (!std::filesystem::exists(spec.scene)) throw std::invalid_argument(a.file + ": scene: no such file " + spec.scene);
+    throw SceneError("--mpi", 0, "--mpi", a.mpi, "auto | on | off");
+  if (!std::filesystem::exists(spec.scene)) throw SceneError(a.file, 0, "scene", "no such file " + spec.scene, "an existing scene file");
 
   std::vector<sweep::PourJob> pours;
   const std::vector<sweep::Case> cases = sweep::expand(spec, &pours);
@@ -87,7 +88,7 @@ void execute_sweep(const SweepArgs& a) {
     opt.barrier = [] { MPI_Barrier(MPI_COMM_WORLD); };
   }
 #else
-  if (a.mpi == "on") throw std::invalid_argument("--mpi on: this sievedem was built without MPI (SIEVEDEM_HAVE_MPI)");
+  if (a.mpi == "on") throw SceneError("--mpi", 0, "--mpi", "on: this sievedem was built without MPI (SIEVEDEM_HAVE_MPI)", "auto | off");
   if (under_mpi_launcher())
     fmt::print(stderr, "warning: started by an MPI launcher, but this sievedem has no MPI: every rank runs every case\n");
 #endif

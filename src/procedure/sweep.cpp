@@ -23,6 +23,8 @@
 
 #include "io/folder_lock.hpp"
 #include "io/hdf5_util.hpp"
+#include "io/scene.hpp"
+#include "io/scene_error.hpp"
 
 extern char** environ;
 
@@ -32,8 +34,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-[[noreturn]] void bad(const std::string& file, const std::string& key, const std::string& what) {
-  throw std::invalid_argument(fmt::format("{}: {}: {}", file, key, what));
+// Bad input in a sweep file: the scene's error type (exit 2), naming the file, the line where known,
+// the key, what was found and what is allowed.
+[[noreturn]] void bad(const std::string& file, const std::string& key, const std::string& what,
+                      const std::string& allowed = "", int line = 0) {
+  throw SceneError(file, line, key, what, allowed);
+}
+
+int line_of(const toml::value& v) { return static_cast<int>(v.location().line()); }
+
+std::string max_cases_text() {
+  return fmt::format("at most {} cases in one sweep, the product of its axes' lengths", kMaxCases);
 }
 
 std::string sanitize(const std::string& s) {
@@ -82,10 +93,14 @@ AxisValue make_value(const toml::value& v, const std::string& file, const std::s
   return a;
 }
 
+// A finite number (TOML's nan and inf are refused: a range of them expands to nothing or for ever).
 double as_number(const toml::value& v, const std::string& file, const std::string& key) {
-  if (v.is_floating()) return v.as_floating();
-  if (v.is_integer()) return static_cast<double>(v.as_integer());
-  bad(file, key, "not a number");
+  double x = 0;
+  if (v.is_floating()) x = v.as_floating();
+  else if (v.is_integer()) x = static_cast<double>(v.as_integer());
+  else bad(file, key, "not a number", "a finite number", line_of(v));
+  if (!std::isfinite(x)) bad(file, key, format_number(x), "a finite number", line_of(v));
+  return x;
 }
 
 double round12(double x) { return std::stod(fmt::format("{:.12g}", x)); }
@@ -331,7 +346,10 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
       if (has_values == has_range) bad(name, where, "give exactly one of values = [...] or range = {from, to, step|count}");
       if (has_values) {
         const toml::value& v = t.at("values");
-        if (!v.is_array() || v.as_array().empty()) bad(name, where + ".values", "a non-empty array");
+        if (!v.is_array() || v.as_array().empty()) bad(name, where + ".values", "not a non-empty array", "a non-empty array");
+        if (v.as_array().size() > static_cast<std::size_t>(kMaxCases))
+          bad(name, where + ".values", fmt::format("{} values", v.as_array().size()),
+              fmt::format("1 <= values <= {}: {}", kMaxCases, max_cases_text()), line_of(v));
         for (const auto& e : v.as_array()) ax.values.push_back(make_value(e, name, where + ".values"));
       } else {
         const toml::value& r = t.at("range");
@@ -343,16 +361,24 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
         if (r.contains("step") == r.contains("count")) bad(name, where + ".range", "give exactly one of step or count");
         std::vector<double> xs;
         bool integers = false;
+        const std::string allowed_count = fmt::format("1 <= values <= {}: {}", kMaxCases, max_cases_text());
         if (r.contains("step")) {
           const double step = as_number(r.at("step"), name, where + ".range.step");
-          if (!(step != 0) || (to - from) / step < -1e-9) bad(name, where + ".range.step", "does not lead from `from` to `to`");
-          const double n = std::floor((to - from) / step + 1e-9);
-          if (n > 1e6) bad(name, where + ".range", "more than a million values");
-          for (long k = 0; k <= static_cast<long>(n); ++k) xs.push_back(round12(from + k * step));
+          if (step == 0 || (to - from) / step < -1e-9)
+            bad(name, where + ".range.step", format_number(step), "a step of the sign of to - from, not 0", line_of(r.at("step")));
+          const double n = std::floor((to - from) / step + 1e-9) + 1;  // values, both ends included
+          if (!(n >= 1 && n <= kMaxCases))
+            bad(name, where + ".range", fmt::format("{} values from {} to {} in steps of {}", n, format_number(from),
+                                                    format_number(to), format_number(step)),
+                allowed_count, line_of(r));
+          for (long k = 0; k < static_cast<long>(n); ++k) xs.push_back(round12(from + k * step));
           integers = r.at("from").is_integer() && r.at("to").is_integer() && r.at("step").is_integer();
         } else {
-          if (!r.at("count").is_integer() || r.at("count").as_integer() < 1) bad(name, where + ".range.count", "an integer >= 1");
-          const long n = static_cast<long>(r.at("count").as_integer());
+          const toml::value& cv = r.at("count");
+          if (!cv.is_integer() || cv.as_integer() < 1 || cv.as_integer() > kMaxCases)
+            bad(name, where + ".range.count", cv.is_integer() ? std::to_string(cv.as_integer()) : "not an integer",
+                fmt::format("an integer, 1 <= count <= {}: {}", kMaxCases, max_cases_text()), line_of(cv));
+          const long n = static_cast<long>(cv.as_integer());
           if (n == 1) xs.push_back(from);
           for (long k = 0; n > 1 && k < n; ++k) xs.push_back(round12(from + (to - from) * k / (n - 1)));
         }
@@ -370,6 +396,20 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
     auto [it, inserted] = zip_len.emplace(a.zip, a.values.size());
     if (!inserted && it->second != a.values.size())
       bad(name, "axis " + a.name, fmt::format("zip \"{}\" has axes of {} and {} values", a.zip, it->second, a.values.size()));
+  }
+  // The product of the dimensions (each axis, or each zip group once), bounded before anything expands.
+  {
+    double product = 1;
+    std::string factors;
+    std::set<std::string> zips_seen;
+    for (std::size_t i = 0; i < sp.axes.size(); ++i) {
+      const Axis& a = sp.axes[i];
+      if (!a.zip.empty() && !zips_seen.insert(a.zip).second) continue;
+      product *= static_cast<double>(a.values.size());
+      factors += fmt::format("{}axis[{}] {} ({})", factors.empty() ? "" : " x ", i, a.name, a.values.size());
+    }
+    if (product > kMaxCases)
+      bad(name, "axis", fmt::format("{:.0f} cases = {}", product, factors), max_cases_text());
   }
 
   if (root.contains("pour")) {
@@ -398,7 +438,7 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
 
 Spec load_spec(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot read the sweep file");
+  if (!in) bad(path, "(file)", "cannot be read", "a readable sweep file (TOML)");
   std::ostringstream os;
   os << in.rdbuf();
   const fs::path dir = fs::absolute(fs::path(path)).parent_path();
@@ -473,6 +513,18 @@ std::vector<Case> expand(const Spec& spec, std::vector<PourJob>* pours) {
   }
   if (pours) *pours = std::move(jobs);
   return cases;
+}
+
+void validate(const Spec& spec, const std::vector<Case>& cases, const std::vector<PourJob>& pours) {
+  auto check = [&](const std::string& what, const std::vector<std::string>& sets) {
+    try {
+      (void)load_scene(spec.scene, sets);
+    } catch (const SceneError& e) {
+      throw SceneError(spec.path, 0, what, e.what(), "");
+    }
+  };
+  for (const PourJob& p : pours) check("pour " + p.name, p.sets);
+  for (const Case& c : cases) check("case " + c.name, c.sets);
 }
 
 namespace {
@@ -781,6 +833,8 @@ Summary run(const Spec& spec, const Options& opt) {
   const fs::path out = fs::absolute(opt.out);
   std::vector<PourJob> pours;
   const std::vector<Case> cases = expand(spec, &pours);
+  // Every case's scene is read before any folder is made: bad input leaves nothing behind.
+  validate(spec, cases, pours);
   Summary sum;
   sum.cases = static_cast<int>(cases.size());
   const bool mine_all = opt.ranks <= 1;

@@ -82,7 +82,14 @@ struct PourJob {
   std::vector<std::string> sets;   // spec sets, the `by` axis values, then pour.set
 };
 
-// Reads a sweep file; throws std::invalid_argument with the file and the key on any error.
+// The most cases one sweep may expand into (the product of its axes' lengths, a zip group counted once;
+// also the most values of one axis). Beyond it the sweep file is refused before anything expands: a
+// million-value range would take minutes and gigabytes before the first case ran.
+inline constexpr int kMaxCases = 100000;
+
+// Reads a sweep file; throws SceneError (exit 2) naming the file, the line where known, the key, the
+// value found and what is allowed, on any error: unknown keys, a range with a non-finite from, to or
+// step, a count or a product of the axes beyond kMaxCases.
 Spec load_spec(const std::string& path);
 Spec parse_spec(const std::string& text, const std::string& name, const std::string& base_dir);
 
@@ -92,6 +99,11 @@ std::string format_number(double x);
 // Cases in row-major order of the axes (the last axis, or zip group, varies fastest); the pour jobs
 // they need come back in `pours` (one per distinct combination of the `by` values, first-use order).
 std::vector<Case> expand(const Spec& spec, std::vector<PourJob>* pours = nullptr);
+
+// Reads the base scene with every case's and every pour's overrides, as each case would, and throws
+// SceneError naming the sweep file, the case (or pour) and the scene's own refusal (key, value, allowed
+// range) for the first that is refused. run() calls it before it creates any folder.
+void validate(const Spec& spec, const std::vector<Case>& cases, const std::vector<PourJob>& pours);
 
 // Headline numbers of one finished case, from its summary.json and series.csv.
 struct FlowFit {
@@ -158,7 +170,8 @@ struct Summary {
   double wall_seconds = 0;
 };
 
-// Runs the pours then the cases of this rank, `jobs` at a time; rank 0 then writes the index.
+// Validates every case (validate()), then runs the pours then the cases of this rank, `jobs` at a time;
+// rank 0 then writes the index.
 Summary run(const Spec& spec, const Options& opt);
 
 // Runs the argument vectors (argv[0] the program), at most `jobs` at a time, each with stdout and

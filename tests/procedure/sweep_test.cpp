@@ -12,6 +12,7 @@
 
 #include "../cli/cli_test_util.hpp"
 #include "io/folder_lock.hpp"
+#include "io/scene_error.hpp"
 #include "procedure/sweep.hpp"
 
 namespace sievedem::sweep {
@@ -112,15 +113,85 @@ set = { "pour.seed" = 7 }
 
 TEST(SweepSpec, RefusesMistakes) {
   auto parse = [](const std::string& t) { return parse_spec("scene = \"b.toml\"\n" + t, "s.toml", "/"); };
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\n"), std::invalid_argument);                          // no values
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\nrange = {from=0, to=1, step=1}\n"), std::invalid_argument);
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalue = [1]\n"), std::invalid_argument);           // unknown key
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\n"), SceneError);                          // no values
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\nrange = {from=0, to=1, step=1}\n"), SceneError);
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalue = [1]\n"), SceneError);           // unknown key
   EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1, 2]\nzip = \"z\"\n[[axis]]\nkey = \"b\"\nvalues = [1]\nzip = \"z\"\n"),
-               std::invalid_argument);                                                           // zip lengths
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nrange = {from=0, to=1, step=-1}\n"), std::invalid_argument);
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\n[pour]\nby = [\"nope\"]\n"), std::invalid_argument);
-  EXPECT_THROW(parse_spec("name = \"x\"\n", "s.toml", "/"), std::invalid_argument);              // no scene
-  EXPECT_THROW(parse("axes = 1\n"), std::invalid_argument);
+               SceneError);                                                           // zip lengths
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nrange = {from=0, to=1, step=-1}\n"), SceneError);
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\n[pour]\nby = [\"nope\"]\n"), SceneError);
+  EXPECT_THROW(parse_spec("name = \"x\"\n", "s.toml", "/"), SceneError);              // no scene
+  EXPECT_THROW(parse("axes = 1\n"), SceneError);
+}
+
+// Item 8 of issue 12: ranges and products bounded, non-finite ends and steps refused, each naming the
+// file, the line, the key and the allowed range (before: a billion-value range ran for ever, two 1e6
+// axes ended in std::bad_alloc, step = nan gave 0 cases and exit 0).
+TEST(SweepSpec, RangesAndProductsAreBoundedAndMustBeFinite) {
+  auto refusal = [](const std::string& axes) -> std::string {
+    try {
+      (void)parse_spec("scene = \"b.toml\"\n" + axes, "s.toml", "/");
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.file(), "s.toml");
+      return e.what();
+    }
+    ADD_FAILURE() << "accepted: " << axes;
+    return "";
+  };
+  std::string m = refusal("[[axis]]\nkey = \"a\"\nrange = {from = 0.0, to = 1.0, count = 1000000000}\n");
+  EXPECT_NE(m.find("s.toml:4: axis[0].range.count: 1000000000; allowed: an integer, 1 <= count <= 100000"), std::string::npos) << m;
+  m = refusal("[[axis]]\nkey = \"a\"\nrange = {from = 0.0, to = 1.0, step = 1e-9}\n");
+  EXPECT_NE(m.find("values from 0.0 to 1.0 in steps of 1e-09; allowed: 1 <= values <= 100000"),
+            std::string::npos) << m;
+  m = refusal("[[axis]]\nkey = \"a\"\nrange = {from = 0.0, to = 1.0, count = 100000}\n"
+              "[[axis]]\nkey = \"b\"\nrange = {from = 0.0, to = 1.0, count = 100000}\n");
+  EXPECT_NE(m.find("s.toml: axis: 10000000000 cases = axis[0] a (100000) x axis[1] b (100000); allowed: at most 100000 cases"),
+            std::string::npos) << m;
+  for (const char* r : {"from = 0.0, to = 1.0, step = nan", "from = 0.0, to = 1.0, step = inf", "from = nan, to = 1.0, count = 3",
+                        "from = 0.0, to = -inf, count = 3"}) {
+    m = refusal(std::string("[[axis]]\nkey = \"a\"\nrange = {") + r + "}\n");
+    EXPECT_NE(m.find("; allowed: a finite number"), std::string::npos) << r << ": " << m;
+  }
+  m = refusal("[[axis]]\nkey = \"a\"\nrange = {from = 0.0, to = 1.0, step = 0.0}\n");
+  EXPECT_NE(m.find("axis[0].range.step: 0.0; allowed:"), std::string::npos) << m;
+  // A zip group counts once; exactly the maximum is allowed.
+  const Spec ok = parse_spec("scene = \"b\"\n[[axis]]\nkey = \"a\"\nrange = {from = 0, to = 99999, step = 1}\nzip = \"z\"\n"
+                             "[[axis]]\nkey = \"b\"\nrange = {from = 0.0, to = 1.0, count = 100000}\nzip = \"z\"\n",
+                             "s", "/");
+  EXPECT_EQ(ok.axes[0].values.size(), 100000u);
+  EXPECT_EQ(ok.axes[1].values.size(), 100000u);
+}
+
+// Every case's scene is read before any case runs or any folder is made: the second case's bad value
+// is refused (exit 2) naming the sweep file, the case and the key, and the output folder stays as it was.
+TEST(SweepCommand, EveryCaseIsValidatedBeforeAnyFolderIsMade) {
+  namespace t = testing_cli;
+  t::TempDir tmp("sweepvalid");
+  const std::string sweep = (tmp.path / "bad.toml").string();
+  std::ofstream(sweep) << "scene = \"" << SIEVEDEM_SOURCE_DIR << "/scenes/thesis-sieve.toml\"\n"
+                       << "[[axis]]\nkey = \"material.0.restitution\"\nname = \"e\"\nvalues = [0.9, 1.5]\n";
+  const fs::path out = tmp.path / "out";
+  t::Result r = t::run_cli("sweep '" + sweep + "' -o '" + out.string() + "'", tmp.path);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find(sweep + ": case e-1.5: --set material.0.restitution: material[0].restitution: 1.5; allowed: 0 < value <= 1"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "the sweep made its folder (and the first case's) before refusing";
+  // Into an existing sweep folder: nothing changes.
+  fs::create_directories(out / "cases" / "e-0.9");
+  std::ofstream(out / "cases" / "e-0.9" / "summary.json") << "{}\n";
+  r = t::run_cli("sweep '" + sweep + "' -o '" + out.string() + "'", tmp.path);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_EQ(t::slurp(out / "cases" / "e-0.9" / "summary.json"), "{}\n");
+  EXPECT_FALSE(fs::exists(out / "cases" / "e-1.5"));
+  // Unbounded and non-finite ranges are refused at once, exit 2.
+  for (const char* range : {"{from = 0.0, to = 1.0, count = 1000000000}", "{from = 0.0, to = 1.0, step = nan}"}) {
+    std::ofstream(sweep) << "scene = \"" << SIEVEDEM_SOURCE_DIR << "/scenes/thesis-sieve.toml\"\n"
+                         << "[[axis]]\nkey = \"sieve.motion.alpha\"\nrange = " << range << "\n";
+    r = t::run_cli("sweep '" + sweep + "' -o '" + (tmp.path / "out2").string() + "'", tmp.path);
+    EXPECT_EQ(r.rc, 2) << range << ": " << r.err;
+    EXPECT_NE(r.err.find(sweep + ":4: axis[0].range"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(tmp.path / "out2"));
+  }
 }
 
 TEST(SweepSpec, NumbersRoundTripAsTomlFloats) {
