@@ -19,7 +19,9 @@ constexpr double kInsertionSolidFraction = 0.4;
 }  // namespace
 
 Packing pour(const Scene& scene_in, PourReport& rep,
-             const std::function<void(const std::string&, double, const std::string&)>& progress) {
+             const std::function<void(const std::string&, double, const std::string&)>& progress,
+             const std::atomic<bool>* stop) {
+  auto stopped = [stop] { return stop && stop->load(); };
   const PourSettings& ps = *scene_in.pour;
   Scene sc = scene_in;
   // The pour runs on a closed, still sieve.
@@ -72,6 +74,7 @@ Packing pour(const Scene& scene_in, PourReport& rep,
     start.radius = r0;
     grow.particles = start;
     Simulation sim(grow);
+    sim.set_stop_flag(stop);
     const long steps = std::max(1L, std::lround(t_grow / sim.dt()));
     std::vector<double> radius(ps.count);
     EvaluationStats stats;
@@ -81,12 +84,20 @@ Packing pour(const Scene& scene_in, PourReport& rep,
       for (int i = 0; i < ps.count; ++i) radius[i] = r0[i] + (r - r0[i]) * f;
       sim.dynamics().set_radii(sim.state(), radius, sim.time());
       sim.run_until(sim.time() + sim.dt(), 0.0, nullptr);
+      if (stopped()) break;
       if (progress && (k % 200 == 0 || k == steps)) progress("pour: growing radii", f, "");
     }
     rep.growth_time = sim.time();
     rep.steps += sim.integrator().counters().steps;
     rep.wall_seconds += sim.wall_seconds();
     s = sim.state();
+  }
+  if (stopped()) {
+    rep.interrupted = true;
+    Packing partial;
+    partial.particles = p;
+    partial.state = s;
+    return partial;
   }
   s.vel().setZero();
   s.omega().setZero();
@@ -97,6 +108,7 @@ Packing pour(const Scene& scene_in, PourReport& rep,
   settle.state = s;
   resolve_time_step(settle);
   Simulation sim(settle);
+  sim.set_stop_flag(stop);
   const double m = p.mass[0];
   const double g = settle.model.gravity ? settle.model.gravity->norm() : 9.81;
   const double threshold = ps.kinetic_energy_threshold > 0 ? ps.kinetic_energy_threshold : 1e-6 * m * g * ps.diameter;
@@ -106,6 +118,10 @@ Packing pour(const Scene& scene_in, PourReport& rep,
   double ke = 0;
   while (sim.time() < t_max - 1e-12) {
     sim.run_until(std::min(t_max, sim.time() + chunk), 0.0, nullptr);
+    if (stopped()) {
+      rep.interrupted = true;
+      break;
+    }
     ke = (kinetic_energy(sim.state(), sim.dynamics().particles()) +
           rotational_energy(sim.state(), sim.dynamics().particles())) / ps.count;
     if (progress)

@@ -185,7 +185,11 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
 
   if (do_pour) {
     PourReport pr;
-    packing = pour(sc, pr, opt.progress);
+    packing = pour(sc, pr, opt.progress, opt.stop);
+    if (pr.interrupted)  // nothing half-poured is written as if it were a packing
+      throw std::runtime_error(fmt::format("stopped by a signal during the pour (at t = {:.4g} s of growth and settling): "
+                                           "no packing written to {}/packing.csv",
+                                           pr.growth_time + pr.settle_time, dir));
     write_packing(dir + "/packing.csv", packing.particles, packing.state);
     rep.text += fmt::format("pour: {} spheres, radius growth {:.3g} s, settled for {:.3g} s: {} (KE {:.3g} J per particle), {} steps, {:.1f} s wall; wrote {}/packing.csv\n",
                             packing.particles.size(), pr.growth_time, pr.settle_time,

@@ -93,5 +93,29 @@ TEST(RunCommandLock, ASecondRunIntoTheSameFolderIsRefusedNamingTheFolderAndThePi
   EXPECT_GT(n, 0);
 }
 
+// ---------------------------------------------------------------------------------------------------
+// Item 10: SIGTERM and SIGINT stop a pour as they stop a run (before: the pour ran to its end, exit 0).
+
+TEST(RunCommandSignals, APourStopsOnSigtermOrSigintAndWritesNoPacking) {
+  TempDir tmp("pour-signal");
+  for (const int sig : {SIGTERM, SIGINT}) {
+    const fs::path out = tmp.path / ("o" + std::to_string(sig));
+    Background pour({"pour", kThesis, "-o", out.string(), "--no-plot", "--progress", "none"}, tmp.path / "pour.log");
+    ASSERT_TRUE(wait_for([&] { return lock_holder(out) == pour.pid || !process_alive(pour.pid); }));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into the growth or the settling
+    ::kill(pour.pid, sig);
+    const auto sent = std::chrono::steady_clock::now();
+    const int rc = pour.wait(std::chrono::seconds(60));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+    const std::string log = slurp(tmp.path / "pour.log");
+    EXPECT_EQ(rc, 1) << "signal " << sig << ": " << log;
+    EXPECT_LT(seconds, 5.0) << "signal " << sig;
+    EXPECT_NE(log.find("error: stopped by a signal during the pour"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(out / "packing.csv")) << "a half-poured packing was written";
+    for (const auto& e : fs::directory_iterator(out))
+      EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left " << e.path();
+  }
+}
+
 }  // namespace
 }  // namespace sievedem
