@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <filesystem>
@@ -31,9 +32,68 @@ void add_common(CLI::App* c, RunArgs& a, bool with_scene = true) {
     c->add_option("scene", a.scene, "scene file (TOML)")->required();
     c->add_option("--set", a.sets, "override a scene key: key.path=TOML value (repeatable)");
   }
-  c->add_option("-o,--output", a.out, "output folder (default: out/<scene name>)");
+  c->add_option("-o,--output", a.out,
+                 "output folder (default: out/<scene name>); locked while this command writes it. A new run "
+                 "first removes an earlier run's results there (checkpoint.h5, run.h5, run.xdmf, series.csv, "
+                 "final.csv, summary.json, profiles_long_term.csv, fault-snapshot.csv, the plots, packing.csv "
+                 "when it pours, and *.tmp.<pid> of these), nothing else and no file it reads; a restart "
+                 "keeps run.h5, run.xdmf, series.csv and the checkpoint it continues from");
   c->add_option("--progress", a.progress, "auto | bar | lines | none (default: the scene's output.progress)");
   c->add_flag("--no-plot", a.no_plot, "do not draw the PNG plots");
+}
+
+namespace fs = std::filesystem;
+
+// The results a run writes into its folder (README, "Outputs of a sieving run"). A new run into a folder
+// removes the ones an earlier run left there, so that nothing in the folder is another run's result
+// (a later fault named the old run's checkpoint.h5 as "last good checkpoint"), and every
+// <name>.tmp.<pid> that a killed writer left behind. Only these names, never anything else and never
+// recursively; never a file this run reads (a packing, a checkpoint, the scene, even when they lie in
+// the folder). A restart continues its run: it keeps run.h5, run.xdmf and series.csv (the run file it
+// continues) and the checkpoint it starts from.
+const std::vector<std::string> kRunResults = {"checkpoint.h5",          "run.h5",        "run.xdmf",
+                                              "series.csv",             "final.csv",     "summary.json",
+                                              "profiles_long_term.csv", "fault-snapshot.csv", "holdup.png",
+                                              "profiles.png",           "plot.log"};
+const std::vector<std::string> kRestartKeeps = {"run.h5", "run.xdmf", "series.csv"};
+
+bool is_temporary_of(const std::string& file, const std::string& name) {
+  const std::string prefix = name + ".tmp.";
+  if (file.size() <= prefix.size() || file.compare(0, prefix.size(), prefix) != 0) return false;
+  return std::all_of(file.begin() + prefix.size(), file.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// Removes the earlier run's results from dir (see kRunResults); returns the names removed.
+std::vector<std::string> clear_old_results(const std::string& dir, bool restart, bool pours,
+                                           const std::vector<std::string>& inputs) {
+  std::vector<std::string> names;
+  for (const auto& n : kRunResults)
+    if (!restart || std::find(kRestartKeeps.begin(), kRestartKeeps.end(), n) == kRestartKeeps.end()) names.push_back(n);
+  if (pours) names.push_back("packing.csv");  // rewritten by this pour
+  auto is_input = [&](const fs::path& f) {
+    for (const auto& in : inputs) {
+      std::error_code ec;
+      if (!in.empty() && fs::equivalent(f, in, ec)) return true;
+    }
+    return false;
+  };
+  std::vector<std::string> removed;
+  auto remove = [&](const fs::path& f) {
+    std::error_code ec;
+    if (!fs::is_regular_file(fs::symlink_status(f, ec)) || is_input(f)) return;
+    if (!fs::remove(f, ec) || ec)
+      throw std::runtime_error(fmt::format("{}: cannot remove an earlier run's result ({})", f.string(), ec.message()));
+    removed.push_back(f.filename().string());
+  };
+  for (const auto& n : names) remove(fs::path(dir) / n);
+  std::vector<std::string> all = kRunResults;
+  all.push_back("packing.csv");
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string file = e.path().filename().string();
+    for (const auto& n : all)
+      if (is_temporary_of(file, n)) remove(e.path());
+  }
+  return removed;
 }
 
 // Runs one procedure: validates everything first, creates the output folder only then.
@@ -52,11 +112,25 @@ void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "
   }
   opt.output_dir = out;
   io::FolderLock lock;  // held until the run is over (and released by the kernel however it ends)
-  opt.prepare_output = [out, &lock] {
+  // What this run reads (kept even in the folder) and whether it pours (then packing.csv is its own).
+  std::vector<std::string> inputs = {a.scene, opt.packing, checkpoint};
+  if (!scene.packing.empty()) {
+    inputs.push_back(scene.packing);
+    inputs.push_back((fs::path(a.scene).parent_path() / scene.packing).string());
+  }
+  const bool pours = checkpoint.empty() && !opt.shake_only && scene.pour &&
+                     (opt.pour_only || (opt.packing.empty() && scene.packing.empty()));
+  opt.prepare_output = [out, &lock, inputs, pours, restart = !checkpoint.empty()] {
     std::error_code ec;
     std::filesystem::create_directories(out, ec);
     if (ec) throw std::runtime_error(fmt::format("{}: cannot create output folder ({})", out, ec.message()));
     lock = io::FolderLock::acquire(out);  // one writer per folder: a second one is refused by name
+    const std::vector<std::string> removed = clear_old_results(out, restart, pours, inputs);
+    if (!removed.empty()) {
+      std::string list;
+      for (const auto& r : removed) list += (list.empty() ? "" : ", ") + r;
+      fmt::print("output: {}: removed an earlier run's {}\n", out, list);
+    }
   };
   opt.plot = !a.no_plot;
   std::unique_ptr<Progress> bar;

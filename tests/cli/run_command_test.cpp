@@ -117,5 +117,70 @@ TEST(RunCommandSignals, APourStopsOnSigtermOrSigintAndWritesNoPacking) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------------
+// Item 11: a new run into an old folder leaves none of the old run's results (and no temporaries).
+
+const std::string kTwo = source("scenes/two-sphere.toml");
+
+void plant(const fs::path& dir, const std::string& name, const std::string& text) {
+  fs::create_directories(dir);
+  std::ofstream(dir / name) << text;
+}
+
+TEST(RunCommandOutputFolder, ANewRunRemovesTheOldRunsResultsAndTemporariesAndNothingElse) {
+  TempDir tmp("clean");
+  const fs::path out = tmp.path / "o";
+  for (const char* n : {"checkpoint.h5", "final.csv", "summary.json", "fault-snapshot.csv", "checkpoint.h5.tmp.4242",
+                        "final.csv.tmp.77", "profiles_long_term.csv", "holdup.png"})
+    plant(out, n, "another run's\n");
+  plant(out, "notes.txt", "mine\n");
+  plant(out, "checkpoint.h5.tmp.x", "not a pid: not ours\n");
+  plant(out, "old.csv", "mine\n");
+  // A fault before this run's first checkpoint: the message must not name the old run's checkpoint.
+  const Result r = run_cli("run '" + kTwo + "' -o '" + out.string() +
+                               "' --set 'particle.0.velocity=[50.0, 0.0, 0.0]' --set 'particle.1.velocity=[-50.0, 0.0, 0.0]'" +
+                               kQuiet,
+                           tmp.path);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("overlap"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no checkpoint yet"), std::string::npos) << r.err;  // was: "last good checkpoint .../checkpoint.h5"
+  EXPECT_EQ(r.err.find("last good checkpoint"), std::string::npos) << r.err;
+  for (const char* n : {"checkpoint.h5", "final.csv", "summary.json", "checkpoint.h5.tmp.4242", "final.csv.tmp.77",
+                        "profiles_long_term.csv", "holdup.png"})
+    EXPECT_FALSE(fs::exists(out / n)) << n << " of the other run is still there";
+  EXPECT_NE(slurp(out / "fault-snapshot.csv").find("# fault:"), std::string::npos);  // this run's
+  EXPECT_EQ(slurp(out / "notes.txt"), "mine\n");
+  EXPECT_EQ(slurp(out / "old.csv"), "mine\n");
+  EXPECT_TRUE(fs::exists(out / "checkpoint.h5.tmp.x"));
+  EXPECT_NE(r.out.find("removed an earlier run's checkpoint.h5"), std::string::npos) << r.out;
+}
+
+TEST(RunCommandOutputFolder, InputsInTheFolderAreKeptAndARestartIntoItsOwnFolderContinues) {
+  TempDir tmp("clean-restart");
+  const fs::path out = tmp.path / "o";
+  Result r = run_cli("run '" + kTwo + "' -o '" + out.string() + "' --set output.checkpoint_interval=0.0001" + kQuiet, tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out / "checkpoint.h5"));
+  plant(out, "checkpoint.h5.tmp.999999", "left by a kill\n");
+  // The run's own folder: the checkpoint it starts from, run.h5 and series.csv stay; the temporary goes.
+  r = run_cli("restart '" + (out / "checkpoint.h5").string() + "' -o '" + out.string() + "' --set run.duration=0.0004" + kQuiet,
+              tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "run.h5"));
+  EXPECT_TRUE(fs::exists(out / "checkpoint.h5"));
+  EXPECT_FALSE(fs::exists(out / "checkpoint.h5.tmp.999999"));
+  EXPECT_EQ(r.out.find("removed an earlier run's checkpoint.h5,"), std::string::npos) << r.out;
+  // A shake from a packing inside its own output folder, named like a result, keeps that packing (the
+  // spheres collide at 100 m/s: the run faults before it could rewrite final.csv).
+  const std::string packing =
+      "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz\n0,0.01,-0.00501,0,0,50,0,0,0,0,0\n1,0.01,0.00501,0,0,-50,0,0,0,0,0\n";
+  plant(out, "final.csv", packing);
+  r = run_cli("shake '" + kTwo + "' --from '" + (out / "final.csv").string() + "' -o '" + out.string() + "'" + kQuiet, tmp.path);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("overlap"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out / "final.csv"), packing);
+  EXPECT_FALSE(fs::exists(out / "checkpoint.h5"));  // the earlier run's; this one writes none
+}
+
 }  // namespace
 }  // namespace sievedem
