@@ -25,6 +25,7 @@
 #include "io/hdf5_util.hpp"
 #include "io/scene.hpp"
 #include "io/scene_error.hpp"
+#include "io/text_output.hpp"
 
 extern char** environ;
 
@@ -181,16 +182,8 @@ std::string read_text(const std::string& path) {
   return os.str();
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write");
-    out << text;
-    if (!out.flush()) throw std::runtime_error(path + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
+// Through a temporary, fsync and rename; a short write (a full disk) is an error and leaves the old file.
+void write_text_atomically(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
 // What a case or pour was run with: its command line after the binary, with the sweep's output
 // folder written as <out> (the folder may move), and the base scene's text. Recorded beside the
@@ -678,7 +671,7 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
   // HDF5: /cases/<column> datasets, axis datasets carry their scene key.
   const std::string path = out + "/index.h5";
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
+  try {
     io::File f = io::create_file(tmp);
     io::write_string_attribute(f.get(), "sweep", spec.name, tmp);
     io::write_string_attribute(f.get(), "scene", spec.scene, tmp);
@@ -740,6 +733,10 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
                                tmp);
     g.close("H5Gclose", tmp);
     f.close("H5Fclose", tmp);
+  } catch (...) {  // a full disk, say: no half index.h5 is left beside the old one
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
   }
   fs::rename(tmp, path);
 }

@@ -277,6 +277,23 @@ TEST(SweepAnalysis, ReadsACaseAndWritesTheIndex) {
   fs::remove_all(out);
 }
 
+// A full disk while the index is written: an error, the old index stays, no temporary is left.
+TEST(SweepAnalysis, AnIndexTheDiskCannotHoldLeavesTheOldOne) {
+  namespace t = testing_cli;
+  t::TempDir tmp("indexfull");
+  t::SmallDisk disk(tmp.path / "disk", "64k");
+  if (!disk.ok) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  const std::string out = disk.path.string();
+  Spec small = parse_spec("scene = \"b\"\n[[axis]]\nkey = \"x.y\"\nvalues = [1, 2]\n", "s", "/");
+  write_index(out, small, expand(small), std::vector<CaseResult>(2));
+  const std::string before = slurp(out + "/index.csv");
+  Spec big = parse_spec("scene = \"b\"\n[[axis]]\nkey = \"x.y\"\nrange = {from = 0, to = 4999, step = 1}\n", "s", "/");
+  EXPECT_ANY_THROW(write_index(out, big, expand(big), std::vector<CaseResult>(5000)));
+  EXPECT_EQ(slurp(out + "/index.csv"), before);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left " << e.path();
+}
+
 TEST(SweepProcesses, RunsAtMostJobsAtATimeAndReportsExitCodes) {
   const std::string out = temp_dir("procs");
   std::vector<std::vector<std::string>> cmds;
