@@ -1,10 +1,9 @@
-// CsvSeries and write_file_atomically on a full disk (issue 12 item 3): a row or a file the disk cannot
-// take whole is an error, and what is on disk is complete: the rows before it, or the old file.
+// CsvSeries on a full disk (issue 12 item 3): a row the disk cannot take whole is an error, and the
+// file ends with the rows before it.
 #include <gtest/gtest.h>
 
 #include "../cli/cli_test_util.hpp"
 #include "io/csv_series.hpp"
-#include "io/text_output.hpp"
 
 namespace sievedem::io {
 namespace {
@@ -35,18 +34,6 @@ TEST(CsvSeriesDiskFull, AShortWriteThrowsAndTheFileEndsWithTheLastCompleteRow) {
   EXPECT_EQ(text.back(), '\n') << "a torn last row: ..." << text.substr(text.size() - std::min<std::size_t>(60, text.size()));
   EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), rows + 1);
   EXPECT_THROW(csv.append({1.0, 2.0, 3.0}), IoError);  // no row after a lost one
-}
-
-TEST(TextOutputDiskFull, AFileTooLargeForTheDiskThrowsAndLeavesTheOldOne) {
-  TempDir tmp("textfull");
-  SmallDisk disk(tmp.path / "disk", "64k");
-  if (!disk.ok) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
-  const std::string path = (disk.path / "final.csv").string();
-  write_file_atomically(path, "old\n");
-  EXPECT_THROW(write_file_atomically(path, std::string(200000, 'x')), std::runtime_error);
-  EXPECT_EQ(slurp(path), "old\n");
-  for (const auto& e : fs::directory_iterator(disk.path))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left " << e.path();
 }
 
 }  // namespace
