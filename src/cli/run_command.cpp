@@ -63,13 +63,14 @@ bool is_temporary_of(const std::string& file, const std::string& name) {
   return std::all_of(file.begin() + prefix.size(), file.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-// Removes the earlier run's results from dir (see kRunResults); returns the names removed.
+// Removes the earlier run's results from dir (see kRunResults), or only the temporaries; returns the
+// names removed.
 std::vector<std::string> clear_old_results(const std::string& dir, bool restart, bool pours,
-                                           const std::vector<std::string>& inputs) {
+                                           const std::vector<std::string>& inputs, bool temporaries_only = false) {
   std::vector<std::string> names;
-  for (const auto& n : kRunResults)
+  for (const auto& n : temporaries_only ? std::vector<std::string>{} : kRunResults)
     if (!restart || std::find(kRestartKeeps.begin(), kRestartKeeps.end(), n) == kRestartKeeps.end()) names.push_back(n);
-  if (pours) names.push_back("packing.csv");  // rewritten by this pour
+  if (pours && !temporaries_only) names.push_back("packing.csv");  // rewritten by this pour
   auto is_input = [&](const fs::path& f) {
     for (const auto& in : inputs) {
       std::error_code ec;
@@ -125,11 +126,25 @@ void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "
     std::filesystem::create_directories(out, ec);
     if (ec) throw std::runtime_error(fmt::format("{}: cannot create output folder ({})", out, ec.message()));
     lock = io::FolderLock::acquire(out);  // one writer per folder: a second one is refused by name
-    const std::vector<std::string> removed = clear_old_results(out, restart, pours, inputs);
-    if (!removed.empty()) {
+    auto say = [](const std::string& dir, const std::vector<std::string>& removed) {
+      if (removed.empty()) return;
       std::string list;
       for (const auto& r : removed) list += (list.empty() ? "" : ", ") + r;
-      fmt::print("output: {}: removed an earlier run's {}\n", out, list);
+      fmt::print("output: {}: removed an earlier run's {}\n", dir, list);
+    };
+    say(out, clear_old_results(out, restart, pours, inputs));
+    // A restart from a killed run's checkpoint into another folder: the temporaries the kill left beside
+    // the checkpoint go too, when no one writes that folder now (its lock is free). Best effort.
+    if (restart) {
+      std::error_code ec;
+      const fs::path source = fs::absolute(inputs[2], ec).parent_path();
+      if (!ec && !fs::equivalent(source, out, ec)) {
+        try {
+          if (const auto source_lock = io::FolderLock::try_acquire(source.string()))
+            say(source.string(), clear_old_results(source.string(), true, false, inputs, true));
+        } catch (const std::exception&) {  // a folder we may not write: its temporaries stay
+        }
+      }
     }
   };
   opt.plot = !a.no_plot;

@@ -170,6 +170,16 @@ TEST(RunCommandOutputFolder, InputsInTheFolderAreKeptAndARestartIntoItsOwnFolder
   EXPECT_TRUE(fs::exists(out / "checkpoint.h5"));
   EXPECT_FALSE(fs::exists(out / "checkpoint.h5.tmp.999999"));
   EXPECT_EQ(r.out.find("removed an earlier run's checkpoint.h5,"), std::string::npos) << r.out;
+  // A restart into another folder clears the temporaries a kill left beside its checkpoint, nothing else.
+  plant(out, "checkpoint.h5.tmp.888888", "left by a kill\n");
+  r = run_cli("restart '" + (out / "checkpoint.h5").string() + "' -o '" + (tmp.path / "o2").string() +
+                  "' --set run.duration=0.0004" + kQuiet,
+              tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_FALSE(fs::exists(out / "checkpoint.h5.tmp.888888"));
+  EXPECT_TRUE(fs::exists(out / "checkpoint.h5"));
+  EXPECT_TRUE(fs::exists(out / "run.h5"));
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
   // A shake from a packing inside its own output folder, named like a result, keeps that packing (the
   // spheres collide at 100 m/s: the run faults before it could rewrite final.csv).
   const std::string packing =
