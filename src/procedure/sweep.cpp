@@ -2,7 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,7 +21,11 @@
 #include <stdexcept>
 #include <thread>
 
+#include "io/folder_lock.hpp"
 #include "io/hdf5_util.hpp"
+#include "io/scene.hpp"
+#include "io/scene_error.hpp"
+#include "io/text_output.hpp"
 
 extern char** environ;
 
@@ -31,8 +35,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-[[noreturn]] void bad(const std::string& file, const std::string& key, const std::string& what) {
-  throw std::invalid_argument(fmt::format("{}: {}: {}", file, key, what));
+// Bad input in a sweep file: the scene's error type (exit 2), naming the file, the line where known,
+// the key, what was found and what is allowed.
+[[noreturn]] void bad(const std::string& file, const std::string& key, const std::string& what,
+                      const std::string& allowed = "", int line = 0) {
+  throw SceneError(file, line, key, what, allowed);
+}
+
+int line_of(const toml::value& v) { return static_cast<int>(v.location().line()); }
+
+std::string max_cases_text() {
+  return fmt::format("at most {} cases in one sweep, the product of its axes' lengths", kMaxCases);
 }
 
 std::string sanitize(const std::string& s) {
@@ -81,10 +94,14 @@ AxisValue make_value(const toml::value& v, const std::string& file, const std::s
   return a;
 }
 
+// A finite number (TOML's nan and inf are refused: a range of them expands to nothing or for ever).
 double as_number(const toml::value& v, const std::string& file, const std::string& key) {
-  if (v.is_floating()) return v.as_floating();
-  if (v.is_integer()) return static_cast<double>(v.as_integer());
-  bad(file, key, "not a number");
+  double x = 0;
+  if (v.is_floating()) x = v.as_floating();
+  else if (v.is_integer()) x = static_cast<double>(v.as_integer());
+  else bad(file, key, "not a number", "a finite number", line_of(v));
+  if (!std::isfinite(x)) bad(file, key, format_number(x), "a finite number", line_of(v));
+  return x;
 }
 
 double round12(double x) { return std::stod(fmt::format("{:.12g}", x)); }
@@ -165,16 +182,8 @@ std::string read_text(const std::string& path) {
   return os.str();
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write");
-    out << text;
-    if (!out.flush()) throw std::runtime_error(path + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
+// Through a temporary, fsync and rename; a short write (a full disk) is an error and leaves the old file.
+void write_text_atomically(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
 // What a case or pour was run with: its command line after the binary, with the sweep's output
 // folder written as <out> (the folder may move), and the base scene's text. Recorded beside the
@@ -203,6 +212,19 @@ void require_same_recipe(const fs::path& dir, const std::string& recipe, const c
       "new -o folder, or remove {} to run it again",
       dir.string(), what, recorded.empty() ? "by an older sievedem that recorded no settings" : "with other settings",
       kRecipeFile, dir.string()));
+}
+
+// Waits (up to `patience`) until no process holds dir's lock: the cases of a sweep that was killed a
+// moment ago are dying (PR_SET_PDEATHSIG) and release their folders as they go. The pid of a holder that
+// stays is returned (0: the folder is free).
+pid_t wait_for_free_folder(const fs::path& dir, std::chrono::milliseconds patience = std::chrono::seconds(10)) {
+  const auto until = std::chrono::steady_clock::now() + patience;
+  for (;;) {
+    pid_t holder = 0;
+    if (io::FolderLock::try_acquire(dir.string(), &holder)) return 0;  // released at once: the case takes it
+    if (std::chrono::steady_clock::now() > until) return holder > 0 ? holder : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
 }
 
 struct Series {
@@ -317,7 +339,10 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
       if (has_values == has_range) bad(name, where, "give exactly one of values = [...] or range = {from, to, step|count}");
       if (has_values) {
         const toml::value& v = t.at("values");
-        if (!v.is_array() || v.as_array().empty()) bad(name, where + ".values", "a non-empty array");
+        if (!v.is_array() || v.as_array().empty()) bad(name, where + ".values", "not a non-empty array", "a non-empty array");
+        if (v.as_array().size() > static_cast<std::size_t>(kMaxCases))
+          bad(name, where + ".values", fmt::format("{} values", v.as_array().size()),
+              fmt::format("1 <= values <= {}: {}", kMaxCases, max_cases_text()), line_of(v));
         for (const auto& e : v.as_array()) ax.values.push_back(make_value(e, name, where + ".values"));
       } else {
         const toml::value& r = t.at("range");
@@ -329,16 +354,24 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
         if (r.contains("step") == r.contains("count")) bad(name, where + ".range", "give exactly one of step or count");
         std::vector<double> xs;
         bool integers = false;
+        const std::string allowed_count = fmt::format("1 <= values <= {}: {}", kMaxCases, max_cases_text());
         if (r.contains("step")) {
           const double step = as_number(r.at("step"), name, where + ".range.step");
-          if (!(step != 0) || (to - from) / step < -1e-9) bad(name, where + ".range.step", "does not lead from `from` to `to`");
-          const double n = std::floor((to - from) / step + 1e-9);
-          if (n > 1e6) bad(name, where + ".range", "more than a million values");
-          for (long k = 0; k <= static_cast<long>(n); ++k) xs.push_back(round12(from + k * step));
+          if (step == 0 || (to - from) / step < -1e-9)
+            bad(name, where + ".range.step", format_number(step), "a step of the sign of to - from, not 0", line_of(r.at("step")));
+          const double n = std::floor((to - from) / step + 1e-9) + 1;  // values, both ends included
+          if (!(n >= 1 && n <= kMaxCases))
+            bad(name, where + ".range", fmt::format("{} values from {} to {} in steps of {}", n, format_number(from),
+                                                    format_number(to), format_number(step)),
+                allowed_count, line_of(r));
+          for (long k = 0; k < static_cast<long>(n); ++k) xs.push_back(round12(from + k * step));
           integers = r.at("from").is_integer() && r.at("to").is_integer() && r.at("step").is_integer();
         } else {
-          if (!r.at("count").is_integer() || r.at("count").as_integer() < 1) bad(name, where + ".range.count", "an integer >= 1");
-          const long n = static_cast<long>(r.at("count").as_integer());
+          const toml::value& cv = r.at("count");
+          if (!cv.is_integer() || cv.as_integer() < 1 || cv.as_integer() > kMaxCases)
+            bad(name, where + ".range.count", cv.is_integer() ? std::to_string(cv.as_integer()) : "not an integer",
+                fmt::format("an integer, 1 <= count <= {}: {}", kMaxCases, max_cases_text()), line_of(cv));
+          const long n = static_cast<long>(cv.as_integer());
           if (n == 1) xs.push_back(from);
           for (long k = 0; n > 1 && k < n; ++k) xs.push_back(round12(from + (to - from) * k / (n - 1)));
         }
@@ -356,6 +389,20 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
     auto [it, inserted] = zip_len.emplace(a.zip, a.values.size());
     if (!inserted && it->second != a.values.size())
       bad(name, "axis " + a.name, fmt::format("zip \"{}\" has axes of {} and {} values", a.zip, it->second, a.values.size()));
+  }
+  // The product of the dimensions (each axis, or each zip group once), bounded before anything expands.
+  {
+    double product = 1;
+    std::string factors;
+    std::set<std::string> zips_seen;
+    for (std::size_t i = 0; i < sp.axes.size(); ++i) {
+      const Axis& a = sp.axes[i];
+      if (!a.zip.empty() && !zips_seen.insert(a.zip).second) continue;
+      product *= static_cast<double>(a.values.size());
+      factors += fmt::format("{}axis[{}] {} ({})", factors.empty() ? "" : " x ", i, a.name, a.values.size());
+    }
+    if (product > kMaxCases)
+      bad(name, "axis", fmt::format("{:.0f} cases = {}", product, factors), max_cases_text());
   }
 
   if (root.contains("pour")) {
@@ -384,7 +431,7 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
 
 Spec load_spec(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot read the sweep file");
+  if (!in) bad(path, "(file)", "cannot be read", "a readable sweep file (TOML)");
   std::ostringstream os;
   os << in.rdbuf();
   const fs::path dir = fs::absolute(fs::path(path)).parent_path();
@@ -459,6 +506,18 @@ std::vector<Case> expand(const Spec& spec, std::vector<PourJob>* pours) {
   }
   if (pours) *pours = std::move(jobs);
   return cases;
+}
+
+void validate(const Spec& spec, const std::vector<Case>& cases, const std::vector<PourJob>& pours) {
+  auto check = [&](const std::string& what, const std::vector<std::string>& sets) {
+    try {
+      (void)load_scene(spec.scene, sets);
+    } catch (const SceneError& e) {
+      throw SceneError(spec.path, 0, what, e.what(), "");
+    }
+  };
+  for (const PourJob& p : pours) check("pour " + p.name, p.sets);
+  for (const Case& c : cases) check("case " + c.name, c.sets);
 }
 
 namespace {
@@ -612,7 +671,7 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
   // HDF5: /cases/<column> datasets, axis datasets carry their scene key.
   const std::string path = out + "/index.h5";
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
+  try {
     io::File f = io::create_file(tmp);
     io::write_string_attribute(f.get(), "sweep", spec.name, tmp);
     io::write_string_attribute(f.get(), "scene", spec.scene, tmp);
@@ -674,6 +733,10 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
                                tmp);
     g.close("H5Gclose", tmp);
     f.close("H5Fclose", tmp);
+  } catch (...) {  // a full disk, say: no half index.h5 is left beside the old one
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
   }
   fs::rename(tmp, path);
 }
@@ -708,16 +771,25 @@ std::vector<int> run_processes(const std::vector<std::vector<std::string>>& comm
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
-      posix_spawn_file_actions_t fa;
-      posix_spawn_file_actions_init(&fa);
       const std::string log = i < logs.size() ? logs[i] : "/dev/null";
-      posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      posix_spawn_file_actions_adddup2(&fa, 1, 2);
-      posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-      pid_t pid = 0;
-      const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), envp.data());
-      posix_spawn_file_actions_destroy(&fa);
-      if (rc != 0) {
+      const pid_t parent = ::getpid();
+      // fork + exec (not posix_spawn): the child must die with this process. Only async-signal-safe
+      // calls between fork and exec; everything they use is prepared above.
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        // A sweep killed by SIGKILL takes its cases with it: a resumed sweep must not find them still
+        // writing into the folders it starts them in again. getppid() after prctl closes the race
+        // with a parent that died before the prctl.
+        if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(128 + SIGKILL);
+        const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        const int in = ::open("/dev/null", O_RDONLY);
+        if (out < 0 || in < 0 || ::dup2(out, 1) < 0 || ::dup2(out, 2) < 0 || ::dup2(in, 0) < 0) ::_exit(127);
+        if (out > 2) ::close(out);
+        if (in > 2) ::close(in);
+        ::execve(argv[0], argv.data(), envp.data());
+        ::_exit(127);
+      }
+      if (pid < 0) {
         codes[i] = 127;
         if (on_exit) on_exit(i, 127);
         continue;
@@ -758,13 +830,17 @@ Summary run(const Spec& spec, const Options& opt) {
   const fs::path out = fs::absolute(opt.out);
   std::vector<PourJob> pours;
   const std::vector<Case> cases = expand(spec, &pours);
+  // Every case's scene is read before any folder is made: bad input leaves nothing behind.
+  validate(spec, cases, pours);
   Summary sum;
   sum.cases = static_cast<int>(cases.size());
   const bool mine_all = opt.ranks <= 1;
   auto mine = [&](std::size_t i) { return mine_all || static_cast<int>(i % opt.ranks) == opt.rank; };
 
+  io::FolderLock sweep_lock;  // one sweep per folder (per rank set: ranks share the folder)
   if (!opt.dry_run) {
     fs::create_directories(out / "cases");
+    if (opt.ranks <= 1) sweep_lock = io::FolderLock::acquire(out.string());
     if (opt.rank == 0) {
       const std::string text = read_text(spec.path);
       if (!text.empty()) write_text_atomically((out / "sweep.toml").string(), text);
@@ -823,6 +899,10 @@ Summary run(const Spec& spec, const Options& opt) {
         continue;
       }
       fs::create_directories(tmp);
+      if (const pid_t holder = wait_for_free_folder(tmp)) {
+        log(fmt::format("pour {}: not run: {} is in use by another sievedem (pid {})", pours[j].name, tmp.string(), holder));
+        continue;
+      }
       write_text_atomically((tmp / kRecipeFile).string(), recipe);
       cmds.push_back(c);
       logs.push_back((tmp / "sweep.log").string());
@@ -876,6 +956,11 @@ Summary run(const Spec& spec, const Options& opt) {
         continue;
       }
       fs::create_directories(dir);
+      if (const pid_t holder = wait_for_free_folder(dir)) {
+        log(fmt::format("case {}: not run: {} is in use by another sievedem (pid {})", c.name, dir.string(), holder));
+        ++sum.failed;
+        continue;
+      }
       std::error_code ec;
       fs::remove(dir / "sweep-exit", ec);
       write_text_atomically((dir / kRecipeFile).string(), recipe);

@@ -10,6 +10,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "../cli/cli_test_util.hpp"
+#include "io/folder_lock.hpp"
+#include "io/scene_error.hpp"
 #include "procedure/sweep.hpp"
 
 namespace sievedem::sweep {
@@ -110,15 +113,85 @@ set = { "pour.seed" = 7 }
 
 TEST(SweepSpec, RefusesMistakes) {
   auto parse = [](const std::string& t) { return parse_spec("scene = \"b.toml\"\n" + t, "s.toml", "/"); };
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\n"), std::invalid_argument);                          // no values
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\nrange = {from=0, to=1, step=1}\n"), std::invalid_argument);
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalue = [1]\n"), std::invalid_argument);           // unknown key
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\n"), SceneError);                          // no values
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\nrange = {from=0, to=1, step=1}\n"), SceneError);
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalue = [1]\n"), SceneError);           // unknown key
   EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1, 2]\nzip = \"z\"\n[[axis]]\nkey = \"b\"\nvalues = [1]\nzip = \"z\"\n"),
-               std::invalid_argument);                                                           // zip lengths
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nrange = {from=0, to=1, step=-1}\n"), std::invalid_argument);
-  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\n[pour]\nby = [\"nope\"]\n"), std::invalid_argument);
-  EXPECT_THROW(parse_spec("name = \"x\"\n", "s.toml", "/"), std::invalid_argument);              // no scene
-  EXPECT_THROW(parse("axes = 1\n"), std::invalid_argument);
+               SceneError);                                                           // zip lengths
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nrange = {from=0, to=1, step=-1}\n"), SceneError);
+  EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\nvalues = [1]\n[pour]\nby = [\"nope\"]\n"), SceneError);
+  EXPECT_THROW(parse_spec("name = \"x\"\n", "s.toml", "/"), SceneError);              // no scene
+  EXPECT_THROW(parse("axes = 1\n"), SceneError);
+}
+
+// Item 8 of issue 12: ranges and products bounded, non-finite ends and steps refused, each naming the
+// file, the line, the key and the allowed range (before: a billion-value range ran for ever, two 1e6
+// axes ended in std::bad_alloc, step = nan gave 0 cases and exit 0).
+TEST(SweepSpec, RangesAndProductsAreBoundedAndMustBeFinite) {
+  auto refusal = [](const std::string& axes) -> std::string {
+    try {
+      (void)parse_spec("scene = \"b.toml\"\n" + axes, "s.toml", "/");
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.file(), "s.toml");
+      return e.what();
+    }
+    ADD_FAILURE() << "accepted: " << axes;
+    return "";
+  };
+  std::string m = refusal("[[axis]]\nkey = \"a\"\nrange = {from = 0.0, to = 1.0, count = 1000000000}\n");
+  EXPECT_NE(m.find("s.toml:4: axis[0].range.count: 1000000000; allowed: an integer, 1 <= count <= 100000"), std::string::npos) << m;
+  m = refusal("[[axis]]\nkey = \"a\"\nrange = {from = 0.0, to = 1.0, step = 1e-9}\n");
+  EXPECT_NE(m.find("values from 0.0 to 1.0 in steps of 1e-09; allowed: 1 <= values <= 100000"),
+            std::string::npos) << m;
+  m = refusal("[[axis]]\nkey = \"a\"\nrange = {from = 0.0, to = 1.0, count = 100000}\n"
+              "[[axis]]\nkey = \"b\"\nrange = {from = 0.0, to = 1.0, count = 100000}\n");
+  EXPECT_NE(m.find("s.toml: axis: 10000000000 cases = axis[0] a (100000) x axis[1] b (100000); allowed: at most 100000 cases"),
+            std::string::npos) << m;
+  for (const char* r : {"from = 0.0, to = 1.0, step = nan", "from = 0.0, to = 1.0, step = inf", "from = nan, to = 1.0, count = 3",
+                        "from = 0.0, to = -inf, count = 3"}) {
+    m = refusal(std::string("[[axis]]\nkey = \"a\"\nrange = {") + r + "}\n");
+    EXPECT_NE(m.find("; allowed: a finite number"), std::string::npos) << r << ": " << m;
+  }
+  m = refusal("[[axis]]\nkey = \"a\"\nrange = {from = 0.0, to = 1.0, step = 0.0}\n");
+  EXPECT_NE(m.find("axis[0].range.step: 0.0; allowed:"), std::string::npos) << m;
+  // A zip group counts once; exactly the maximum is allowed.
+  const Spec ok = parse_spec("scene = \"b\"\n[[axis]]\nkey = \"a\"\nrange = {from = 0, to = 99999, step = 1}\nzip = \"z\"\n"
+                             "[[axis]]\nkey = \"b\"\nrange = {from = 0.0, to = 1.0, count = 100000}\nzip = \"z\"\n",
+                             "s", "/");
+  EXPECT_EQ(ok.axes[0].values.size(), 100000u);
+  EXPECT_EQ(ok.axes[1].values.size(), 100000u);
+}
+
+// Every case's scene is read before any case runs or any folder is made: the second case's bad value
+// is refused (exit 2) naming the sweep file, the case and the key, and the output folder stays as it was.
+TEST(SweepCommand, EveryCaseIsValidatedBeforeAnyFolderIsMade) {
+  namespace t = testing_cli;
+  t::TempDir tmp("sweepvalid");
+  const std::string sweep = (tmp.path / "bad.toml").string();
+  std::ofstream(sweep) << "scene = \"" << SIEVEDEM_SOURCE_DIR << "/scenes/thesis-sieve.toml\"\n"
+                       << "[[axis]]\nkey = \"material.0.restitution\"\nname = \"e\"\nvalues = [0.9, 1.5]\n";
+  const fs::path out = tmp.path / "out";
+  t::Result r = t::run_cli("sweep '" + sweep + "' -o '" + out.string() + "'", tmp.path);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find(sweep + ": case e-1.5: --set material.0.restitution: material[0].restitution: 1.5; allowed: 0 < value <= 1"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "the sweep made its folder (and the first case's) before refusing";
+  // Into an existing sweep folder: nothing changes.
+  fs::create_directories(out / "cases" / "e-0.9");
+  std::ofstream(out / "cases" / "e-0.9" / "summary.json") << "{}\n";
+  r = t::run_cli("sweep '" + sweep + "' -o '" + out.string() + "'", tmp.path);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_EQ(t::slurp(out / "cases" / "e-0.9" / "summary.json"), "{}\n");
+  EXPECT_FALSE(fs::exists(out / "cases" / "e-1.5"));
+  // Unbounded and non-finite ranges are refused at once, exit 2.
+  for (const char* range : {"{from = 0.0, to = 1.0, count = 1000000000}", "{from = 0.0, to = 1.0, step = nan}"}) {
+    std::ofstream(sweep) << "scene = \"" << SIEVEDEM_SOURCE_DIR << "/scenes/thesis-sieve.toml\"\n"
+                         << "[[axis]]\nkey = \"sieve.motion.alpha\"\nrange = " << range << "\n";
+    r = t::run_cli("sweep '" + sweep + "' -o '" + (tmp.path / "out2").string() + "'", tmp.path);
+    EXPECT_EQ(r.rc, 2) << range << ": " << r.err;
+    EXPECT_NE(r.err.find(sweep + ":4: axis[0].range"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(tmp.path / "out2"));
+  }
 }
 
 TEST(SweepSpec, NumbersRoundTripAsTomlFloats) {
@@ -204,6 +277,23 @@ TEST(SweepAnalysis, ReadsACaseAndWritesTheIndex) {
   fs::remove_all(out);
 }
 
+// A full disk while the index is written: an error, the old index stays, no temporary is left.
+TEST(SweepAnalysis, AnIndexTheDiskCannotHoldLeavesTheOldOne) {
+  namespace t = testing_cli;
+  t::TempDir tmp("indexfull");
+  t::SmallDisk disk(tmp.path / "disk", "64k");
+  if (!disk.ok) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  const std::string out = disk.path.string();
+  Spec small = parse_spec("scene = \"b\"\n[[axis]]\nkey = \"x.y\"\nvalues = [1, 2]\n", "s", "/");
+  write_index(out, small, expand(small), std::vector<CaseResult>(2));
+  const std::string before = slurp(out + "/index.csv");
+  Spec big = parse_spec("scene = \"b\"\n[[axis]]\nkey = \"x.y\"\nrange = {from = 0, to = 4999, step = 1}\n", "s", "/");
+  EXPECT_ANY_THROW(write_index(out, big, expand(big), std::vector<CaseResult>(5000)));
+  EXPECT_EQ(slurp(out + "/index.csv"), before);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left " << e.path();
+}
+
 TEST(SweepProcesses, RunsAtMostJobsAtATimeAndReportsExitCodes) {
   const std::string out = temp_dir("procs");
   std::vector<std::vector<std::string>> cmds;
@@ -252,6 +342,40 @@ TEST(SweepCommand, TwoCaseSweepRunsAndResumes) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out + "/log");
   EXPECT_NE(slurp(out + "/log").find("2 case(s) already complete, skipped"), std::string::npos) << slurp(out + "/log");
   fs::remove_all(out);
+}
+
+// Item 4 of issue 12: a sweep folder has one writer, and a sweep killed by SIGKILL takes its running
+// cases with it (they held their folders, which a resumed sweep would start them in again).
+TEST(SweepCommand, ASecondSweepIsRefusedAndAKilledSweepsCasesDieWithIt) {
+  namespace t = testing_cli;
+  t::TempDir tmp("sweeplock");
+  const fs::path out = tmp.path / "sweep";
+  const std::string sweep = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/sweeps/ci-two-case.toml";
+  t::Background parent({"sweep", sweep, "-j", "1", "-o", out.string(), "--set", "run.duration=5.0"}, tmp.path / "parent.log");
+  const fs::path case_dir = out / "cases" / "vn2-1.0";
+  pid_t child = 0;
+  ASSERT_TRUE(t::wait_for([&] {
+    const std::string s = t::slurp(case_dir / io::kLockFileName);
+    child = s.empty() ? 0 : static_cast<pid_t>(std::stol(s));
+    return (child > 0 && child != parent.pid) || !t::process_alive(parent.pid);
+  })) << t::slurp(tmp.path / "parent.log");
+  ASSERT_GT(child, 0) << t::slurp(tmp.path / "parent.log");
+  ASSERT_TRUE(t::process_alive(child));
+  EXPECT_FALSE(io::FolderLock::try_acquire(case_dir.string()));  // the case holds its own folder
+
+  const t::Result second = t::run_cli("sweep '" + sweep + "' -j 1 -o '" + out.string() + "' --set run.duration=5.0", tmp.path);
+  EXPECT_EQ(second.rc, 1) << second.err;
+  EXPECT_NE(second.err.find(out.string() + ": in use by another sievedem (pid " + std::to_string(parent.pid)),
+            std::string::npos)
+      << second.err;
+
+  ::kill(parent.pid, SIGKILL);
+  EXPECT_EQ(parent.wait(), 128 + SIGKILL);
+  // The case dies with it (was: it ran on, holding and writing its folder).
+  EXPECT_TRUE(t::wait_for([&] { return bool(io::FolderLock::try_acquire(case_dir.string())); }, std::chrono::seconds(5)))
+      << "case pid " << child << " still holds " << case_dir;
+  const std::string stat = t::slurp("/proc/" + std::to_string(child) + "/stat");
+  EXPECT_TRUE(stat.empty() || stat.find(") Z ") != std::string::npos) << stat;
 }
 
 }  // namespace
