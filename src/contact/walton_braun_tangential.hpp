@@ -3,7 +3,11 @@
 //   K_t = K0·(1 − (T − T*)/(μN − T*))^(1/3)   while the slip keeps its direction,
 //   written in the frame of the current slip direction, where the thesis's "μN ± T*" is the sign
 //   of T* (T* < 0 after a reversal, giving the μN + |T*| branch);
-//   T* = the tangential force component at the last slip reversal (0 initially);
+//   T* = the tangential force component at the last slip reversal (0 initially), scaled with the
+//   normal force while the contact lasts: T* := T*·N_new/N_old, kept within ±μN (Walton & Braun
+//   1986; Walton 1993, Mech. Mater. 16:239 — the treatment of a changing normal force the thesis's
+//   2.2.2 does not spell out). Stored as the ratio τ* = T*/(μN), |τ*| ≤ 1, which is that scaling
+//   exactly (T* = τ*·μN at every N) and needs no record of the previous N;
 //   f_t(t) = project(f_t(t − dt)) − K_t·ΔS_t, then |f_t| ≤ μN (Coulomb).
 // The previous force is projected onto the current tangent plane (figure 2.2). The thesis's
 // eq. 2-2-2 also adds K0·ΔS_n, a component of the displacement along the contact normal; that
@@ -27,7 +31,9 @@ struct WaltonBraunLaw {
 struct TangentialHistory {
   Vec3 force = Vec3::Zero();     // tangential force on particle i, N
   Vec3 slip_dir = Vec3::Zero();  // unit direction of the last slip increment
-  double t_star = 0.0;           // N, signed in the frame of slip_dir
+  // walton_braun: τ* = T*/(μN) (1, |τ*| ≤ 1), signed in the frame of slip_dir, so that T* = τ*·μN
+  // follows the normal force; mindlin_history: the k_t the force was made with (N/m).
+  double t_star = 0.0;
 };
 
 struct TangentialResult {
@@ -70,9 +76,15 @@ SIEVEDEM_INLINE TangentialResult walton_braun(const WaltonBraunLaw& law, double 
   if (step2 > 0.0) {
     const Vec3 s = ds_t * (1.0 / std::sqrt(step2));
     const double g = -f.dot(s);  // resistance along the slip: > 0 when f opposes the motion
-    if (h.slip_dir.dot(s) < 0.0) h.t_star = g;  // slip reversal (eq. 2-2-5: T* := T)
-    const double span = mu_n - h.t_star;
-    const double ratio = span > 0.0 ? std::clamp((g - h.t_star) / span, 0.0, 1.0) : 1.0;
+    // Slip reversal, eq. 2-2-5: T* := T, as τ* = T/(μN) kept within ±1 (the previous force was
+    // capped at the previous μN, which may exceed the present one); μN = 0 leaves T = 0.
+    if (h.slip_dir.dot(s) < 0.0) h.t_star = mu_n > 0.0 ? std::clamp(g / mu_n, -1.0, 1.0) : 0.0;
+    // T* scaled with N (Walton & Braun 1986): T* = τ*·μN ≤ μN, so a falling N can no longer leave
+    // T* above μN and the stiffness at exactly 0 below the cap.
+    const double t_star = h.t_star * mu_n;
+    const double span = mu_n - t_star;
+    // span = 0 (τ* = 1, or μN = 0): the τ* → 1⁻ limit, K0 below T* and 0 at or above it.
+    const double ratio = span > 0.0 ? std::clamp((g - t_star) / span, 0.0, 1.0) : (g < t_star ? 0.0 : 1.0);
     // eq. 2-2-4, 2-2-5. The cube root is skipped where it is exact: ratio 0 (first increment,
     // right after a reversal) and 1 (at the Coulomb limit).
     const double kt = ratio == 0.0 ? law.k0 : ratio == 1.0 ? 0.0 : law.k0 * detail::cbrt_unit(1.0 - ratio);

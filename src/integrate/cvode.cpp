@@ -34,6 +34,9 @@ constexpr double kRebuildShare = 0.8;  // rebuild the neighbour list when 0.8 of
 constexpr int kMinSlots = 8;
 constexpr long kJacobianEvery = 5;     // BDF: steps between difference-quotient Jacobians
 
+// Slip reversal, eq. 2-2-5: T* := T, kept as τ* = T/(μN) within ±1 (walton_braun()).
+inline double star_ratio(double t, double mu_n) { return mu_n > 0.0 ? std::clamp(t / mu_n, -1.0, 1.0) : 0.0; }
+
 inline Vec3 load3(const double* a, int i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
 inline void add3(double* a, int i, const Vec3& v) {
   a[3 * i] += v[0];
@@ -73,7 +76,7 @@ struct CvodeIntegrator::Impl {
     NormalBranch branch = NormalBranch::separated;
     double alpha_max = 0.0;  // m (on the loading branch α_max = α)
     bool sliding = false;
-    double t_star = 0.0;     // N
+    double t_star = 0.0;     // τ* = T*/(μN), 1 (TangentialHistory::t_star)
     Vec3 s_ref = Vec3::Zero();
     int slot = -1;
   };
@@ -735,7 +738,7 @@ struct CvodeIntegrator::Impl {
         // Slip reversal, eq. 2-2-5: T* := T = −F·ŝ in the frame of the new slip direction.
         Vec3 s_new = -(c.s_ref - c.s_ref.dot(g.n) * g.n);
         s_new = s_new.norm() > 0 ? Vec3(s_new.normalized()) : Vec3::Zero();
-        c.t_star = -tr.force.dot(s_new);
+        c.t_star = star_ratio(-tr.force.dot(s_new), c.law->tangential.mu * N);
         c.s_ref = s_new;
         c.sliding = false;
         store3(fs, 0, tr.force);
@@ -861,7 +864,7 @@ struct CvodeIntegrator::Impl {
         double N, Ndot;
         normal(c, g, N, Ndot);
         const TangentialRate tr = tangential(c, g, N, Ndot, z.data());
-        c.t_star = -tr.force.dot(s_new);  // eq. 2-2-5
+        c.t_star = star_ratio(-tr.force.dot(s_new), c.law->tangential.mu * N);  // eq. 2-2-5
         store3(fs, 0, tr.force);
         restart_needed = true;
         ++ctr.root_events;

@@ -48,7 +48,8 @@ NormalBranch decide_branch(const WaltonNormalLaw& law, double alpha, double alph
 
 double walton_braun_stiffness(const WaltonBraunLaw& law, double mu_n, double g, double t_star, double floor) {
   const double span = mu_n - t_star;
-  double ratio = span > 0.0 ? (g - t_star) / span : 1.0;
+  // span = 0 (T* = μN): the T* → μN⁻ limit, as in walton_braun().
+  double ratio = span > 0.0 ? (g - t_star) / span : (g < t_star ? 0.0 : 1.0);
   ratio = std::clamp(ratio, 0.0, 1.0);
   return law.k0 * std::cbrt(std::max(1.0 - ratio, floor));  // eq. 2-2-4, 2-2-5
 }
@@ -67,7 +68,8 @@ TangentialRate tangential_rate(const WaltonBraunLaw& law, double normal_force, d
   auto stick_rate = [&](const Vec3& force) -> Vec3 {
     if (speed == 0.0) return Vec3::Zero();
     const double g = -force.dot(vt) / speed;
-    return -walton_braun_stiffness(law, mu_n, g, t_star, floor) * vt;
+    // T* = τ*·μN: scaled with the normal force (Walton & Braun 1986), as in walton_braun().
+    return -walton_braun_stiffness(law, mu_n, g, t_star * mu_n, floor) * vt;
   };
   const Vec3 at_cap = mu_n * e;
   const Vec3 cap_rate = stick_rate(at_cap);

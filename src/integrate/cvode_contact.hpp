@@ -78,8 +78,9 @@ struct TangentialRate {
 // The tangential force and its rate on a frozen stick/slide mode. n: unit normal (i → j),
 // ndot: dn/dt, vrel: relative velocity of i's contact point with respect to j's, stored: the
 // stored force (its normal component is ignored), N and N_dot: normal force and its rate,
-// floor: the regularisation δ of K_t (above). On the stick branch a stored force beyond μN acts
-// as μN (it can overshoot by the integration error).
+// floor: the regularisation δ of K_t (above), t_star: τ* = T*/(μN) as in TangentialHistory (T* is
+// scaled with N). On the stick branch a stored force beyond μN acts as μN (it can overshoot by the
+// integration error).
 TangentialRate tangential_rate(const WaltonBraunLaw& law, double normal_force, double normal_rate,
                                const Vec3& n, const Vec3& ndot, const Vec3& vrel, const Vec3& stored,
                                double t_star, bool sliding, double floor);

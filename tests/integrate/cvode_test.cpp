@@ -86,14 +86,14 @@ TEST(CvodeContact, StiffnessIsWaltonBraunsIncrementRate) {
   // walton_braun() advances f by −K_t·ds; the rate form uses the same K_t (δ = 0).
   const WaltonBraunLaw law{1000.0, 0.5};
   const Vec3 n = Vec3::UnitY();
-  for (double t_star : {0.0, -0.3}) {
+  for (double t_star : {0.0, -0.6}) {  // τ* = T*/(μN): T* = 0 and −0.3 N
     TangentialHistory h;
     h.force = Vec3(-0.2, 0, 0);  // opposes a slip along +x: T = 0.2 N
     h.slip_dir = Vec3::UnitX();
     h.t_star = t_star;
     const double N = 1.0, ds = 1e-9;
     const TangentialResult r = walton_braun(law, N, n, Vec3(ds, 0, 0), h);
-    const double kt = walton_braun_stiffness(law, 0.5 * N, 0.2, t_star);
+    const double kt = walton_braun_stiffness(law, 0.5 * N, 0.2, t_star * 0.5 * N);
     EXPECT_NEAR((-0.2 - r.force[0]) / ds, kt, 1e-6 * kt);
     const TangentialRate tr = tangential_rate(law, N, 0.0, n, Vec3::Zero(), Vec3(1, 0, 0), Vec3(-0.2, 0, 0), t_star, false, 0.0);
     EXPECT_NEAR(tr.rate[0], -kt, 1e-9 * kt);
