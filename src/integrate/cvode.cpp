@@ -1040,6 +1040,7 @@ struct CvodeIntegrator::Impl {
         stats.elastic_energy += 0.5 * tangential(c, g, N, Ndot, z.data()).force.squaredNorm() / c.law->tangential.k0;
       if (g.alpha / c.d_min > stats.max_overlap_ratio) {
         stats.max_overlap_ratio = g.alpha / c.d_min;
+      stats.overlap[c.kind].add(g.alpha / c.d_min, c.i, c.j);
         stats.max_overlap_particle = c.i;
       }
     }

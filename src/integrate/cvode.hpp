@@ -55,8 +55,12 @@
 // origin): there m_i = s_i. Scales: length L = 1e-3 × the smallest diameter (the overlap scale),
 // velocity V = L·√(K1/m*) (the impact speed that gives an overlap L), angular velocity V/R_min,
 // force K1·L. So atol is dimensionless (a fraction of the natural scales), and positions, hence
-// overlaps, are accurate to (rtol + atol)·L whatever their distance from the origin.
+// overlaps, are accurate to (rtol + atol)·L whatever their distance from the origin, down to their
+// round-off: the position weight is 1/((rtol + atol)·L + 16·u·|x_i|), u = DBL_EPSILON, so that a
+// scene far from the origin never asks for less than a few ulp of its coordinates (CVODE's
+// too-much-accuracy test u·‖y‖_WRMS ≤ 1 then holds for positions by a factor 16).
 #pragma once
+#include <cfloat>
 #include <memory>
 #include <string>
 #include <vector>
@@ -67,6 +71,11 @@
 namespace sievedem {
 
 enum class Multistep { adams, bdf };
+
+// The tightest rtol and atol CVODE can deliver: 100·u (the scene reader's lower bound; scene.cpp).
+constexpr double kCvodeMinTolerance = 100 * DBL_EPSILON;
+// The position weight's round-off term, in units of u·|x_i| (above).
+constexpr double kPositionRoundoffUlps = 16;
 
 struct CvodeSettings {
   Multistep method = Multistep::adams;  // adams: fixed-point iteration; bdf: Newton + dense LU

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "geometry/neighbor_list.hpp"
+#include "integrate/cvode.hpp"
 #include "io/scene_keys.hpp"
 #include "theory/vibration.hpp"
 
@@ -710,8 +711,13 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     } else {
       ig.method = t.choice<CvodeMethod>("method", {{"adams", CvodeMethod::adams}, {"bdf", CvodeMethod::bdf}},
                                         CvodeMethod::adams);
-      ig.rtol = t.number("rtol", between(1e-14, 1e-1, "1"), 1e-6);
-      ig.atol = t.number("atol", between(1e-20, 1, "dimensionless: a fraction of the natural scales L = 1e-3 d_min, V = L sqrt(K1/m*), V/R, K1 L", true), 1e-9);
+      // What CVODE can deliver: it stops with CV_TOO_MUCH_ACC where u·‖y‖_WRMS > 1 (cvode.c, u =
+      // DBL_EPSILON; ‖y‖ ≤ 1/rtol for the relative part), and its local error test sees the round-off
+      // of the Nordsieck differences, several u·|y|: DASSL's accuracy test (100·u·‖y‖ ≤ 1) keeps
+      // the factor 100 for that. So rtol ≥ 100·u. atol scales the absolute part to the natural
+      // scales of each component, whose own round-off is u·scale: the same floor.
+      ig.rtol = t.number("rtol", between(kCvodeMinTolerance, 1e-1, "1; below 100*DBL_EPSILON CVODE cannot deliver it (CV_TOO_MUCH_ACC)"), 1e-6);
+      ig.atol = t.number("atol", between(kCvodeMinTolerance, 1, "dimensionless: a fraction of the natural scales L = 1e-3 d_min, V = L sqrt(K1/m*), V/R, K1 L; below 100*DBL_EPSILON CVODE cannot deliver it"), 1e-9);
       ig.max_step = t.number("max_step", nonnegative("s"), 0.0);
       ig.events = t.boolean("events", true);
       t.finish(keys::integrator_cvode);

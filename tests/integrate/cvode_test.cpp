@@ -277,6 +277,29 @@ TEST(Cvode, SundialsFailuresNameTheCallAndFlag) {
   }
 }
 
+TEST(Cvode, TheTightestAcceptedToleranceRunsFarFromTheOrigin) {
+  // Issue 14 item 3: at the reader's floor rtol = atol = 100·DBL_EPSILON the absolute position
+  // tolerance (rtol + atol)·L is 4.4e-19 m, below one ulp (1.4e-17 m) of a coordinate 0.1 m from
+  // the origin, and CVODE stopped at t = 0 with CV_TOO_MUCH_ACC (u·‖y‖_WRMS = 50 > 1). With the
+  // round-off term 16·u·|x| in the weight it must run the head-on impact through.
+  std::string text = head_on(0.9, kD, kD, cvode_table("adams", kCvodeMinTolerance));
+  // Shift both spheres by +0.1 m in x (the text has "position = [x, 0, 0]").
+  std::size_t pos = 0;
+  while ((pos = text.find("position = [", pos)) != std::string::npos) {
+    pos += std::string("position = [").size();
+    const std::size_t comma = text.find(',', pos);
+    const double x = std::stod(text.substr(pos, comma - pos)) + 0.1;
+    text.replace(pos, comma - pos, fmt::format("{:.17g}", x));
+  }
+  Simulation sim(parse_scene(text, "far.toml"));
+  EXPECT_EQ(cvode_of(sim).settings().rtol, kCvodeMinTolerance);
+  ASSERT_NO_THROW(sim.run_until(4e-4, 0.0, nullptr));
+  const auto v = sim.state().vel();
+  // e = 0.9 exactly for Walton's law; CVODE at this rtol resolves it far below 1e-6 (its error at
+  // rtol = 1e-9 is below 5e-8, verification/cvode/README.md).
+  EXPECT_NEAR(v(0, 1) - v(0, 0), 0.9, 1e-6);
+}
+
 TEST(Cvode, RefusesLawsWithoutRoots) {
   const std::string text = fmt::format(
       "[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\ngamma_n = 100.0\nnormal_model = \"hooke\"\n"
