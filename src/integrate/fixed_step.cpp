@@ -93,6 +93,23 @@ double thesis_steps_per_collision(double dt, double e, double d, double rho, dou
   return M_PI * e / dt * std::sqrt(M_PI * d * d * d * rho / (12.0 * k1));
 }
 
+double walton_restitution_error(double e, double n) {
+  const double w1dt = M_PI * (1.0 + e) / (2.0 * n);
+  const double de = w1dt * w1dt / (2.0 * e) * ((1.0 - e * e) / 4.0 + M_PI * M_PI * (1.0 + e) * (1.0 + e) / (96.0 * e * n));
+  return de / e;
+}
+
+double walton_min_steps(double e, double rel) {
+  // Bisection on log n: the error falls as 1/n² (1/n³ at e = 1), so [1e-3, 1e8] brackets any
+  // e in (0, 1] and rel ≥ 1e-12; 200 halvings leave the bracket at one ulp.
+  double lo = 1e-3, hi = 1e8;
+  for (int k = 0; k < 200 && hi > std::nextafter(lo, hi); ++k) {
+    const double mid = std::sqrt(lo * hi);
+    (walton_restitution_error(e, mid) > rel ? lo : hi) = mid;
+  }
+  return hi;
+}
+
 StabilityBound stability_bound(const Model& m, const Particles& p) {
   StabilityBound b;
   if (p.size() == 0) return b;

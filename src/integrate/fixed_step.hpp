@@ -59,6 +59,18 @@ double walton_contact_time(double k1, double k2, double reduced_mass);
 // steps per collision than there are (72 instead of 76 for the thesis's own numbers).
 double thesis_steps_per_collision(double dt, double e, double d, double rho, double k1);
 
+// Predicted relative restitution error |Δe|/e of either fixed-step scheme (one leapfrog map on a
+// velocity-independent force) on Walton's partially latching law with n = t_c/dt steps per contact,
+// from the exact discrete energy identity of verification/two_sphere (its README and header):
+//   |Δe| ≤ (ω1dt)²/(2e)·[(1 − e²)/4 + π²(1+e)²/(96 e n)],   ω1dt = π(1+e)/(2n)
+// (e = 1: π⁴/(48n³)), worst over the phase at which the contact starts. Leading order in 1/n; it
+// stays above the measured error down to n = 3 (tests/integrate/fixed_step_test.cpp).
+double walton_restitution_error(double e, double n);
+// The smallest n at which walton_restitution_error(e, n) ≤ rel (it decreases with n).
+double walton_min_steps(double e, double rel);
+// A fixed step is refused where the predicted restitution error exceeds this (10 %).
+constexpr double kMaxRestitutionError = 0.1;
+
 // Largest stable fixed step for the stiffest isolated contact of the model: 2/ω_max.
 struct StabilityBound {
   double dt_max = 0;   // s

@@ -853,15 +853,44 @@ void resolve_time_step(Scene& sc) {
                          "\", whose contact time " +
                          (law.normal_model == NormalModel::hertz ? "depends on the impact speed" : "is infinite (overdamped)"),
                      "integrator.dt (s)");
+  // The key the user gave: dt alone, n alone (dt still 0), or both resolved by an earlier call.
+  const char* step_key = ig.steps_per_collision <= 0 ? "integrator.dt"
+                         : ig.dt <= 0                ? "integrator.steps_per_collision"
+                                                     : "integrator.steps_per_collision / integrator.dt";
   if (ig.dt > 0) ig.steps_per_collision = ig.contact_time / ig.dt;
   else ig.dt = ig.contact_time / ig.steps_per_collision;
   const StabilityBound b = stability_bound(sc.model, p);
   if (ig.dt >= b.dt_max)
-    throw SceneError(sc.path, 0, ig.steps_per_collision > 0 ? "integrator.dt / integrator.steps_per_collision" : "integrator.dt",
-                     "dt = " + std::to_string(ig.dt) + " s (n = " + std::to_string(ig.steps_per_collision) +
-                         ") is beyond the stability bound of the " + b.which,
-                     "dt < 2/omega = " + std::to_string(b.dt_max) + " s, i.e. n > " +
-                         std::to_string(ig.contact_time / b.dt_max));
+    throw SceneError(sc.path, 0, step_key,
+                     fmt::format("dt = {:g} s (n = {:g}) is beyond the stability bound of the {}", ig.dt,
+                                 ig.steps_per_collision, b.which),
+                     fmt::format("dt < 2/omega = {:g} s, i.e. n > {:g}", b.dt_max, ig.contact_time / b.dt_max));
+  // Accuracy: the restitution error of the step on Walton's law (fixed_step.hpp's bound, second
+  // order in dt) for each contact the lightest sphere can make, as stability_bound() visits them:
+  // sphere–sphere (m* = m/2), sphere–wall and sphere–bump (m* = m). Refused where the predicted
+  // |Δe|/e exceeds kMaxRestitutionError. Only the partially latching law: the thesis reset is first
+  // order and its e is not √(K1/K2) (verification/two_sphere).
+  const double mass = p.mass[k];
+  const int ma = p.material[k];
+  auto accurate = [&](const ContactLaw& l, double m_eff, const char* what) {
+    if (l.normal_model != NormalModel::walton) return;
+    const double e = std::sqrt(l.normal.k1 / l.normal.k2);
+    const double tc = contact_duration(l, m_eff), n = tc / ig.dt;
+    const double err = walton_restitution_error(e, n);
+    if (err <= kMaxRestitutionError) return;
+    const double n_min = walton_min_steps(e, kMaxRestitutionError);
+    throw SceneError(sc.path, 0, step_key,
+                     fmt::format("dt = {:g} s resolves the {} contact (e = {:g}, t_c = {:g} s) in n = {:g} steps: "
+                                 "predicted restitution error {:.3g} % (|de|/e <= (w1 dt)^2/(2e^2) [(1 - e^2)/4 + "
+                                 "pi^2 (1+e)^2/(96 e n)], w1 dt = pi (1+e)/(2n))",
+                                 ig.dt, what, e, tc, n, 100 * err),
+                     fmt::format("n >= {:.4g} steps for this contact, i.e. dt <= {:g} s (restitution error <= {:g} %)",
+                                 n_min, tc / n_min, 100 * kMaxRestitutionError));
+  };
+  for (std::size_t b2 = 0; b2 < sc.model.materials.size(); ++b2)
+    accurate(sc.model.law(ma, static_cast<int>(b2)), 0.5 * mass, "sphere-sphere");
+  for (const auto& w : sc.model.walls) accurate(sc.model.law(ma, w.material), mass, "sphere-wall");
+  if (sc.model.sieve) accurate(sc.model.law(ma, sc.model.sieve->material), mass, "sphere-bump");
   // A fixed step outputs and checkpoints at step ends: an interval shorter than a step means every step.
   const std::pair<const char*, double> intervals[] = {{"output.interval", sc.output.interval},
                                                       {"output.checkpoint_interval", sc.output.checkpoint_interval},

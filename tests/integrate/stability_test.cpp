@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <tuple>
 
@@ -103,7 +104,17 @@ TEST_P(Extremes, FixedStepsInsideTheBoundRunOrAreStoppedByTheWatchdog) {
     for (const char* scheme : {"symplectic_euler", "velocity_verlet"}) {
       const std::string text =
           c.body + fmt::format("[integrator]\nscheme = \"{}\"\nsteps_per_collision = {}\n", scheme, n) + run_table(c.duration);
-      Simulation sim(parse_scene(text, "x"));
+      std::optional<Scene> scene;
+      try {
+        scene = parse_scene(text, "x");
+      } catch (const SceneError& e) {
+        // Stable but refused for accuracy (fixed_step.hpp's restitution bound, 10 %): near the
+        // stability bound only, never at n = 1e4.
+        EXPECT_NE(std::string(e.what()).find("predicted restitution error"), std::string::npos) << e.what();
+        EXPECT_LT(n, 1e4) << name_of(x());
+        continue;
+      }
+      Simulation sim(*scene);
       try {
         sim.run_until(c.duration, 0.0, nullptr);
       } catch (const NumericalFault& f) {

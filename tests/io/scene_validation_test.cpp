@@ -319,11 +319,20 @@ const std::vector<Case>& cases() {
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "scheme", "\"euler\"", "integrator.scheme", "\"symplectic_euler\" | \"velocity_verlet\""},
       {"particles", "integrator_fixed", Kind::type, "[integrator]", "steps_per_collision", "\"many\"", "integrator.steps_per_collision", kNotNumber},
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "steps_per_collision", "0.5", "integrator.steps_per_collision", "1 <= value <= 1e+08"},
-      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "1.5", "integrator.dt / integrator.steps_per_collision", "stability bound", {}, nullptr, 0},
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "1.5", "integrator.steps_per_collision", "stability bound", {}, nullptr, 0},
+      // Accuracy (issue 14 item 3): e = 1 at n = 2 ran to e = 1.216 (energy +48 %); the bound predicts
+      // π⁴/(48·2³) = 25.4 % and allows n ≥ (π⁴/4.8)^(1/3) = 2.728 (friction 0: the K0 spring's own
+      // stability bound would refuse n = 2 first).
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "2", "integrator.steps_per_collision", "predicted restitution error 25.4 %", {{"[[material]]", "restitution", "1.0"}, {"[[material]]", "friction", "0.0"}}, nullptr, 0},
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "2", "integrator.steps_per_collision", "n >= 2.728 steps", {{"[[material]]", "restitution", "1.0"}, {"[[material]]", "friction", "0.0"}}, nullptr, 0},
+      // e = 0.9, dt = 4.4e-5 s: n = 3.05 sphere-sphere steps, 11 % predicted; stable (n > 2.45).
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "4.4e-05", "integrator.dt", "sphere-sphere contact (e = 0.9", {{"[integrator]", "steps_per_collision", nullptr}}, nullptr, 0},
+      // Every dt in {:g}: a stiff material's step used to read "dt = 0.000000 s".
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "1e-06", "integrator.dt", "dt = 1e-06 s (n = ", {{"[integrator]", "steps_per_collision", nullptr}, {"[[material]]", "stiffness", "1e12"}}, nullptr, 0},
       {"particles", "integrator_fixed", Kind::type, "[integrator]", "dt", "\"small\"", "integrator.dt", kNotNumber, {{"[integrator]", "steps_per_collision", nullptr}}},
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "dt", "0.0", "integrator.dt", "0 < value <= 1 (s)", {{"[integrator]", "steps_per_collision", nullptr}}},
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "dt", "2.0", "integrator.dt", "0 < value <= 1 (s)", {{"[integrator]", "steps_per_collision", nullptr}}},
-      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "1e-3", "integrator.dt / integrator.steps_per_collision", "stability bound", {{"[integrator]", "steps_per_collision", nullptr}}, nullptr, 0},
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "1e-3", "integrator.dt", "stability bound", {{"[integrator]", "steps_per_collision", nullptr}}, nullptr, 0},
       {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "1e-6", "integrator.dt", "not both"},
       {"particles", "integrator_fixed", Kind::unknown, "[integrator]", "step_per_collision", "50", "integrator.step_per_collision", "did you mean 'steps_per_collision'", {{"[integrator]", "steps_per_collision", nullptr}}},
       {"particles", "integrator_fixed", Kind::unknown, "[integrator]", "rtol", "1e-6", "integrator.rtol", "unknown key"},
@@ -412,7 +421,7 @@ const std::vector<Case>& cases() {
       {"sieve", "pour", Kind::type, "[pour]", "growth_time", "\"fast\"", "pour.growth_time", kNotNumber},
       {"sieve", "pour", Kind::range, "[pour]", "growth_time", "-0.01", "pour.growth_time", "0 <= value (s)"},
       {"sieve", "pour", Kind::unknown, "[pour]", "cout", "20", "pour.cout", "did you mean 'count'", {{"[pour]", "count", nullptr}}},
-      {"sieve", "pour", Kind::consistency, "[integrator]", "steps_per_collision", "1.2", "integrator.dt / integrator.steps_per_collision", "stability bound", {}, nullptr, 0},
+      {"sieve", "pour", Kind::consistency, "[integrator]", "steps_per_collision", "1.2", "integrator.steps_per_collision", "stability bound", {}, nullptr, 0},
 
       // [output]
       {"particles", "output", Kind::type, "[output]", "interval", "\"often\"", "output.interval", kNotNumber},
