@@ -72,7 +72,7 @@ struct CvodeIntegrator::Impl {
     uint64_t key;            // tagged key
     const ContactLaw* law;
     double contact_time;     // s, Walton t_c of this pair
-    double d_min;            // m, smaller diameter (watchdog ratio)
+    double d_min;            // m, the flowing sphere's diameter, the smaller of a pair's (watchdog)
     NormalBranch branch = NormalBranch::separated;
     double alpha_max = 0.0;  // m (on the loading branch α_max = α)
     bool sliding = false;
@@ -333,8 +333,10 @@ struct CvodeIntegrator::Impl {
   // ---- error weights (cvode.hpp) ----
   void weights(const double* zz, double* w) const {
     const int n3 = 3 * n;
-    const double wx = 1.0 / ((set.rtol + set.atol) * length_scale);
-    for (int k = 0; k < n3; ++k) w[k] = wx;
+    // (rtol + atol)·L plus the round-off of the coordinate itself (cvode.hpp): at rtol = 1e-13 and
+    // L = 8e-6 m the first term alone is 8e-19 m, one ulp of a coordinate of 0.006 m.
+    const double ax = (set.rtol + set.atol) * length_scale, ru = kPositionRoundoffUlps * DBL_EPSILON;
+    for (int k = 0; k < n3; ++k) w[k] = 1.0 / (ax + ru * std::abs(zz[k]));
     for (int k = n3; k < 2 * n3; ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * velocity_scale);
     for (int k = 2 * n3; k < 3 * n3; ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * omega_scale);
     for (int k = 3 * n3; k < len(); ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * force_scale);
@@ -519,7 +521,7 @@ struct CvodeIntegrator::Impl {
     } else if (kind == ContactEvent::bump) {
       c.law = &m.law(p.material[i], m.sieve->material);
       mstar = p.mass[i];
-      dmin = std::min(2 * p.radius[i], m.sieve->bump_diameter);
+      dmin = 2 * p.radius[i];  // the flowing sphere's diameter, not the bump's (dynamics.cpp)
     } else {
       c.law = &m.law(p.material[i], m.walls[j].material);
       mstar = p.mass[i];
@@ -1038,9 +1040,9 @@ struct CvodeIntegrator::Impl {
       if (N > 0.0) stats.elastic_energy += 0.5 * N * N / c.law->normal.k2;
       if (tangential_active(c, N) && c.law->tangential.k0 > 0.0)
         stats.elastic_energy += 0.5 * tangential(c, g, N, Ndot, z.data()).force.squaredNorm() / c.law->tangential.k0;
+      stats.overlap[c.kind].add(g.alpha / c.d_min, c.i, c.j);
       if (g.alpha / c.d_min > stats.max_overlap_ratio) {
         stats.max_overlap_ratio = g.alpha / c.d_min;
-      stats.overlap[c.kind].add(g.alpha / c.d_min, c.i, c.j);
         stats.max_overlap_particle = c.i;
       }
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #if defined(SIEVEDEM_HAVE_OPENMP)
@@ -268,6 +269,30 @@ bool Dynamics::maintain_neighbors(State& s, double t, double dt) {
   return rebuild;
 }
 
+// r's sign, exponent and top two mantissa bits, as one integer: monotone in r ≥ 0 (IEEE 754),
+// one step per quarter of an octave.
+namespace {
+constexpr uint64_t kQuarterShift = 50;                                  // 52 mantissa bits − 2
+constexpr uint64_t kLowestQuarter = uint64_t(1023 - 26) << 2;           // 2^-26
+}  // namespace
+
+int OverlapKindStats::bin(double r) {
+  if (!(r >= 0x1p-26)) return 0;
+  uint64_t bits;
+  std::memcpy(&bits, &r, sizeof bits);
+  const uint64_t q = (bits >> kQuarterShift) - kLowestQuarter;
+  return static_cast<int>(std::min<uint64_t>(q + 1, kBins - 1));
+}
+
+double OverlapKindStats::upper_edge(int b) {
+  if (b <= 0) return 0x1p-26;
+  if (b >= kBins - 1) return HUGE_VAL;
+  const uint64_t bits = (kLowestQuarter + static_cast<uint64_t>(b)) << kQuarterShift;
+  double r;
+  std::memcpy(&r, &bits, sizeof r);
+  return r;
+}
+
 void Dynamics::evaluate(double t, double t_mid, double dt_inc, const State& s, Forces& out,
                         EvaluationStats* stats) {
   const std::vector<ContactLaw>& laws = model_.laws;
@@ -326,20 +351,19 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
     wall_velocity_[wi] = model_.walls[wi].motion.velocity(t_mid);
   }
 
-  auto note = [&](ThreadStats& st, int phase, const ContactResult& r, double alpha, double dmin, ContactEvent ev) {
+  auto note = [&](ThreadStats& st, int phase, const ContactResult& r, double alpha, double d, ContactEvent ev) {
     if (r.started) st.started[phase].push_back(ev);
     ++st.contacts;
     st.elastic_energy += r.elastic_energy;
-    if (alpha / dmin > st.max_overlap_ratio) {
-      st.max_overlap_ratio = alpha / dmin;
-      st.max_overlap_particle = ev.i;
-    }
+    st.overlap[phase].add(alpha / d, ev.i, ev.j);
   };
 
   auto body = [&](int tid) {
     ThreadStats& st = thread_stats_[tid];
     for (auto& e : st.started) e.clear();
-    st.elastic_energy = 0.0, st.contacts = 0, st.max_overlap_ratio = 0.0, st.max_overlap_particle = -1;
+    st.elastic_energy = 0.0, st.contacts = 0;
+    if (want)
+      for (auto& o : st.overlap) o.clear();
     const int i0 = static_cast<int>(int64_t(n) * tid / T), i1 = static_cast<int>(int64_t(n) * (tid + 1) / T);
     std::fill(F + 3 * i0, F + 3 * i1, 0.0);
     std::fill(Tq + 3 * i0, Tq + 3 * i1, 0.0);
@@ -457,7 +481,9 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
         const ContactResult r = L.eval(law, g, h);
         add3(F, i, r.force);
         if (rot) add3(Tq, i, R[i] * cross(g.n, r.tangential));
-        if (want) note(st, 1, r, g.overlap, 2 * std::min(R[i], rb), {ContactEvent::bump, i, b});
+        // The flowing sphere's diameter: the watchdog's limit is a fraction of the bed's spheres,
+        // not of the 3.34 mm bumps (issue 14).
+        if (want) note(st, 1, r, g.overlap, 2 * R[i], {ContactEvent::bump, i, b});
       }
       if (T > 1 && (nw > 0 || model_.gravity)) barrier();
     }
@@ -517,15 +543,20 @@ void Dynamics::evaluate_with(const Law& L, double t, double t_mid, double dt_inc
     stats->contacts = 0;
     stats->max_overlap_ratio = 0.0;
     stats->max_overlap_particle = -1;
+    for (auto& o : stats->overlap) o.clear();
     for (int tid = 0; tid < T; ++tid) {
       const ThreadStats& st = thread_stats_[tid];
       stats->elastic_energy += st.elastic_energy;
       stats->contacts += st.contacts;
-      if (st.max_overlap_ratio > stats->max_overlap_ratio) {
-        stats->max_overlap_ratio = st.max_overlap_ratio;
-        stats->max_overlap_particle = st.max_overlap_particle;
+      for (int kind = 0; kind < 3; ++kind) {
+        const OverlapKindStats& a = st.overlap[kind];
+        OverlapKindStats& o = stats->overlap[kind];
+        if (a.max_ratio > o.max_ratio) o.max_ratio = a.max_ratio, o.particle = a.particle, o.partner = a.partner;
+        for (int b = 0; b < OverlapKindStats::kBins; ++b) o.histogram[b] += a.histogram[b];
       }
     }
+    for (const auto& o : stats->overlap)
+      if (o.max_ratio > stats->max_overlap_ratio) stats->max_overlap_ratio = o.max_ratio, stats->max_overlap_particle = o.particle;
   }
 }
 

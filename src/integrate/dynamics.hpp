@@ -30,12 +30,33 @@ struct Forces {
   std::vector<double> torque;  // N m, 3 per particle
 };
 
+// Overlap ratios r = α/d of one contact kind at one evaluation, d the flowing sphere's diameter
+// (sphere–sphere: the smaller of the two; a bump or wall is no sphere of the bed, so its own size
+// does not enter). The histogram has fixed bins four to an octave, read from the bits of r (no
+// log, no allocation): bin 0 holds r < 2^-26 (1.5e-8), bin b ≥ 1 holds [2^(e), 2^(e) + (q+1)/4·2^e)
+// pieces of the octaves 2^-26 .. 2^1, the last bin also everything above.
+struct OverlapKindStats {
+  static constexpr int kBins = 4 * 27 + 1;
+  double max_ratio = 0.0;  // largest α/d
+  int particle = -1;       // its sphere (index)
+  int partner = -1;        // its partner: sphere index, bump index or wall index
+  uint32_t histogram[kBins] = {};
+  static int bin(double r);
+  static double upper_edge(int b);  // largest r of bin b (its exclusive upper edge)
+  void add(double r, int i, int j) {
+    ++histogram[bin(r)];
+    if (r > max_ratio) max_ratio = r, particle = i, partner = j;
+  }
+  void clear() { *this = OverlapKindStats{}; }
+};
+
 struct EvaluationStats {
   std::vector<ContactEvent> started;  // contacts that began at this evaluation
   double elastic_energy = 0.0;        // J, springs of all contacts
   int contacts = 0;                   // touching now
-  double max_overlap_ratio = 0.0;     // largest α / (smaller diameter)
+  double max_overlap_ratio = 0.0;     // largest α / d over the kinds (OverlapKindStats' d)
   int max_overlap_particle = -1;
+  OverlapKindStats overlap[3];        // by ContactEvent::Kind: pair, bump, wall
 };
 
 class Dynamics {
@@ -122,8 +143,7 @@ class Dynamics {
     std::vector<ContactEvent> started[3];  // pairs, bumps, walls
     double elastic_energy = 0.0;
     int contacts = 0;
-    double max_overlap_ratio = 0.0;
-    int max_overlap_particle = -1;
+    OverlapKindStats overlap[3];
   };
   struct ContactSlots {
     std::vector<int32_t> slot_j;           // per pair: −1 = the thread owns the second particle

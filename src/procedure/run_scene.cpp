@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -42,8 +43,7 @@ double floor_area(const Scene& sc) {
 void write_summary(const std::string& dir, const Simulation& sim, const std::string& procedure, double holdup0,
                    double holdup1, bool interrupted) {
   const auto& c = sim.integrator().counters();
-  write_summary_json(dir + "/summary.json",
-                     {{"procedure", json_string(procedure)},
+  std::vector<std::pair<std::string, JsonValue>> fields = {{"procedure", json_string(procedure)},
                       {"integrator", json_string(sim.scene().integrator.kind == IntegratorKind::fixed ? "fixed" : "cvode")},
                       {"scheme", json_string(sim.integrator().name())},
                       {"steps", json_number(c.steps)},
@@ -63,8 +63,22 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
                       {"particles", json_number(sim.state().size())},
                       {"mass_holdup_start", json_number(holdup0)},
                       {"mass_holdup_end", json_number(holdup1)},
-                      {"interrupted", json_string(interrupted ? "yes" : "no")},
-                      {"units", json_string("seconds s, dt s, contact_time s; mass hold-up dimensionless")}});
+                      {"interrupted", json_string(interrupted ? "yes" : "no")}};
+  // Overlaps per contact kind over this process's steps (Simulation::overlap_summary): the largest,
+  // the 99th percentile over contact-steps (upper edge of its quarter-octave bin) and the time with
+  // any contact deeper than 1 % of the sphere diameter.
+  for (int kind = 0; kind < 3; ++kind) {
+    std::string name = contact_kind_name(kind);
+    std::replace(name.begin(), name.end(), '-', '_');
+    const OverlapSummary& o = sim.overlap_summary(kind);
+    fields.push_back({"overlap_max_" + name, json_number(o.max_ratio)});
+    fields.push_back({"overlap_p99_" + name, json_number(o.quantile(0.99))});
+    fields.push_back({"overlap_time_above_1pct_" + name, json_number(o.time_above)});
+  }
+  fields.push_back({"units", json_string("seconds s, dt s, contact_time s; mass hold-up dimensionless; overlap_max_*, "
+                                         "overlap_p99_* fractions of the sphere diameter (sphere_sphere: the smaller "
+                                         "of the pair), overlap_time_above_1pct_* s")});
+  write_summary_json(dir + "/summary.json", fields);
 }
 
 std::string holdup_table(const std::vector<SeriesRow>& rows) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "integrate/make_integrator.hpp"
@@ -26,6 +27,87 @@ Simulation::Simulation(const Scene& scene) : scene_(scene), state_(scene.state) 
 }
 
 Simulation::~Simulation() = default;
+
+const char* contact_kind_name(int kind) {
+  return kind == ContactEvent::pair ? "sphere-sphere" : kind == ContactEvent::bump ? "sphere-bump" : "sphere-wall";
+}
+
+uint64_t OverlapSummary::samples() const {
+  uint64_t n = 0;
+  for (uint64_t c : histogram) n += c;
+  return n;
+}
+
+double OverlapSummary::quantile(double q) const {
+  const uint64_t n = samples();
+  if (n == 0) return 0.0;
+  // The smallest bin whose cumulative count reaches ⌈q·n⌉ contact-steps.
+  const double need = std::ceil(q * static_cast<double>(n));
+  uint64_t run = 0;
+  for (int b = 0; b < OverlapKindStats::kBins; ++b) {
+    run += histogram[b];
+    if (static_cast<double>(run) >= need) return std::min(OverlapKindStats::upper_edge(b), max_ratio);
+  }
+  return max_ratio;
+}
+
+void OverlapSummary::add(const OverlapKindStats& s, double dt) {
+  for (int b = 0; b < OverlapKindStats::kBins; ++b) histogram[b] += s.histogram[b];
+  max_ratio = std::max(max_ratio, s.max_ratio);
+  if (s.max_ratio > kReportRatio) time_above += dt;
+}
+
+// What an overlap of alpha (m) between particle i and partner j of this kind compares with.
+// The impact overlap: a head-on impact at closing speed v on the loading spring K1 reaches
+// α_max = v·√(m*/K1) (a quarter period of ω1 = √(K1/m*)); v is the fastest approach the bed has
+// now (two times its fastest sphere for a pair, the fastest sphere plus the boundary's speed
+// amplitude for a bump or wall), a scale, not the speed of this contact's impact. The step:
+// n = t_c/dt with the pair's own t_c, against the accuracy bound the scene reader applies
+// (walton_restitution_error, fixed_step.hpp): within it, the step is not the cause.
+std::string Simulation::overlap_cause(int kind, int i, int j, double alpha) const {
+  const Particles& p = dyn_->particles();
+  const Model& m = scene_.model;
+  const bool pair = kind == ContactEvent::pair && j >= 0;
+  const int mat_j = pair ? p.material[j] : kind == ContactEvent::bump && m.sieve ? m.sieve->material
+                    : kind == ContactEvent::wall && j >= 0 && j < static_cast<int>(m.walls.size()) ? m.walls[j].material
+                                                                                                  : p.material[i];
+  const ContactLaw& law = m.law(p.material[i], mat_j);
+  const double mstar = pair ? p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]) : p.mass[i];
+  double vmax = 0;
+  for (std::size_t k = 0; k < state_.size(); ++k) vmax = std::max(vmax, state_.vel().col(k).norm());
+  double vb = 0;
+  if (kind == ContactEvent::bump && m.sieve) {
+    for (double a : m.sieve->motion.velocity_amplitude) vb += a * a;
+  } else if (kind == ContactEvent::wall && j >= 0 && j < static_cast<int>(m.walls.size())) {
+    for (double a : m.walls[j].motion.velocity_amplitude) vb += a * a;
+  }
+  const double v = pair ? 2 * vmax : vmax + std::sqrt(vb);
+  const double k1 = law.walton() ? law.normal.k1 : law.normal_model == NormalModel::hooke ? law.hooke.kn : 0.0;
+  std::string out;
+  if (k1 > 0 && v > 0) {
+    const double a_imp = v * std::sqrt(mstar / k1);
+    out += fmt::format("alpha is {:.3g} x the impact overlap v*sqrt(m*/K1) = {:.3g} m of the fastest approach in the bed now (v = {:.3g} m/s); ",
+                       alpha / a_imp, a_imp, v);
+  }
+  bool step_ok = true;
+  if (const auto* fs = dynamic_cast<const FixedStep*>(integrator_.get())) {
+    const double tc = contact_duration(law, mstar), n = tc / fs->dt();
+    if (law.normal_model == NormalModel::walton && tc > 0) {
+      const double err = walton_restitution_error(std::sqrt(law.normal.k1 / law.normal.k2), n);
+      step_ok = err <= kMaxRestitutionError;
+      out += fmt::format("dt = {:g} s resolves this contact in n = {:.3g} steps (predicted restitution error {:.2g} %, {} its {:g} % accuracy bound)",
+                         fs->dt(), n, 100 * err, step_ok ? "within" : "beyond", 100 * kMaxRestitutionError);
+    } else if (tc > 0) {
+      out += fmt::format("dt = {:g} s resolves this contact in n = {:.3g} steps", fs->dt(), n);
+    } else {
+      out += fmt::format("dt = {:g} s", fs->dt());
+    }
+  } else {
+    out += fmt::format("the step is adaptive ({}, rtol = {:g})", integrator_->name(), scene_.integrator.rtol);
+  }
+  if (!step_ok) return out + ": the time step is too large for this contact";
+  return out + ": not the time step; the spheres are too soft for this impact or load (raise the stiffness, or watchdog.max_overlap)";
+}
 
 void Simulation::fault(NumericalFault::Kind kind, const std::string& what, std::vector<int64_t> ids) const {
   auto snapshot = std::make_shared<FaultSnapshot>(FaultSnapshot{dyn_->particles(), state_});
@@ -62,12 +144,26 @@ void Simulation::check(const EvaluationStats& stats) {
                         p.id[i], y[k], t_, step),
             {p.id[i]});
     }
-  if (stats.max_overlap_ratio > watchdog_.max_overlap_ratio) {
-    const int i = stats.max_overlap_particle;
+  for (int kind = 0; kind < 3; ++kind) {
+    const OverlapKindStats& o = stats.overlap[kind];
+    if (!(o.max_ratio > watchdog_.max_overlap_ratio)) continue;
+    const int i = o.particle, j = o.partner;
+    const int64_t id = i >= 0 ? p.id[i] : -1;
+    std::vector<int64_t> ids{id};
+    std::string partner;
+    if (kind == ContactEvent::pair) {
+      partner = fmt::format("particle id {}", j >= 0 ? p.id[j] : -1);
+      if (j >= 0) ids.push_back(p.id[j]);
+    } else {
+      partner = fmt::format("{} {}", kind == ContactEvent::bump ? "sieve bump" : "wall", j);
+    }
+    const double d = i < 0 ? 0.0 : kind == ContactEvent::pair && j >= 0 ? 2 * std::min(p.radius[i], p.radius[j]) : 2 * p.radius[i];
     fault(NumericalFault::Kind::overlap,
-          fmt::format("overlap of particle id {} reached {:.3g} of its smaller diameter (limit {:.3g}) at t = {:.9g} s, step {}: the time step is too large or the spheres too soft",
-                      i >= 0 ? p.id[i] : -1, stats.max_overlap_ratio, watchdog_.max_overlap_ratio, t_, step),
-          {i >= 0 ? p.id[i] : -1});
+          fmt::format("overlap of particle id {} with {} ({} contact) reached {:.3g} of {} (alpha = {:.3g} m, limit {:.3g}) at t = {:.9g} s, step {}{}",
+                      id, partner, contact_kind_name(kind), o.max_ratio,
+                      kind == ContactEvent::pair ? "the smaller sphere diameter" : "the sphere's diameter", o.max_ratio * d,
+                      watchdog_.max_overlap_ratio, t_, step, i >= 0 ? ": " + overlap_cause(kind, i, j, o.max_ratio * d) : ""),
+          std::move(ids));
   }
   if (watchdog_.check_bounds)
     for (int k : bounded_axes_) {
@@ -127,7 +223,9 @@ void Simulation::run_until(double t_end, double interval, Observer* obs,
   long k = 0;
   while (t_ < t_end - 0.5 * integrator_->step_size()) {
     if (stop_ && stop_->load()) break;
+    const double t_before = t_;
     integrator_->advance(*dyn_, state_, t_, std::min(t_out, t_end), stats);
+    for (int kind = 0; kind < 3; ++kind) overlap_[kind].add(stats.overlap[kind], t_ - t_before);
     check(stats);
     if (obs) obs->on_step(*this, stats);  // before removals: stats hold this step's indices
     if (scene_.model.sieve) {

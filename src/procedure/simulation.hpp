@@ -41,7 +41,11 @@ class NumericalFault : public std::runtime_error {
 
 // What stops a run (checked after every step):
 // - a non-finite position, velocity or angular velocity;
-// - an overlap beyond max_overlap_ratio of the smaller diameter (dt too large or spheres too soft);
+// - an overlap beyond max_overlap_ratio of the flowing sphere's diameter (sphere–sphere: the smaller
+//   of the two; sphere–bump and sphere–wall: the sphere's, never the bump's); the message names the
+//   contact kind and partner and compares the overlap with the impact overlap v·√(m*/K1) of the
+//   fastest approach in the bed and the step with its accuracy bound (walton_restitution_error), so
+//   that a load on a soft spring is not blamed on the time step;
 // - a centre outside the box on an axis the box bounds and does not wrap (never the sieve's y axis,
 //   where passing through the mesh is the point), when check_bounds;
 // - total energy E = E_kin + E_rot + E_elastic − Σ m g·x rising more than max_energy_rise·E_scale above
@@ -55,10 +59,26 @@ class NumericalFault : public std::runtime_error {
 //   two-sphere scene at n = 3, 0.66 and 0.22; on the thesis bed at rest at n = 3, 0.016; an unstable
 //   step grows E geometrically and crosses it within a few steps. 0 turns the check off.
 struct WatchdogSettings {
-  double max_overlap_ratio = 0.1;  // overlap / smaller diameter beyond which a run stops
+  double max_overlap_ratio = 0.1;  // overlap / the sphere diameter (above) beyond which a run stops
   double max_energy_rise = 1.0;    // of E_scale; 0 = no energy check
   bool check_bounds = true;        // centres inside the box's bounded, non-periodic axes
 };
+
+// Overlap statistics of one contact kind over the steps run_until has made in this process (not
+// carried through a checkpoint): every contact at every step counts once in the histogram.
+struct OverlapSummary {
+  static constexpr double kReportRatio = 0.01;  // time_above counts steps with any α > 0.01·d
+  double max_ratio = 0.0;                       // largest α/d
+  uint64_t histogram[OverlapKindStats::kBins] = {};
+  double time_above = 0.0;                      // s
+  uint64_t samples() const;
+  // The upper edge of the bin holding the p-quantile of contact-steps (0 when there were none):
+  // an upper bound on the quantile, within one bin (a quarter octave, 19 %) of it.
+  double quantile(double p) const;
+  void add(const OverlapKindStats& s, double dt);
+};
+// "sphere-sphere", "sphere-bump", "sphere-wall" for ContactEvent::Kind.
+const char* contact_kind_name(int kind);
 
 class Simulation;
 
@@ -94,6 +114,7 @@ class Simulation {
   double dt() const { return integrator_->step_size(); }
   void set_time(double t) { t_ = t; }
   WatchdogSettings& watchdog() { return watchdog_; }
+  const OverlapSummary& overlap_summary(int kind) const { return overlap_[kind]; }
   // A flag (set by a signal handler) that makes run_until return after the current step.
   void set_stop_flag(const std::atomic<bool>* flag) { stop_ = flag; }
   bool stopped() const { return stop_ && stop_->load(); }
@@ -112,12 +133,14 @@ class Simulation {
  private:
   void check(const EvaluationStats& stats);
   [[noreturn]] void fault(NumericalFault::Kind kind, const std::string& what, std::vector<int64_t> ids) const;
+  std::string overlap_cause(int kind, int i, int j, double ratio) const;
   double energy(const EvaluationStats& stats, double* scale) const;
   Scene scene_;
   State state_;
   std::unique_ptr<Dynamics> dyn_;
   std::unique_ptr<TimeIntegrator> integrator_;
   WatchdogSettings watchdog_;
+  OverlapSummary overlap_[3];
   bool work_free_ = false;          // the energy check applies (see WatchdogSettings)
   std::vector<int> bounded_axes_;   // axes the box bounds without wrapping (not the sieve's y)
   bool energy_fresh_ = true;        // the next check starts a new energy baseline

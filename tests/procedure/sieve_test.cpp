@@ -4,12 +4,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "diagnose/sieve_monitor.hpp"
 #include "io/checkpoint.hpp"
 #include "io/hdf5_util.hpp"
 #include "procedure/checkpointing.hpp"
 #include "procedure/packing.hpp"
+#include "procedure/run_scene.hpp"
 #include "procedure/simulation.hpp"
 
 namespace sievedem {
@@ -110,6 +113,49 @@ TEST(Sieve, SnapshotsFallOnEveryMultipleOfTheirInterval) {
   io::Group g = io::open_group(f.get(), "snapshots", dir + "/run.h5");
   const auto names = io::link_names(g.get(), dir + "/run.h5");
   EXPECT_EQ(names.size(), 21u) << "t = 0, 0.0002, ..., 0.004 s";
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Sieve, SummaryHasOverlapStatisticsPerContactKindWithUnits) {
+  // A short shake of the thesis bed: summary.json carries, per kind, the largest overlap and its
+  // 99th percentile as fractions of the sphere diameter and the time above 1 % of it, in seconds.
+  // 0.02 s: the shaking mesh's smaller bumps meet the poured bed after a few ms.
+  const std::string dir = ::testing::TempDir() + "/summary_overlap_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Scene sc = load_scene(kScene, {"run.duration=0.02", "output.interval=0.001", "output.checkpoint_interval=0",
+                                 "output.snapshot_interval=0"});
+  RunOptions opt;
+  opt.output_dir = dir;
+  opt.shake_only = true;
+  opt.plot = false;
+  run_scene(sc, opt);
+  std::ifstream in(dir + "/summary.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string json = ss.str();
+  auto number = [&](const std::string& key) {
+    const std::size_t at = json.find("\"" + key + "\": ");
+    if (at == std::string::npos) {
+      ADD_FAILURE() << key << " not in\n" << json;
+      return std::nan("");
+    }
+    return std::stod(json.substr(at + key.size() + 4));
+  };
+  for (const std::string kind : {"sphere_sphere", "sphere_bump", "sphere_wall"}) {
+    const double mx = number("overlap_max_" + kind), p99 = number("overlap_p99_" + kind),
+                 above = number("overlap_time_above_1pct_" + kind);
+    EXPECT_GE(mx, 0.0) << kind;
+    EXPECT_LE(p99, mx) << kind;  // the bin edge is capped at the maximum
+    EXPECT_GE(above, 0.0) << kind;
+    EXPECT_LE(above, 0.02 * (1 + 1e-9)) << kind;
+  }
+  // The bed rests on the bumps and on itself: both kinds have contacts; there is no plane wall.
+  EXPECT_GT(number("overlap_max_sphere_bump"), 0.0);
+  EXPECT_GT(number("overlap_max_sphere_sphere"), 0.0);
+  EXPECT_EQ(number("overlap_max_sphere_wall"), 0.0);
+  EXPECT_NE(json.find("overlap_max_*, overlap_p99_* fractions of the sphere diameter"), std::string::npos) << json;
+  EXPECT_NE(json.find("overlap_time_above_1pct_* s"), std::string::npos) << json;
   std::filesystem::remove_all(dir);
 }
 

@@ -1,5 +1,6 @@
 // The numerical watchdog: each fault stops the run with a message naming the time, the step, the
 // particle and the value; the run loop writes the state it reached beside the last good checkpoint.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -82,17 +83,99 @@ TEST(Watchdog, OverlapBeyondTheFractionStops) {
   Simulation sim(parse_scene(two_spheres(15.0), "two.toml"));
   const NumericalFault f = run_to_fault(sim, 1e-3);
   EXPECT_EQ(f.kind, NumericalFault::Kind::overlap);
-  expect_names(f, {"overlap of particle id 0", "of its smaller diameter (limit 0.1)"});
+  expect_names(f, {"overlap of particle id 0 with particle id 1 (sphere-sphere contact)", "of the smaller sphere diameter",
+                   "limit 0.1)", "not the time step"});
+  EXPECT_EQ(f.ids, (std::vector<int64_t>{0, 1}));
   // At the default 0.5 m/s the same collision is far from the limit; a tighter limit catches it.
   Simulation slow(parse_scene(two_spheres(0.5), "two.toml"));
   EXPECT_NO_THROW(slow.run_until(3e-4, 0.0, nullptr));
   Simulation tight(parse_scene(two_spheres(0.5), "two.toml"));
   tight.watchdog().max_overlap_ratio = 0.001;
-  expect_names(run_to_fault(tight, 3e-4), {"(limit 0.001)"});
+  expect_names(run_to_fault(tight, 3e-4), {"limit 0.001)"});
   // The limit is a scene key: at 0.2 the 15 m/s impact (about 0.135 d deep) goes through.
   Simulation loose(parse_scene(two_spheres(15.0, "[watchdog]\nmax_overlap = 0.2\n"), "two.toml"));
   EXPECT_NO_THROW(loose.run_until(1e-3, 0.0, nullptr));
   EXPECT_EQ(loose.watchdog().max_overlap_ratio, 0.2);
+}
+
+// One sphere (d = 0.01 m, acrylic, no gravity) falling at v onto a sieve bump (diameter 3.34 mm,
+// the thesis's: pitch 0.01 m, aperture 0.0108 m) or onto a plane wall, 20 µm above contact.
+std::string onto(const std::string& target, double v, const std::string& extra = "") {
+  const double top = target == "bump" ? 0.005 + 0.5 * (std::sqrt(2.0) * 0.01 - 0.0108) : 0.005;
+  std::string s = fmt::format(
+      "[[material]]\nname = \"a\"\ndensity = 1200.0\nstiffness = 1.55e5\nrestitution = 0.9\n\n"
+      "[[particle]]\ndiameter = 0.01\nposition = [0.0, {:.17g}, 0.0]\nvelocity = [0.0, {}, 0.0]\n\n"
+      "[integrator]\nsteps_per_collision = 50\n\n[run]\nduration = 0.001\n",
+      top + 2e-5, -v);
+  if (target == "bump")
+    s += "[sieve]\nlattice = \"rectangular\"\npitch = 0.01\napertures = 4\naperture = 0.0108\nfloor_y = 0.0\n";
+  else
+    s += "[[wall]]\nkind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\n";
+  return s + extra;
+}
+
+// The impact overlap on the loading spring: α_max = v·√(m*/K1), m* = m against a bump or wall.
+double impact_overlap(double v, double d) { return v * std::sqrt(1200.0 * M_PI * d * d * d / 6.0 / 1.55e5); }
+
+TEST(Watchdog, OverlapLimitIsAFractionOfTheSphereDiameterAgainstBumpsAndWalls) {
+  // At 6 m/s the sphere presses 0.38 mm into a bump: 0.038 of its own diameter, but 0.115 of the
+  // bump's 3.34 mm, which stopped the run at the default limit 0.1 before (issue 14).
+  const double v = 6.0, d = 0.01, ratio = impact_overlap(v, d) / d;
+  for (const std::string target : {"bump", "wall"}) {
+    SCOPED_TRACE(target);
+    const int kind = target == "bump" ? ContactEvent::bump : ContactEvent::wall;
+    Simulation sim(parse_scene(onto(target, v), target + ".toml"));
+    EXPECT_NO_THROW(sim.run_until(3e-4, 0.0, nullptr));
+    // Leapfrog at n = 50 steps per contact misses the turning point by at most half a step:
+    // α_max(1 − cos(π·(1+e)/(2·50)/2)) ≈ 1.5e-3 relative; 1 % is ample.
+    EXPECT_NEAR(sim.overlap_summary(kind).max_ratio, ratio, 0.01 * ratio);
+    EXPECT_EQ(sim.overlap_summary(ContactEvent::pair).max_ratio, 0.0);
+    // A limit below the sphere's ratio stops it, naming the kind and the partner; at n = 50 the
+    // step is within its accuracy bound and the overlap is the impact's own (≈ 1×): not the step.
+    Simulation tight(parse_scene(onto(target, v, "[watchdog]\nmax_overlap = 0.03\n"), target + ".toml"));
+    const NumericalFault f = run_to_fault(tight, 3e-4);
+    EXPECT_EQ(f.kind, NumericalFault::Kind::overlap);
+    expect_names(f, {target == "bump" ? "with sieve bump 0 (sphere-bump contact)" : "with wall 0 (sphere-wall contact)",
+                     "of the sphere's diameter", "limit 0.03", "impact overlap v*sqrt(m*/K1)",
+                     "within its 10 % accuracy bound", "not the time step"});
+    EXPECT_EQ(f.ids, std::vector<int64_t>{0});
+  }
+}
+
+TEST(Watchdog, OverlapLimitIsAFractionOfTheSmallerSphereOfAPair) {
+  // Unequal spheres 0.01 and 0.02 m head on: the ratio is α over 0.01 m.
+  std::string s = two_spheres(1.0);
+  s.replace(s.rfind("diameter = 0.01"), std::string("diameter = 0.01").size(), "diameter = 0.02");
+  s.replace(s.rfind("position = [0.00501"), std::string("position = [0.00501").size(), "position = [0.01001");
+  Simulation sim(parse_scene(s, "two.toml"));
+  sim.run_until(6e-4, 0.0, nullptr);
+  const double m1 = 1200.0 * M_PI * 1e-6 / 6, m2 = 8 * m1, mstar = m1 * m2 / (m1 + m2);
+  const double ratio = 2.0 * std::sqrt(mstar / 1.55e5) / 0.01;  // closing at 2 m/s
+  EXPECT_NEAR(sim.overlap_summary(ContactEvent::pair).max_ratio, ratio, 0.01 * ratio);  // as above
+}
+
+TEST(Watchdog, OverlapHistogramQuantileBoundsTheSample) {
+  // Quarter-octave bins: the p-quantile reported is the upper edge of its bin, ≥ the true one and
+  // less than 2^(1/4)·(2^-2 steps) above; the bins are monotone in r.
+  for (double r : {1e-9, 1.5e-8, 3e-5, 0.00999, 0.01, 0.0101, 0.1, 0.5, 1.0, 1.9, 5.0}) {
+    const int b = OverlapKindStats::bin(r);
+    EXPECT_LT(r, OverlapKindStats::upper_edge(b)) << r;
+    if (b > 0) EXPECT_GE(r, OverlapKindStats::upper_edge(b - 1)) << r;
+    if (b > 0 && b < OverlapKindStats::kBins - 1) EXPECT_LE(OverlapKindStats::upper_edge(b), 1.25 * r) << r;
+  }
+  OverlapKindStats st;
+  for (int k = 1; k <= 1000; ++k) st.add(1e-3 * k / 1000.0, k, 0);  // uniform on (0, 1e-3]
+  OverlapSummary sum;
+  sum.add(st, 1.0);
+  EXPECT_EQ(sum.samples(), 1000u);
+  EXPECT_GE(sum.quantile(0.99), 0.99e-3);
+  EXPECT_LE(sum.quantile(0.99), 1e-3);  // capped at the maximum
+  EXPECT_GE(sum.quantile(0.5), 0.5e-3);
+  EXPECT_LE(sum.quantile(0.5), 0.5e-3 * 1.25);
+  EXPECT_EQ(sum.time_above, 0.0);  // nothing above 1 %
+  st.add(0.02, 0, 0);
+  sum.add(st, 0.5);
+  EXPECT_EQ(sum.time_above, 0.5);
 }
 
 TEST(Watchdog, EnergyGrowingWithoutWorkStops) {
@@ -122,6 +205,7 @@ TEST(Watchdog, EnergyGrowingWithoutWorkStops) {
 
 TEST(Watchdog, StableCollisionsAtCoarseStepsDoNotTripTheEnergyBound) {
   // Symplectic Euler's staggered energy swings by ≈ ω·dt·E within a contact: 0.66 E at n = 3.
+  // n = 3.2 is the coarsest step the reader accepts for e = 0.9 (restitution error 10 % at 3.14).
   for (const char* scheme : {"symplectic_euler", "velocity_verlet"})
     for (const char* n : {"3.2", "5", "25"}) {
       Simulation sim(parse_scene(two_spheres(0.5), "two.toml",
@@ -205,7 +289,6 @@ pitch = 0.02
 apertures = 3
 aperture = 0.018
 [box]
-  // n = 3.2 is the coarsest step the reader accepts for e = 0.9 (restitution error 10 % at 3.14).
 lo = [0.0, -0.001, 0.0]
 hi = [0.0, 0.1, 0.0]
 [[particle]]
