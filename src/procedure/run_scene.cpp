@@ -13,6 +13,7 @@
 #include "io/checkpoint.hpp"
 #include "io/text_output.hpp"
 #include "procedure/checkpointing.hpp"
+#include "procedure/compare.hpp"
 #include "procedure/pour.hpp"
 #include "procedure/simulation.hpp"
 
@@ -81,19 +82,33 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
   write_summary_json(dir + "/summary.json", fields);
 }
 
-std::string holdup_table(const std::vector<SeriesRow>& rows) {
+}  // namespace
+
+// Flow of a printed row: the remaining hold-up mass ρ_p·σ·A·m_t,remaining (kg; it only falls, one
+// sphere at a time, unlike the flickering m_t) fitted by least squares over the rows from the
+// previous printed row to this one, negated: kg/s leaving, over the whole printed interval rather
+// than the last output interval (compare.cpp's measured rate, same slope helper).
+std::string holdup_table(const std::vector<SeriesRow>& rows, double kg_per_holdup) {
   std::string t = fmt::format("{:>10} {:>9} {:>9} {:>12} {:>14} {:>9}\n", "t [s]", "m_t [1]", "N_on [1]", "m_t left [1]",
                               "flow [kg/s]", "p_w [1]");
   if (rows.empty()) return t;
+  std::vector<double> time(rows.size()), mass(rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) time[k] = rows[k].time, mass[k] = kg_per_holdup * rows[k].mass_holdup_remaining;
   const std::size_t every = std::max<std::size_t>(1, rows.size() / 20);
+  std::size_t last = 0;
   for (std::size_t k = 0; k < rows.size(); ++k)
     if (k % every == 0 || k + 1 == rows.size()) {
       const SeriesRow& r = rows[k];
-      t += fmt::format("{:10.4f} {:9.3f} {:9.0f} {:12.3f} {:14.4e} {:9.4f}\n", r.time, r.mass_holdup, r.particles_on_sieve,
-                       r.mass_holdup_remaining, r.mass_flow_rate, r.weight_passing);
+      const std::string flow = k > last && time[k] > time[last] ? fmt::format("{:14.4e}", 0.0 - lsq_slope(time, mass, last, k))  // 0 − x: no "-0"
+                                                                 : fmt::format("{:>14}", "-");
+      t += fmt::format("{:10.4f} {:9.3f} {:9.0f} {:12.3f} {} {:9.4f}\n", r.time, r.mass_holdup, r.particles_on_sieve,
+                       r.mass_holdup_remaining, flow, r.weight_passing);
+      last = k;
     }
   return t;
 }
+
+namespace {
 
 void write_long_term_profiles(const std::string& path, const SieveMonitor& mon, double sigma) {
   const ZoneProfiles& z = mon.profiles();
@@ -134,6 +149,14 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
   const double interval = sc.output.interval > 0 ? sc.output.interval : sc.duration / 100;
   const double ck = sc.output.checkpoint_interval;
   const double h0 = mon.rows().empty() ? mon.holdup(sim) : mon.rows().front().mass_holdup;
+  // kg per unit of m_t: ρ_p·σ·A, ρ_p the spheres' mean density (mass over volume; exact for one
+  // material, as in the thesis).
+  double mass = 0, volume = 0;
+  for (std::size_t i = 0; i < sim.state().size(); ++i) {
+    const double r = sim.dynamics().particles().radius[i];
+    mass += sim.dynamics().particles().mass[i], volume += 4.0 / 3.0 * M_PI * r * r * r;
+  }
+  const double kg_per_holdup = volume > 0 ? mass / volume * reference_diameter(sc) * floor_area(sc) : 0.0;
   if (mon.rows().empty()) {
     mon.on_output(sim);  // the t = 0 row
     mon.write_snapshot(sim);
@@ -165,7 +188,7 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
   rep.text += fmt::format("shake: {} steps of dt = {:.4g} s (n = {:.3g} steps per collision) to t = {:.4g} s in {:.1f} s wall ({:.3g} particle-steps/s)\n",
                           c.steps, sim.dt(), sc.integrator.steps_per_collision, sim.time(), sim.wall_seconds(),
                           sim.wall_seconds() > 0 ? double(c.steps) * sim.state().size() / sim.wall_seconds() : 0.0);
-  rep.text += "mass hold-up m_t(t):\n" + holdup_table(mon.rows());
+  rep.text += "mass hold-up m_t(t):\n" + holdup_table(mon.rows(), kg_per_holdup);
   rep.text += fmt::format("{} of {} particles passed the sieve\n", mon.passages().size(),
                           mon.passages().size() + sim.state().size());
   if (rep.interrupted) rep.text += fmt::format("interrupted: checkpoint written to {}/checkpoint.h5\n", dir);

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "io/scene.hpp"
 
@@ -30,6 +31,12 @@ struct RunReport {
 };
 
 RunReport run_scene(const Scene& scene, const RunOptions& options);
+
+// The printed hold-up table: every 20th of the rows and the last; its flow column (kg/s) is the
+// negated least-squares slope of the remaining hold-up mass kg_per_holdup·m_t,remaining over the
+// rows between printed rows (run_scene.cpp). kg_per_holdup = ρ_p·σ·A.
+struct SeriesRow;
+std::string holdup_table(const std::vector<SeriesRow>& rows, double kg_per_holdup);
 RunReport restart_run(const std::string& checkpoint, const RunOptions& options);
 
 }  // namespace sievedem
