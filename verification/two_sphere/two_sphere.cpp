@@ -185,7 +185,12 @@ RunResult collide(const PairGeometry& p, double e, NormalModel model, Scheme sch
   const double tc = walton_contact_time(kStiffness, k2, mstar);
   const double dt = tc / n;
   const double gap = kApproachSpeed * (kWholeSteps + phi) * dt;
-  const Scene scene = parse_scene(scene_text(p, e, model, scheme, dt, gap), "two_sphere");
+  // The scene reader refuses steps whose predicted restitution error exceeds 10 % (fixed_step.hpp,
+  // this driver's own bound); measuring that error is the point here, so the scene is read at a
+  // step it accepts and run at the one under study.
+  Scene scene = parse_scene(scene_text(p, e, model, scheme, std::min(dt, tc / 100), gap), "two_sphere");
+  scene.integrator.dt = dt;
+  scene.integrator.steps_per_collision = scene.integrator.contact_time / dt;
   Simulation sim(scene);
   const Particles& P = sim.dynamics().particles();
   const double mstar_lib = P.mass[0] * P.mass[1] / (P.mass[0] + P.mass[1]);
