@@ -778,12 +778,13 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   }
 
   // Watchdog limits. A head-on impact at relative speed v overlaps by v·sqrt(m*/K1): at the thesis's
-  // K1 = 1.55e5 N/m and 1 m/s about 0.006 of a 0.01 m sphere, so the default 0.1 of the smaller
-  // diameter (for a sphere–bump contact, the bump's) flags a fault, not an impact.
+  // K1 = 1.55e5 N/m and 1 m/s about 0.006 of a 0.01 m sphere, so the default 0.1 of the sphere's
+  // diameter (the smaller of a pair; against a bump or wall the sphere's own, never the bump's)
+  // flags a fault, not an impact.
   if (top.has("watchdog")) {
     Table t = top.table("watchdog");
     t.refuse_unknown(keys::watchdog);
-    sc.watchdog_max_overlap = t.number("max_overlap", between(0, 0.5, "of the smaller diameter", true), 0.1);
+    sc.watchdog_max_overlap = t.number("max_overlap", between(0, 0.5, "of the sphere diameter, the smaller of a pair", true), 0.1);
     sc.watchdog_max_energy_rise = t.number("max_energy_rise", nonnegative("of the energy scale; 0 = no check"), 1.0);
     t.finish(keys::watchdog);
   }

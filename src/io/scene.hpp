@@ -59,7 +59,8 @@ struct Scene {
   State state;
   IntegratorSettings integrator;
   NeighborSettings neighbor;
-  // [watchdog]: a run stops when an overlap exceeds max_overlap of the smaller diameter, or the
+  // [watchdog]: a run stops when an overlap exceeds max_overlap of the sphere diameter (the smaller
+  // of a pair; against a bump or wall the sphere's), or the
   // total energy of a system without work input rises by more than max_energy_rise of its scale
   // (0: no energy check). Simulation's WatchdogSettings take these.
   double watchdog_max_overlap = 0.1;
