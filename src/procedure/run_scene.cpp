@@ -99,8 +99,15 @@ std::string holdup_table(const std::vector<SeriesRow>& rows, double kg_per_holdu
   for (std::size_t k = 0; k < rows.size(); ++k)
     if (k % every == 0 || k + 1 == rows.size()) {
       const SeriesRow& r = rows[k];
-      const std::string flow = k > last && time[k] > time[last] ? fmt::format("{:14.4e}", 0.0 - lsq_slope(time, mass, last, k))  // 0 − x: no "-0"
-                                                                 : fmt::format("{:>14}", "-");
+      std::string flow = fmt::format("{:>14}", "-");
+      if (k > last && time[k] > time[last]) {
+        // Relative to the interval's first mass: a constant stretch gives exactly 0 (its mean of
+        // equal large values need not round back to them: 1e-29 kg/s printed otherwise); 0 − x
+        // prints no "-0".
+        std::vector<double> t_win(time.begin() + last, time.begin() + k + 1), m_win(k - last + 1);
+        for (std::size_t i = last; i <= k; ++i) m_win[i - last] = mass[i] - mass[last];
+        flow = fmt::format("{:14.4e}", 0.0 - lsq_slope(t_win, m_win, 0, k - last));
+      }
       t += fmt::format("{:10.4f} {:9.3f} {:9.0f} {:12.3f} {} {:9.4f}\n", r.time, r.mass_holdup, r.particles_on_sieve,
                        r.mass_holdup_remaining, flow, r.weight_passing);
       last = k;
