@@ -34,6 +34,9 @@ constexpr double kRebuildShare = 0.8;  // rebuild the neighbour list when 0.8 of
 constexpr int kMinSlots = 8;
 constexpr long kJacobianEvery = 5;     // BDF: steps between difference-quotient Jacobians
 
+// Slip reversal, eq. 2-2-5: T* := T, kept as τ* = T/(μN) within ±1 (walton_braun()).
+inline double star_ratio(double t, double mu_n) { return mu_n > 0.0 ? std::clamp(t / mu_n, -1.0, 1.0) : 0.0; }
+
 inline Vec3 load3(const double* a, int i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
 inline void add3(double* a, int i, const Vec3& v) {
   a[3 * i] += v[0];
@@ -69,11 +72,11 @@ struct CvodeIntegrator::Impl {
     uint64_t key;            // tagged key
     const ContactLaw* law;
     double contact_time;     // s, Walton t_c of this pair
-    double d_min;            // m, smaller diameter (watchdog ratio)
+    double d_min;            // m, the flowing sphere's diameter, the smaller of a pair's (watchdog)
     NormalBranch branch = NormalBranch::separated;
     double alpha_max = 0.0;  // m (on the loading branch α_max = α)
     bool sliding = false;
-    double t_star = 0.0;     // N
+    double t_star = 0.0;     // τ* = T*/(μN), 1 (TangentialHistory::t_star)
     Vec3 s_ref = Vec3::Zero();
     int slot = -1;
   };
@@ -330,8 +333,10 @@ struct CvodeIntegrator::Impl {
   // ---- error weights (cvode.hpp) ----
   void weights(const double* zz, double* w) const {
     const int n3 = 3 * n;
-    const double wx = 1.0 / ((set.rtol + set.atol) * length_scale);
-    for (int k = 0; k < n3; ++k) w[k] = wx;
+    // (rtol + atol)·L plus the round-off of the coordinate itself (cvode.hpp): at rtol = 1e-13 and
+    // L = 8e-6 m the first term alone is 8e-19 m, one ulp of a coordinate of 0.006 m.
+    const double ax = (set.rtol + set.atol) * length_scale, ru = kPositionRoundoffUlps * DBL_EPSILON;
+    for (int k = 0; k < n3; ++k) w[k] = 1.0 / (ax + ru * std::abs(zz[k]));
     for (int k = n3; k < 2 * n3; ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * velocity_scale);
     for (int k = 2 * n3; k < 3 * n3; ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * omega_scale);
     for (int k = 3 * n3; k < len(); ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * force_scale);
@@ -516,7 +521,7 @@ struct CvodeIntegrator::Impl {
     } else if (kind == ContactEvent::bump) {
       c.law = &m.law(p.material[i], m.sieve->material);
       mstar = p.mass[i];
-      dmin = std::min(2 * p.radius[i], m.sieve->bump_diameter);
+      dmin = 2 * p.radius[i];  // the flowing sphere's diameter, not the bump's (dynamics.cpp)
     } else {
       c.law = &m.law(p.material[i], m.walls[j].material);
       mstar = p.mass[i];
@@ -735,7 +740,7 @@ struct CvodeIntegrator::Impl {
         // Slip reversal, eq. 2-2-5: T* := T = −F·ŝ in the frame of the new slip direction.
         Vec3 s_new = -(c.s_ref - c.s_ref.dot(g.n) * g.n);
         s_new = s_new.norm() > 0 ? Vec3(s_new.normalized()) : Vec3::Zero();
-        c.t_star = -tr.force.dot(s_new);
+        c.t_star = star_ratio(-tr.force.dot(s_new), c.law->tangential.mu * N);
         c.s_ref = s_new;
         c.sliding = false;
         store3(fs, 0, tr.force);
@@ -861,7 +866,7 @@ struct CvodeIntegrator::Impl {
         double N, Ndot;
         normal(c, g, N, Ndot);
         const TangentialRate tr = tangential(c, g, N, Ndot, z.data());
-        c.t_star = -tr.force.dot(s_new);  // eq. 2-2-5
+        c.t_star = star_ratio(-tr.force.dot(s_new), c.law->tangential.mu * N);  // eq. 2-2-5
         store3(fs, 0, tr.force);
         restart_needed = true;
         ++ctr.root_events;
@@ -1035,6 +1040,7 @@ struct CvodeIntegrator::Impl {
       if (N > 0.0) stats.elastic_energy += 0.5 * N * N / c.law->normal.k2;
       if (tangential_active(c, N) && c.law->tangential.k0 > 0.0)
         stats.elastic_energy += 0.5 * tangential(c, g, N, Ndot, z.data()).force.squaredNorm() / c.law->tangential.k0;
+      stats.overlap[c.kind].add(g.alpha / c.d_min, c.i, c.j);
       if (g.alpha / c.d_min > stats.max_overlap_ratio) {
         stats.max_overlap_ratio = g.alpha / c.d_min;
         stats.max_overlap_particle = c.i;

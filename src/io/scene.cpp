@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "geometry/neighbor_list.hpp"
+#include "integrate/cvode.hpp"
 #include "io/scene_keys.hpp"
 #include "theory/vibration.hpp"
 
@@ -710,8 +711,13 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     } else {
       ig.method = t.choice<CvodeMethod>("method", {{"adams", CvodeMethod::adams}, {"bdf", CvodeMethod::bdf}},
                                         CvodeMethod::adams);
-      ig.rtol = t.number("rtol", between(1e-14, 1e-1, "1"), 1e-6);
-      ig.atol = t.number("atol", between(1e-20, 1, "dimensionless: a fraction of the natural scales L = 1e-3 d_min, V = L sqrt(K1/m*), V/R, K1 L", true), 1e-9);
+      // What CVODE can deliver: it stops with CV_TOO_MUCH_ACC where u·‖y‖_WRMS > 1 (cvode.c, u =
+      // DBL_EPSILON; ‖y‖ ≤ 1/rtol for the relative part), and its local error test sees the round-off
+      // of the Nordsieck differences, several u·|y|: DASSL's accuracy test (100·u·‖y‖ ≤ 1) keeps
+      // the factor 100 for that. So rtol ≥ 100·u. atol scales the absolute part to the natural
+      // scales of each component, whose own round-off is u·scale: the same floor.
+      ig.rtol = t.number("rtol", between(kCvodeMinTolerance, 1e-1, "1; below 100*DBL_EPSILON CVODE cannot deliver it (CV_TOO_MUCH_ACC)"), 1e-6);
+      ig.atol = t.number("atol", between(kCvodeMinTolerance, 1, "dimensionless: a fraction of the natural scales L = 1e-3 d_min, V = L sqrt(K1/m*), V/R, K1 L; below 100*DBL_EPSILON CVODE cannot deliver it"), 1e-9);
       ig.max_step = t.number("max_step", nonnegative("s"), 0.0);
       ig.events = t.boolean("events", true);
       t.finish(keys::integrator_cvode);
@@ -772,12 +778,13 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   }
 
   // Watchdog limits. A head-on impact at relative speed v overlaps by v·sqrt(m*/K1): at the thesis's
-  // K1 = 1.55e5 N/m and 1 m/s about 0.006 of a 0.01 m sphere, so the default 0.1 of the smaller
-  // diameter (for a sphere–bump contact, the bump's) flags a fault, not an impact.
+  // K1 = 1.55e5 N/m and 1 m/s about 0.006 of a 0.01 m sphere, so the default 0.1 of the sphere's
+  // diameter (the smaller of a pair; against a bump or wall the sphere's own, never the bump's)
+  // flags a fault, not an impact.
   if (top.has("watchdog")) {
     Table t = top.table("watchdog");
     t.refuse_unknown(keys::watchdog);
-    sc.watchdog_max_overlap = t.number("max_overlap", between(0, 0.5, "of the smaller diameter", true), 0.1);
+    sc.watchdog_max_overlap = t.number("max_overlap", between(0, 0.5, "of the sphere diameter, the smaller of a pair", true), 0.1);
     sc.watchdog_max_energy_rise = t.number("max_energy_rise", nonnegative("of the energy scale; 0 = no check"), 1.0);
     t.finish(keys::watchdog);
   }
@@ -847,15 +854,44 @@ void resolve_time_step(Scene& sc) {
                          "\", whose contact time " +
                          (law.normal_model == NormalModel::hertz ? "depends on the impact speed" : "is infinite (overdamped)"),
                      "integrator.dt (s)");
+  // The key the user gave: dt alone, n alone (dt still 0), or both resolved by an earlier call.
+  const char* step_key = ig.steps_per_collision <= 0 ? "integrator.dt"
+                         : ig.dt <= 0                ? "integrator.steps_per_collision"
+                                                     : "integrator.steps_per_collision / integrator.dt";
   if (ig.dt > 0) ig.steps_per_collision = ig.contact_time / ig.dt;
   else ig.dt = ig.contact_time / ig.steps_per_collision;
   const StabilityBound b = stability_bound(sc.model, p);
   if (ig.dt >= b.dt_max)
-    throw SceneError(sc.path, 0, ig.steps_per_collision > 0 ? "integrator.dt / integrator.steps_per_collision" : "integrator.dt",
-                     "dt = " + std::to_string(ig.dt) + " s (n = " + std::to_string(ig.steps_per_collision) +
-                         ") is beyond the stability bound of the " + b.which,
-                     "dt < 2/omega = " + std::to_string(b.dt_max) + " s, i.e. n > " +
-                         std::to_string(ig.contact_time / b.dt_max));
+    throw SceneError(sc.path, 0, step_key,
+                     fmt::format("dt = {:g} s (n = {:g}) is beyond the stability bound of the {}", ig.dt,
+                                 ig.steps_per_collision, b.which),
+                     fmt::format("dt < 2/omega = {:g} s, i.e. n > {:g}", b.dt_max, ig.contact_time / b.dt_max));
+  // Accuracy: the restitution error of the step on Walton's law (fixed_step.hpp's bound, second
+  // order in dt) for each contact the lightest sphere can make, as stability_bound() visits them:
+  // sphere–sphere (m* = m/2), sphere–wall and sphere–bump (m* = m). Refused where the predicted
+  // |Δe|/e exceeds kMaxRestitutionError. Only the partially latching law: the thesis reset is first
+  // order and its e is not √(K1/K2) (verification/two_sphere).
+  const double mass = p.mass[k];
+  const int ma = p.material[k];
+  auto accurate = [&](const ContactLaw& l, double m_eff, const char* what) {
+    if (l.normal_model != NormalModel::walton) return;
+    const double e = std::sqrt(l.normal.k1 / l.normal.k2);
+    const double tc = contact_duration(l, m_eff), n = tc / ig.dt;
+    const double err = walton_restitution_error(e, n);
+    if (err <= kMaxRestitutionError) return;
+    const double n_min = walton_min_steps(e, kMaxRestitutionError);
+    throw SceneError(sc.path, 0, step_key,
+                     fmt::format("dt = {:g} s resolves the {} contact (e = {:g}, t_c = {:g} s) in n = {:g} steps: "
+                                 "predicted restitution error {:.3g} % (|de|/e <= (w1 dt)^2/(2e^2) [(1 - e^2)/4 + "
+                                 "pi^2 (1+e)^2/(96 e n)], w1 dt = pi (1+e)/(2n))",
+                                 ig.dt, what, e, tc, n, 100 * err),
+                     fmt::format("n >= {:.4g} steps for this contact, i.e. dt <= {:g} s (restitution error <= {:g} %)",
+                                 n_min, tc / n_min, 100 * kMaxRestitutionError));
+  };
+  for (std::size_t b2 = 0; b2 < sc.model.materials.size(); ++b2)
+    accurate(sc.model.law(ma, static_cast<int>(b2)), 0.5 * mass, "sphere-sphere");
+  for (const auto& w : sc.model.walls) accurate(sc.model.law(ma, w.material), mass, "sphere-wall");
+  if (sc.model.sieve) accurate(sc.model.law(ma, sc.model.sieve->material), mass, "sphere-bump");
   // A fixed step outputs and checkpoints at step ends: an interval shorter than a step means every step.
   const std::pair<const char*, double> intervals[] = {{"output.interval", sc.output.interval},
                                                       {"output.checkpoint_interval", sc.output.checkpoint_interval},

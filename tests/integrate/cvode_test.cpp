@@ -86,14 +86,14 @@ TEST(CvodeContact, StiffnessIsWaltonBraunsIncrementRate) {
   // walton_braun() advances f by −K_t·ds; the rate form uses the same K_t (δ = 0).
   const WaltonBraunLaw law{1000.0, 0.5};
   const Vec3 n = Vec3::UnitY();
-  for (double t_star : {0.0, -0.3}) {
+  for (double t_star : {0.0, -0.6}) {  // τ* = T*/(μN): T* = 0 and −0.3 N
     TangentialHistory h;
     h.force = Vec3(-0.2, 0, 0);  // opposes a slip along +x: T = 0.2 N
     h.slip_dir = Vec3::UnitX();
     h.t_star = t_star;
     const double N = 1.0, ds = 1e-9;
     const TangentialResult r = walton_braun(law, N, n, Vec3(ds, 0, 0), h);
-    const double kt = walton_braun_stiffness(law, 0.5 * N, 0.2, t_star);
+    const double kt = walton_braun_stiffness(law, 0.5 * N, 0.2, t_star * 0.5 * N);
     EXPECT_NEAR((-0.2 - r.force[0]) / ds, kt, 1e-6 * kt);
     const TangentialRate tr = tangential_rate(law, N, 0.0, n, Vec3::Zero(), Vec3(1, 0, 0), Vec3(-0.2, 0, 0), t_star, false, 0.0);
     EXPECT_NEAR(tr.rate[0], -kt, 1e-9 * kt);
@@ -275,6 +275,29 @@ TEST(Cvode, SundialsFailuresNameTheCallAndFlag) {
     EXPECT_NE(what.find("CVode failed with CV_"), std::string::npos) << what;
     EXPECT_NE(what.find("at t = "), std::string::npos) << what;
   }
+}
+
+TEST(Cvode, TheTightestAcceptedToleranceRunsFarFromTheOrigin) {
+  // Issue 14 item 3: at the reader's floor rtol = atol = 100·DBL_EPSILON the absolute position
+  // tolerance (rtol + atol)·L is 4.4e-19 m, below one ulp (1.4e-17 m) of a coordinate 0.1 m from
+  // the origin, and CVODE stopped at t = 0 with CV_TOO_MUCH_ACC (u·‖y‖_WRMS = 50 > 1). With the
+  // round-off term 16·u·|x| in the weight it must run the head-on impact through.
+  std::string text = head_on(0.9, kD, kD, cvode_table("adams", kCvodeMinTolerance));
+  // Shift both spheres by +0.1 m in x (the text has "position = [x, 0, 0]").
+  std::size_t pos = 0;
+  while ((pos = text.find("position = [", pos)) != std::string::npos) {
+    pos += std::string("position = [").size();
+    const std::size_t comma = text.find(',', pos);
+    const double x = std::stod(text.substr(pos, comma - pos)) + 0.1;
+    text.replace(pos, comma - pos, fmt::format("{:.17g}", x));
+  }
+  Simulation sim(parse_scene(text, "far.toml"));
+  EXPECT_EQ(cvode_of(sim).settings().rtol, kCvodeMinTolerance);
+  ASSERT_NO_THROW(sim.run_until(4e-4, 0.0, nullptr));
+  const auto v = sim.state().vel();
+  // e = 0.9 exactly for Walton's law; CVODE at this rtol resolves it far below 1e-6 (its error at
+  // rtol = 1e-9 is below 5e-8, verification/cvode/README.md).
+  EXPECT_NEAR(v(0, 1) - v(0, 0), 0.9, 1e-6);
 }
 
 TEST(Cvode, RefusesLawsWithoutRoots) {
