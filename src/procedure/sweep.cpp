@@ -26,6 +26,7 @@
 #include "io/scene.hpp"
 #include "io/scene_error.hpp"
 #include "io/text_output.hpp"
+#include "procedure/compare.hpp"  // lsq_slope
 
 extern char** environ;
 
@@ -525,16 +526,11 @@ namespace {
 // Least-squares slope of m against t over samples 0..last; rate = −slope.
 FlowFit fit_window(const std::vector<double>& t, const std::vector<double>& m, std::size_t last, bool dropped) {
   FlowFit f;
-  double st = 0, sm = 0;
-  const std::size_t k = last + 1;
-  for (std::size_t i = 0; i < k; ++i) st += t[i], sm += m[i];
-  st /= k, sm /= k;
-  double stt = 0, stm = 0;
-  for (std::size_t i = 0; i < k; ++i) stt += (t[i] - st) * (t[i] - st), stm += (t[i] - st) * (m[i] - sm);
-  f.samples = static_cast<int>(k);
+  f.samples = static_cast<int>(last + 1);
   f.t0 = t[0];
   f.t1 = t[last];
-  f.rate = dropped ? (stt > 0 ? -stm / stt : std::numeric_limits<double>::quiet_NaN()) : 0.0;
+  // All t equal gives 0/0 = NaN: no rate.
+  f.rate = dropped ? -lsq_slope(t, m, 0, last) : 0.0;
   return f;
 }
 
