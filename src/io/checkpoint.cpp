@@ -1,5 +1,7 @@
 #include "io/checkpoint.hpp"
 
+#include "io/seal.hpp"
+
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>  // fmt::join (moved here in fmt 11)
@@ -18,43 +20,11 @@ namespace sievedem::io {
 namespace {
 
 constexpr const char* kFormat = "sievedem-checkpoint";
-constexpr int64_t kFormatVersion = 1;
+constexpr uint64_t kFormatVersion = 1;
 constexpr const char* kChecksumAttribute = "content_fnv1a64";
 constexpr const char* kSections[] = {"real", "integer", "text", "scalar"};
 
-// The integrity header's fixed layout (see checkpoint.hpp).
-constexpr const char* kMagicLine = "sievedem-checkpoint\n";
-constexpr std::size_t kSizeDigits = 20;
-constexpr const char* kHashKey = "fnv1a64";
-constexpr std::size_t kHashDigits = 16;
-constexpr const char kHdf5Signature[] = "\x89HDF\r\n\x1a\n";
-constexpr std::size_t kHdf5SignatureLength = 8;
-
-// FNV-1a 64 (Fowler, Noll, Vo): offset basis and prime of the 64-bit variant.
-constexpr uint64_t kFnvOffset = 14695981039346656037ULL;
-constexpr uint64_t kFnvPrime = 1099511628211ULL;
-
-class Fnv1a64 {
- public:
-  void bytes(const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) hash_ = (hash_ ^ p[i]) * kFnvPrime;
-  }
-  // An 8-byte word, little-endian whatever the host.
-  void word(uint64_t value) {
-    unsigned char le[8];
-    for (int i = 0; i < 8; ++i) le[i] = static_cast<unsigned char>(value >> (8 * i));
-    bytes(le, sizeof le);
-  }
-  void text(const std::string& s) {
-    word(s.size());
-    bytes(s.data(), s.size());
-  }
-  uint64_t value() const { return hash_; }
-
- private:
-  uint64_t hash_ = kFnvOffset;
-};
+constexpr SealFormat kSeal{kFormat, "checkpoint", kFormatVersion};
 
 uint64_t bits_of(double x) {
   uint64_t bits;
@@ -63,70 +33,6 @@ uint64_t bits_of(double x) {
 }
 
 std::string errno_text() { return std::strerror(errno); }
-
-// The header text with the given size and hash, NUL-padded to the user block; *digits_at is where the
-// hash digits start.
-std::string make_header(uint64_t size, uint64_t hash, std::size_t* digits_at) {
-  const std::string head = fmt::format("{}format_version {}\nsize {:0{}d}\n{} ", kMagicLine, kFormatVersion,
-                                       size, kSizeDigits, kHashKey);
-  *digits_at = head.size();
-  std::string header = fmt::format("{}{:0{}x}\n", head, hash, kHashDigits);
-  header.resize(detail::kCheckpointUserBlock, '\0');
-  return header;
-}
-
-uint64_t file_hash(const std::string& bytes, std::size_t digits_at) {
-  Fnv1a64 h;
-  h.bytes(bytes.data(), digits_at);
-  const std::string zeros(kHashDigits, '0');
-  h.bytes(zeros.data(), zeros.size());
-  h.bytes(bytes.data() + digits_at + kHashDigits, bytes.size() - digits_at - kHashDigits);
-  return h.value();
-}
-
-std::string read_whole_file(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw IoError(fmt::format("{}: cannot open checkpoint: {}", path, errno_text()));
-  struct stat info {};
-  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
-    ::close(fd);
-    throw IoError(fmt::format("{}: cannot read checkpoint: not a regular file", path));
-  }
-  std::string bytes;
-  bytes.reserve(static_cast<std::size_t>(info.st_size));
-  char buffer[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
-    if (n == 0) break;
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string why = errno_text();
-      ::close(fd);
-      throw IoError(fmt::format("{}: cannot read checkpoint: {}", path, why));
-    }
-    bytes.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  return bytes;
-}
-
-// Parses "<key> <digits>\n" at pos, advancing pos; false if the text does not match.
-bool parse_field(const std::string& text, std::size_t& pos, const char* key, int base, std::size_t width,
-                 uint64_t& value) {
-  const std::string prefix = std::string(key) + ' ';
-  if (text.compare(pos, prefix.size(), prefix) != 0) return false;
-  std::size_t end = text.find('\n', pos + prefix.size());
-  if (end == std::string::npos || end == pos + prefix.size()) return false;
-  const std::string digits = text.substr(pos + prefix.size(), end - pos - prefix.size());
-  if (width != 0 && digits.size() != width) return false;
-  const char* allowed = base == 10 ? "0123456789" : "0123456789abcdef";  // as written: one spelling per value
-  if (digits.find_first_not_of(allowed) != std::string::npos) return false;
-  errno = 0;
-  value = std::strtoull(digits.c_str(), nullptr, base);
-  if (errno != 0) return false;
-  pos = end + 1;
-  return true;
-}
 
 // Opens the bytes as an HDF5 file in memory (core driver, no backing store). The image gets a name below
 // the regular file at path, where nothing can exist: the core driver refuses a name that exists on disk.
@@ -139,60 +45,6 @@ File open_image(const std::string& bytes, const std::string& path) {
         path);
   const std::string image_name = path + "/memory-image";
   return File(check(H5Fopen(image_name.c_str(), H5F_ACC_RDONLY, access.get()), "H5Fopen", path));
-}
-
-// An HDF5 file without our header. It is not parsed: HDF5 is not hardened against damaged files (a
-// flipped byte can make it ask for a 512 GiB allocation), so only the raw bytes are searched for the
-// run file's format tag, to name the common mistake.
-[[noreturn]] void refuse_foreign_hdf5(const std::string& bytes, const std::string& path) {
-  const bool run_file = bytes.find("sievedem-run") != std::string::npos;
-  throw IoError(fmt::format("{}: not a sievedem checkpoint: an HDF5 file without the checkpoint header{}",
-                            path,
-                            run_file ? " (it looks like a sievedem run file, format 'sievedem-run')" : ""));
-}
-
-// Checks the raw bytes against the integrity header; returns normally only for an intact file.
-void verify_integrity(const std::string& bytes, const std::string& path) {
-  const std::size_t magic_length = std::strlen(kMagicLine);
-  if (bytes.size() < magic_length && std::string(kMagicLine).compare(0, bytes.size(), bytes) == 0 &&
-      !bytes.empty())
-    throw IoError(fmt::format("{}: checkpoint truncated: {} bytes, shorter than its {}-byte header", path,
-                              bytes.size(), detail::kCheckpointUserBlock));
-  if (bytes.compare(0, magic_length, kMagicLine) != 0) {
-    if (bytes.size() >= kHdf5SignatureLength &&
-        bytes.compare(0, kHdf5SignatureLength, kHdf5Signature, kHdf5SignatureLength) == 0)
-      refuse_foreign_hdf5(bytes, path);
-    if (bytes.empty()) throw IoError(fmt::format("{}: not a sievedem checkpoint: the file is empty", path));
-    throw IoError(
-        fmt::format("{}: not a sievedem checkpoint: it does not start with \"sievedem-checkpoint\"", path));
-  }
-  if (bytes.size() < detail::kCheckpointUserBlock)
-    throw IoError(fmt::format("{}: checkpoint truncated: {} bytes, shorter than its {}-byte header", path,
-                              bytes.size(), detail::kCheckpointUserBlock));
-  const std::string header = bytes.substr(0, detail::kCheckpointUserBlock);
-  std::size_t pos = magic_length;
-  uint64_t version = 0, size = 0, hash = 0;
-  if (!parse_field(header, pos, "format_version", 10, 0, version))
-    throw IoError(fmt::format("{}: checkpoint header damaged: no format_version line", path));
-  if (version != static_cast<uint64_t>(kFormatVersion))
-    throw IoError(fmt::format("{}: checkpoint format_version {} is not known to this build, which reads {}",
-                              path, version, kFormatVersion));
-  if (!parse_field(header, pos, "size", 10, kSizeDigits, size))
-    throw IoError(fmt::format("{}: checkpoint header damaged: no size line", path));
-  const std::size_t digits_at = pos + std::strlen(kHashKey) + 1;
-  if (!parse_field(header, pos, kHashKey, 16, kHashDigits, hash))
-    throw IoError(fmt::format("{}: checkpoint header damaged: no {} line", path, kHashKey));
-  if (bytes.size() < size)
-    throw IoError(
-        fmt::format("{}: checkpoint truncated: {} bytes of the {} written", path, bytes.size(), size));
-  if (bytes.size() > size)
-    throw IoError(
-        fmt::format("{}: checkpoint damaged: {} bytes, but {} were written", path, bytes.size(), size));
-  const uint64_t actual = file_hash(bytes, digits_at);
-  if (actual != hash)
-    throw IoError(
-        fmt::format("{}: checkpoint damaged: file checksum {:016x} does not match the recorded {:016x}", path,
-                    actual, hash));
 }
 
 void check_names(const Checkpoint& cp, const std::string& path) {
@@ -210,7 +62,7 @@ void check_names(const Checkpoint& cp, const std::string& path) {
 
 void write_contents(hid_t file, const Checkpoint& cp, const std::string& path) {
   write_string_attribute(file, "format", kFormat, path);
-  write_int64_attribute(file, "format_version", kFormatVersion, path);
+  write_int64_attribute(file, "format_version", static_cast<int64_t>(kFormatVersion), path);
   write_uint64_attribute(file, kChecksumAttribute, content_checksum(cp), path);
   Group real = create_group(file, "real", path);
   for (const auto& [name, values] : cp.real)
@@ -237,7 +89,7 @@ Checkpoint read_contents(hid_t file, const std::string& path) {
     throw IoError(
         fmt::format("{}: not a sievedem checkpoint: format is '{}', expected '{}'", path, format, kFormat));
   const int64_t version = read_int64_attribute(file, "format_version", path);
-  if (version != kFormatVersion)
+  if (version != static_cast<int64_t>(kFormatVersion))
     throw IoError(fmt::format("{}: checkpoint format_version {} is not known to this build, which reads {}",
                               path, version, kFormatVersion));
   const std::vector<std::string> root = link_names(file, path);
@@ -338,29 +190,7 @@ uint64_t content_checksum(const Checkpoint& cp) {
   return h.value();
 }
 
-void detail::seal_checkpoint_file(const std::string& path) {
-  std::string bytes = read_whole_file(path);
-  if (bytes.size() < kCheckpointUserBlock + kHdf5SignatureLength ||
-      bytes.compare(kCheckpointUserBlock, kHdf5SignatureLength, kHdf5Signature, kHdf5SignatureLength) != 0)
-    throw IoError(fmt::format("{}: cannot seal: no HDF5 superblock after a {}-byte user block", path,
-                              kCheckpointUserBlock));
-  std::size_t digits_at = 0;
-  std::string header = make_header(bytes.size(), 0, &digits_at);
-  bytes.replace(0, header.size(), header);
-  header = make_header(bytes.size(), file_hash(bytes, digits_at), &digits_at);
-
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) throw IoError(fmt::format("{}: cannot open to seal: {}", path, errno_text()));
-  auto fail = [&](const char* what) {
-    const std::string why = errno_text();
-    ::close(fd);
-    throw IoError(fmt::format("{}: cannot {}: {}", path, what, why));
-  };
-  if (::pwrite(fd, header.data(), header.size(), 0) != static_cast<ssize_t>(header.size()))
-    fail("write header");
-  if (::fsync(fd) != 0) fail("fsync");
-  if (::close(fd) != 0) throw IoError(fmt::format("{}: cannot close: {}", path, errno_text()));
-}
+void detail::seal_checkpoint_file(const std::string& path) { seal_file(path, kSeal); }
 
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
   silence_hdf5_errors();
@@ -386,8 +216,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
-  const std::string bytes = read_whole_file(path);
-  verify_integrity(bytes, path);
+  const std::string bytes = read_whole_file(path, kSeal);
+  verify_seal(bytes, path, kSeal);
   // Parse exactly the bytes that were verified, from memory: the file may not change under us.
   File file = open_image(bytes, path);
   return read_contents(file.get(), path);

@@ -1,7 +1,7 @@
 // A checkpoint: named arrays and strings, written atomically and read back bit for bit or not at all.
 //
 // File layout (HDF5, readable by h5py):
-//   user block (first 512 bytes)  integrity header, plain text:
+//   user block (first 512 bytes)  integrity header (the seal, io/seal.hpp), plain text:
 //                                   "sievedem-checkpoint\n"
 //                                   "format_version 1\n"
 //                                   "size <20 digits>\n"          the file's length in bytes
@@ -60,7 +60,7 @@ namespace detail {
 // write_checkpoint uses it; tests use it to build well-sealed files that break the schema.
 void seal_checkpoint_file(const std::string& path);
 // The user block size a sealable file must be created with (H5Pset_userblock).
-inline constexpr hsize_t kCheckpointUserBlock = 512;
+inline constexpr hsize_t kCheckpointUserBlock = 512;  // = kSealUserBlock (io/seal.hpp)
 }  // namespace detail
 
 }  // namespace sievedem::io
