@@ -52,6 +52,10 @@ void execute(const CompareArgs& a, const CLI::Option* zone_option) {
   write_comparison_csv(csv, run, c);
 
   std::string text = format_comparison(run, c);
+  if (!run.sealed)
+    text += fmt::format("note: {} has no seal (a run still being written or killed, or an older build's file): read "
+                        "without a checksum\n",
+                        run.path);
   text += fmt::format("wrote {}\n", csv);
   if (!a.no_plot) {
     if (plot_comparison(csv, png, log)) text += fmt::format("plot: {}\n", png);

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -87,7 +89,10 @@ RunFile::RunFile(const std::string& path, const std::string& scene_text, std::ve
   // No file lock: a reader may look at a running run (HDF5 1.10 would otherwise refuse it).
   PropertyList access(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", path_));
   check(H5Pset_file_locking(access.get(), false, true), "H5Pset_file_locking", path_);
-  file_ = create_file(path_, H5P_DEFAULT, access.get());
+  // The user block stays NUL until close() seals the file (io/seal.hpp).
+  PropertyList create(check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate", path_));
+  check(H5Pset_userblock(create.get(), kSealUserBlock), "H5Pset_userblock", path_);
+  file_ = create_file(path_, create.get(), access.get());
 
   write_string_attribute(file_.get(), "format", kFormat, path_);
   write_int64_attribute(file_.get(), "format_version", kFormatVersion, path_);
@@ -148,6 +153,8 @@ void RunFile::define_profiles(const std::vector<double>& zone_lower, const std::
                                         zone_lower.size(), field.unit.c_str(), path_));
   profile_fields_ = std::move(profile_fields);
   n_zones_ = zone_lower.size();
+  zone_lower_ = zone_lower;
+  zone_upper_ = zone_upper;
   profiles_group_ = std::move(group);
 }
 
@@ -239,6 +246,132 @@ void RunFile::close() {
   snapshots_group_.close("H5Gclose", path_);
   passage_group_.close("H5Gclose", path_);
   file_.close("H5Fclose", path_);
+  seal_file(path_, kRunFileSeal);
+}
+
+double RunFile::last_snapshot_time() const {
+  return snapshots_.empty() ? std::nan("") : snapshots_.back().time;
+}
+
+void RunFile::append_history(const RunFileHistory& h) {
+  require_open("append_history");
+  if (!h.profile_time.empty()) {
+    if (!profiles_group_)
+      throw IoError(fmt::format("{}: the continued run {} has profiles, this run has none", path_, h.path));
+    std::vector<std::string> names;
+    for (const Column& field : profile_fields_) names.push_back(field.name);
+    auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+      return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+    };
+    if (names != h.profile_fields || !same(zone_lower_, h.zone_lower) || !same(zone_upper_, h.zone_upper))
+      throw IoError(fmt::format("{}: the continued run {} has other profile zones or fields than this run", path_,
+                                h.path));
+    std::vector<std::vector<double>> row(profiles_.size(), std::vector<double>(n_zones_));
+    for (std::size_t r = 0; r < h.profile_time.size(); ++r) {
+      for (std::size_t f = 0; f < profiles_.size(); ++f)
+        std::copy_n(h.profiles[f].begin() + static_cast<std::ptrdiff_t>(r * n_zones_), n_zones_, row[f].begin());
+      append_profiles(h.profile_time[r], row);
+    }
+  }
+  for (const RunFileHistory::Snapshot& s : h.snapshots)
+    write_snapshot(s.time, s.id, s.position.data(), s.velocity.data(), s.angular_velocity.data(), s.radius);
+  flush();
+}
+
+File open_run_file(const std::string& path, bool* sealed) {
+  silence_hdf5_errors();
+  const Seal seal = verify_seal_of_file(path, kRunFileSeal);
+  if (sealed != nullptr) *sealed = seal == Seal::intact;
+  PropertyList access(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", path));
+  check(H5Pset_file_locking(access.get(), false, true), "H5Pset_file_locking", path);
+  return open_file(path, access.get());
+}
+
+RunFileHistory read_run_history(const std::string& path, const std::vector<double>& series_time,
+                                const std::vector<Column>& fields, std::size_t profile_rows, std::size_t snapshots) {
+  RunFileHistory h;
+  h.path = path;
+  File file = open_run_file(path, nullptr);
+  const hid_t root = file.get();
+  if (H5Aexists(root, "format") <= 0 || read_string_attribute(root, "format", path) != kFormat)
+    throw IoError(fmt::format("{}: not a sievedem run file (no attribute format = \"{}\" on /)", path, kFormat));
+  auto need = [&](hid_t loc, const std::string& group, const std::string& name) {
+    if (!link_exists(loc, name, path))
+      throw IoError(fmt::format("{}: /{}{} is missing, which the continued run wrote", path, group, name));
+  };
+  auto need_rows = [&](std::size_t have, std::size_t want, const std::string& what) {
+    if (have < want)
+      throw IoError(fmt::format("{}: {} has {} rows, but the checkpoint's run had written {}", path, what, have, want));
+  };
+  auto bits_equal = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+
+  need(root, "", "series");
+  Group series = open_group(root, "series", path);
+  need(series.get(), "series/", "time");
+  const std::vector<double> time = read_double_array(series.get(), "time", path);
+  need_rows(time.size(), series_time.size(), "/series/time");
+  for (std::size_t k = 0; k < series_time.size(); ++k)
+    if (!bits_equal(time[k], series_time[k]))
+      throw IoError(fmt::format("{}: /series/time[{}] = {} s, but the checkpoint's run wrote {} s there: the file is "
+                                "another run's",
+                                path, k, time[k], series_time[k]));
+
+  if (profile_rows > 0) {
+    need(root, "", "profiles");
+    Group profiles = open_group(root, "profiles", path);
+    for (const char* name : {"zone_lower", "zone_upper", "time"}) need(profiles.get(), "profiles/", name);
+    h.zone_lower = read_double_array(profiles.get(), "zone_lower", path);
+    h.zone_upper = read_double_array(profiles.get(), "zone_upper", path);
+    const std::size_t zones = h.zone_lower.size();
+    h.profile_time = read_double_array(profiles.get(), "time", path);
+    need_rows(h.profile_time.size(), profile_rows, "/profiles/time");
+    h.profile_time.resize(profile_rows);
+    for (std::size_t k = 0; k < profile_rows; ++k)
+      if (!bits_equal(h.profile_time[k], time[k]))
+        throw IoError(fmt::format("{}: /profiles/time[{}] = {} s differs from /series/time[{}] = {} s", path, k,
+                                  h.profile_time[k], k, time[k]));
+    for (const Column& field : fields) {
+      need(profiles.get(), "profiles/", field.name);
+      std::vector<hsize_t> dims;
+      std::vector<double> values = read_double_array(profiles.get(), field.name, path, &dims);
+      if (dims.size() != 2 || dims[1] != zones)
+        throw IoError(fmt::format("{}: /profiles/{} is not rows × {} zones", path, field.name, zones));
+      need_rows(static_cast<std::size_t>(dims[0]), profile_rows, "/profiles/" + field.name);
+      values.resize(profile_rows * zones);
+      h.profile_fields.push_back(field.name);
+      h.profiles.push_back(std::move(values));
+    }
+  }
+
+  if (snapshots > 0) {
+    need(root, "", "snapshots");
+    Group group = open_group(root, "snapshots", path);
+    for (std::size_t k = 0; k < snapshots; ++k) {
+      const std::string name = fmt::format("{:0{}d}", k, kSnapshotDigits);
+      if (!link_exists(group.get(), name, path))
+        throw IoError(fmt::format("{}: /snapshots/{} is missing, but the checkpoint's run had written {} snapshots",
+                                  path, name, snapshots));
+      Group snap = open_group(group.get(), name, path);
+      RunFileHistory::Snapshot s;
+      s.time = read_double_attribute(snap.get(), "time", path);
+      const std::string at = "snapshots/" + name + "/";
+      for (const char* d : {"position", "velocity", "angular_velocity", "radius", "id"}) need(snap.get(), at, d);
+      std::vector<hsize_t> dims;
+      s.id = read_int64_array(snap.get(), "id", path, &dims);
+      const std::size_t n = s.id.size();
+      auto vectors = [&](const char* d, std::vector<double>& out, std::size_t width) {
+        out = read_double_array(snap.get(), d, path, &dims);
+        if (out.size() != n * width)
+          throw IoError(fmt::format("{}: /{}{} has {} values for {} particles", path, at, d, out.size(), n));
+      };
+      vectors("position", s.position, kVector3);
+      vectors("velocity", s.velocity, kVector3);
+      vectors("angular_velocity", s.angular_velocity, kVector3);
+      vectors("radius", s.radius, 1);
+      h.snapshots.push_back(std::move(s));
+    }
+  }
+  return h;
 }
 
 void RunFile::write_xdmf() const {

@@ -18,6 +18,11 @@
 //
 // A run killed between flushes leaves a file readable up to the last flush(); write_snapshot flushes.
 // The writer takes no HDF5 file lock, so a reader (h5py, scripts/plot_run.py) may open a running run.
+//
+// The file is sealed as the checkpoint is (io/seal.hpp: magic "sievedem-run", size and FNV-1a 64 of the
+// whole file in the 512-byte user block) when close() has written its last byte. A run still being
+// written, or killed, has no seal (a NUL user block): open_run_file reads it and says the seal is absent;
+// a broken seal (any byte changed, the file cut or extended after close) is refused by name.
 #pragma once
 
 #include <chrono>
@@ -27,6 +32,7 @@
 #include <vector>
 
 #include "io/hdf5_util.hpp"
+#include "io/seal.hpp"
 
 namespace sievedem::io {
 
@@ -36,6 +42,38 @@ struct Column {
   std::string name;
   std::string unit;
 };
+
+// The run file's seal: header magic (= the / attribute `format`) and version.
+inline constexpr SealFormat kRunFileSeal{"sievedem-run", "run file", 1};
+
+// Opens a run file read-only (no file lock) once its seal is checked: an intact seal, or none (a run
+// still being written or killed, or a file written before run files were sealed: *sealed = false). A
+// broken seal throws IoError naming the file.
+File open_run_file(const std::string& path, bool* sealed);
+
+// What a restart carries over from the run file of the run it continues: the first profile rows and
+// snapshots, bit for bit.
+struct RunFileHistory {
+  std::string path;                               // where it was read
+  std::vector<double> zone_lower, zone_upper;     // m
+  std::vector<std::string> profile_fields;        // in file order
+  std::vector<double> profile_time;               // s, one per row
+  std::vector<std::vector<double>> profiles;      // [field] rows × zones, row-major
+  struct Snapshot {
+    double time;
+    std::vector<int64_t> id;
+    std::vector<double> position, velocity, angular_velocity, radius;
+  };
+  std::vector<Snapshot> snapshots;
+};
+
+// Reads the first profile_rows profile rows (with fields `fields`, when profile_rows > 0) and the first
+// `snapshots` snapshots of the run file at path, after checking its seal. series_time: the times of the
+// series rows the continued run had written; the file's /series/time must begin with them bit for bit
+// (else it is another run's file). Throws IoError naming the file and what is missing or different.
+RunFileHistory read_run_history(const std::string& path, const std::vector<double>& series_time,
+                                const std::vector<Column>& fields, std::size_t profile_rows,
+                                std::size_t snapshots);
 
 class RunFile {
  public:
@@ -66,9 +104,13 @@ class RunFile {
   // One particle that passed the sieve at time t with velocity v (m/s).
   void append_passage(int64_t id, double t, const double v[3]);
 
+  // Appends a continued run's profile rows and snapshots (read_run_history); the zones and fields must
+  // be this file's.
+  void append_history(const RunFileHistory& history);
+
   // H5Fflush: everything appended so far is on disk and readable if the run is killed later.
   void flush();
-  // Flushes and closes, reporting any failure; later calls throw IoError.
+  // Flushes, closes and seals the file, reporting any failure; later calls throw IoError.
   void close();
 
   const std::string& path() const { return path_; }
@@ -76,6 +118,8 @@ class RunFile {
   std::size_t series_rows() const { return series_rows_; }
   std::size_t profile_rows() const { return profile_time_.rows(); }
   std::size_t snapshots() const { return snapshots_.size(); }
+  // Time of the last snapshot written (NaN before the first).
+  double last_snapshot_time() const;
   std::size_t passages() const { return passage_id_.rows(); }
 
  private:
@@ -97,6 +141,7 @@ class RunFile {
   std::size_t series_rows_ = 0;
   std::vector<Column> profile_fields_;
   std::size_t n_zones_ = 0;
+  std::vector<double> zone_lower_, zone_upper_;
   ExtendibleDataset profile_time_;
   std::vector<ExtendibleDataset> profiles_;
   std::vector<SnapshotRecord> snapshots_;

@@ -16,6 +16,7 @@
 #include <toml.hpp>
 
 #include "io/hdf5_util.hpp"
+#include "io/run_file.hpp"
 #include "io/scene.hpp"
 
 namespace sievedem {
@@ -191,8 +192,8 @@ RunMeasurements read_run_measurements(const std::string& path, std::optional<int
     std::ifstream probe(path, std::ios::binary);
     if (!probe) fail(path, "cannot be opened");
   }
-  if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "not a sievedem run file (not an HDF5 file)");
-  io::File file = io::open_file(path);
+  // The seal first: a broken one is refused before HDF5 parses a byte (io::open_run_file).
+  io::File file = io::open_run_file(path, &run.sealed);
   const hid_t root = file.get();
 
   if (H5Aexists(root, "format") <= 0)

@@ -68,6 +68,7 @@ namespace sievedem {
 // What compare takes from a run file.
 struct RunMeasurements {
   std::string path;  // the run file, for messages
+  bool sealed = false;  // the file's seal was checked; false: no seal (a run still being written or killed)
 
   // From /scene.
   double sigma = 0;             // sphere diameter sigma [m]

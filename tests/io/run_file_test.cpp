@@ -321,7 +321,9 @@ TEST_F(RunFileTest, KilledRunIsReadableUpToLastFlush) {
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "child failed before the kill";
 
-  File file = open_file(path_);
+  bool sealed = true;
+  File file = open_run_file(path_, &sealed);  // a killed run was never sealed: read, seal absent
+  EXPECT_FALSE(sealed);
   Group series = open_group(file.get(), "series", path_);
   const std::vector<double> time = read_double_array(series.get(), "time", path_);
   const std::vector<double> holdup = read_double_array(series.get(), "mass_holdup", path_);
@@ -334,6 +336,127 @@ TEST_F(RunFileTest, KilledRunIsReadableUpToLastFlush) {
   Group snapshots = open_group(file.get(), "snapshots", path_);
   Group snapshot = open_group(snapshots.get(), "000000", path_);
   EXPECT_EQ(read_double_array(snapshot.get(), "radius", path_).size(), 2u);
+}
+
+// Issue 12 item 13: the run file is sealed at close as the checkpoint is (size and FNV-1a 64 in the
+// user block), and open_run_file refuses a broken seal naming the file.
+TEST_F(RunFileTest, CloseSealsTheFile) {
+  RunFile run(path_, kScene, kSeries);
+  run.append_series({0.0, 1.0, 2.0});
+  run.flush();
+  bool sealed = true;
+  open_run_file(path_, &sealed);
+  EXPECT_FALSE(sealed) << "a run still being written has no seal, and stays readable";
+  run.close();
+  const std::string bytes = slurp(path_);
+  EXPECT_EQ(bytes.compare(0, 13, "sievedem-run\n"), 0);
+  EXPECT_NE(bytes.find(fmt::format("size {:020d}\n", bytes.size())), std::string::npos);
+  open_run_file(path_, &sealed);
+  EXPECT_TRUE(sealed);
+  // HDF5 still reads it as a plain HDF5 file (h5py, h5dump, scripts/plot_run.py).
+  File file = open_file(path_);
+  Group series = open_group(file.get(), "series", path_);
+  EXPECT_EQ(read_double_array(series.get(), "mass_holdup", path_), std::vector<double>{1.0});
+}
+
+TEST_F(RunFileTest, BrokenSealIsRefusedNamingTheFile) {
+  {
+    RunFile run(path_, kScene, kSeries);
+    for (int r = 0; r < 50; ++r) run.append_series({0.01 * r, 1.0, 2.0});
+    const double xyz[6] = {0, 0, 0, 1, 1, 1};
+    run.write_snapshot(0.0, {1, 2}, xyz, xyz, xyz, {0.005, 0.005});
+    run.close();
+  }
+  const std::string good = slurp(path_);
+  const std::string bad = (dir_ / "bad.h5").string();
+  auto refused = [&](const std::string& bytes, const std::string& needle, const std::string& label) {
+    std::ofstream(bad, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    try {
+      open_run_file(bad, nullptr);
+      ADD_FAILURE() << label << ": read without notice";
+    } catch (const IoError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(bad), std::string::npos) << label << ": " << what;
+      EXPECT_NE(what.find(needle), std::string::npos) << label << ": " << what;
+    }
+  };
+  // Every 97th byte (97 is prime to HDF5's 8-byte fields), flipped: the header's or the data's.
+  int tried = 0;
+  for (std::size_t at = 0; at < good.size(); at += 97, ++tried) {
+    std::string bytes = good;
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x01);
+    const bool in_header = at < 60;
+    refused(bytes, in_header ? "run file" : "damaged", fmt::format("byte {} flipped", at));
+  }
+  EXPECT_GT(tried, 50);
+  refused(good.substr(0, good.size() - 1), "truncated", "cut by a byte");
+  refused(good.substr(0, 300), "truncated", "cut inside the header");
+  refused(good + std::string(16, '\0'), "damaged", "extended");
+  refused(std::string(512, '\0') + "not hdf5", "not a sievedem run file", "NUL user block, no HDF5");
+}
+
+// What a restart copies from the continued run's file: the first rows and snapshots, bit for bit.
+TEST_F(RunFileTest, HistoryCarriesProfilesAndSnapshotsBitForBit) {
+  std::mt19937_64 rng(12);
+  const std::vector<double> lower{0.0, 0.01, 0.02}, upper{0.01, 0.02, 0.03};
+  const std::vector<Column> fields{{"solid_fraction", "1"}, {"velocity_y", "m/s"}};
+  std::vector<std::vector<double>> rows;
+  std::vector<double> times;
+  {
+    RunFile run(path_, kScene, kSeries);
+    run.define_profiles(lower, upper, fields);
+    for (int r = 0; r < 5; ++r) {
+      times.push_back(0.01 * r);
+      run.append_series({times.back(), 1.0, 2.0});
+      rows.push_back(random_doubles(rng, 6));
+      run.append_profiles(times.back(), {{rows.back().begin(), rows.back().begin() + 3},
+                                          {rows.back().begin() + 3, rows.back().end()}});
+      const std::vector<double> xyz = random_doubles(rng, 6);
+      run.write_snapshot(times.back(), {7, 9}, xyz.data(), xyz.data(), xyz.data(), {0.005, 0.004});
+    }
+    run.close();
+  }
+  const std::vector<double> first3(times.begin(), times.begin() + 3);
+  const RunFileHistory h = read_run_history(path_, first3, fields, 3, 2);
+  ASSERT_EQ(h.profile_time.size(), 3u);
+  ASSERT_EQ(h.snapshots.size(), 2u);
+  ASSERT_EQ(h.profiles.size(), 2u);
+  for (int r = 0; r < 3; ++r)
+    for (int z = 0; z < 3; ++z) {
+      EXPECT_EQ(std::memcmp(&h.profiles[0][3 * r + z], &rows[r][z], 8), 0);
+      EXPECT_EQ(std::memcmp(&h.profiles[1][3 * r + z], &rows[r][3 + z], 8), 0);
+    }
+  EXPECT_EQ(h.snapshots[1].time, 0.01);
+  EXPECT_EQ(h.snapshots[1].id, (std::vector<int64_t>{7, 9}));
+
+  const std::string copy = (dir_ / "copy.h5").string();
+  {
+    RunFile run(copy, kScene, kSeries);
+    run.define_profiles(lower, upper, fields);
+    for (double t : first3) run.append_series({t, 1.0, 2.0});
+    run.append_history(h);
+    EXPECT_EQ(run.profile_rows(), 3u);
+    EXPECT_EQ(run.snapshots(), 2u);
+    run.close();
+  }
+  const RunFileHistory back = read_run_history(copy, first3, fields, 3, 2);
+  EXPECT_TRUE(bitwise_equal(back.profiles[0], h.profiles[0]));
+  EXPECT_TRUE(bitwise_equal(back.profiles[1], h.profiles[1]));
+  EXPECT_TRUE(bitwise_equal(back.snapshots[1].position, h.snapshots[1].position));
+
+  // Another run's file, or one shorter than the checkpoint says, is refused naming the file.
+  auto refused = [&](auto&& read, const std::string& needle) {
+    try {
+      read();
+      ADD_FAILURE() << "expected an IoError containing " << needle;
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find(path_), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  refused([&] { read_run_history(path_, {0.0, 0.02}, fields, 2, 1); }, "another run's");
+  refused([&] { read_run_history(path_, times, fields, 6, 0); }, "has 5 rows");
+  refused([&] { read_run_history(path_, times, fields, 5, 6); }, "/snapshots/000005 is missing");
 }
 
 class CsvSeriesTest : public RunFileTest {};

@@ -289,6 +289,38 @@ TEST_F(CompareTest, NotARunFile) {
   EXPECT_NE(read_error<io::IoError>().find("cannot be opened"), std::string::npos);
 }
 
+// Issue 12 item 13: compare read 297 of 400 corrupted run files without notice. A closed run file is
+// sealed: a changed byte anywhere is refused naming the file; an unsealed one (a run still being
+// written) is read and says so.
+TEST_F(CompareTest, BrokenSealIsRefusedAndAMissingOneIsReported) {
+  write_run();
+  EXPECT_TRUE(read_run_measurements(path_).sealed);
+  std::string good;
+  {
+    std::ifstream in(path_, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    good = text.str();
+  }
+  int refused = 0, tried = 0;
+  for (std::size_t at = 0; at < good.size(); at += 131, ++tried) {
+    std::string bytes = good;
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x10);
+    std::ofstream(path_, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    const std::string e = read_error<io::IoError>();
+    if (e.find(path_) != std::string::npos) ++refused;
+    else ADD_FAILURE() << "byte " << at << " flipped: " << (e.empty() ? "read without notice" : e);
+  }
+  EXPECT_EQ(refused, tried);
+  // The same file without its seal (as a killed run leaves it): read, not sealed.
+  std::string unsealed = good;
+  std::fill(unsealed.begin(), unsealed.begin() + 512, '\0');
+  std::ofstream(path_, std::ios::binary | std::ios::trunc).write(unsealed.data(), static_cast<std::streamsize>(unsealed.size()));
+  const RunMeasurements run = read_run_measurements(path_);
+  EXPECT_FALSE(run.sealed);
+  EXPECT_EQ(run.time.size(), static_cast<std::size_t>(kOutputs));
+}
+
 TEST_F(CompareTest, MissingDatasetsAreNamed) {
   write_run(2.0, {{"time", "s"}, {"floor_y", "m"}});
   std::string e = read_error<io::IoError>();
