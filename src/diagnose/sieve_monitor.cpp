@@ -1,6 +1,9 @@
 #include "diagnose/sieve_monitor.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <stdexcept>
 
 #include "io/csv_series.hpp"
 #include "io/run_file.hpp"
@@ -124,13 +127,7 @@ void SieveMonitor::on_output(const Simulation& sim) {
                                    r.weight_passing, r.floor_collision_frequency, r.kinetic_energy,
                                    r.rotational_energy, r.elastic_energy, r.floor_y, r.particles_remaining,
                                    r.mass_holdup_remaining};
-  for (const auto& ps : sim.take_passages()) {
-    passages_.push_back(ps);
-    if (h5_) {
-      const double v[3] = {ps.velocity.x(), ps.velocity.y(), ps.velocity.z()};
-      h5_->append_passage(ps.id, ps.time, v);
-    }
-  }
+  collect_passages(sim);
   if (h5_) {
     h5_->append_series(row);
     if (profiles_.zones() > 0) {
@@ -152,6 +149,28 @@ void SieveMonitor::on_output(const Simulation& sim) {
   floor_collisions_ = 0;
   std::fill(zone_collisions_.begin(), zone_collisions_.end(), 0.0);
   profiles_.reset_short_term();
+}
+
+void SieveMonitor::collect_passages(const Simulation& sim) {
+  for (const auto& ps : sim.take_passages()) {
+    passages_.push_back(ps);
+    if (h5_) {
+      const double v[3] = {ps.velocity.x(), ps.velocity.y(), ps.velocity.z()};
+      h5_->append_passage(ps.id, ps.time, v);
+    }
+  }
+}
+
+const std::vector<io::Column>& SieveMonitor::profile_fields() { return kProfiles; }
+
+std::size_t SieveMonitor::profile_rows_written() const { return h5_ ? h5_->profile_rows() : 0; }
+
+std::size_t SieveMonitor::snapshots_written() const { return h5_ ? h5_->snapshots() : 0; }
+
+void SieveMonitor::restore_run_file(const io::RunFileHistory& history) {
+  if (!h5_) return;
+  h5_->append_history(history);
+  if (h5_->snapshots() > 0) last_snapshot_time_ = h5_->last_snapshot_time();
 }
 
 void SieveMonitor::write_snapshot(const Simulation& sim) {
@@ -179,7 +198,12 @@ std::vector<double> SieveMonitor::pack() const {
   return v;
 }
 
+std::size_t SieveMonitor::packed_size() const { return 6 + zone_collisions_.size() + profiles_.packed_size(); }
+
 void SieveMonitor::unpack(const std::vector<double>& v) {
+  if (v.size() != packed_size())
+    throw std::length_error(fmt::format("the monitor's state has {} values, but {} zones need {}", v.size(),
+                                        profiles_.zones(), packed_size()));
   tmass0_ = v[0];
   tmass_prev_ = v[1];
   floor_collisions_ = v[2];
@@ -194,6 +218,10 @@ void SieveMonitor::unpack(const std::vector<double>& v) {
 
 void SieveMonitor::restore_history(const std::vector<double>& rows, const std::vector<double>& pass) {
   constexpr std::size_t w = sizeof(SeriesRow) / sizeof(double);
+  if (rows.size() % w != 0)
+    throw std::length_error(fmt::format("the series holds {} values, not whole rows of {}", rows.size(), w));
+  if (pass.size() % 5 != 0)
+    throw std::length_error(fmt::format("the passages hold {} values, not whole rows of 5", pass.size()));
   for (std::size_t k = 0; k + w <= rows.size(); k += w) {
     SeriesRow r;
     std::copy(rows.begin() + k, rows.begin() + k + w, &r.time);

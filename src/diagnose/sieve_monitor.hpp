@@ -26,6 +26,8 @@ namespace sievedem {
 namespace io {
 class RunFile;
 class CsvSeries;
+struct RunFileHistory;
+struct Column;
 }  // namespace io
 
 struct SeriesRow {
@@ -44,6 +46,10 @@ class SieveMonitor : public Observer {
   void on_step(const Simulation& sim, const EvaluationStats& stats) override;
   void on_output(const Simulation& sim) override;
   void write_snapshot(const Simulation& sim);  // also called by the run for the first/last states
+  // Takes the spheres that passed since the last call from sim into the passage log (and the run
+  // file). on_output calls it; the run calls it before a checkpoint and at the end, so that a sphere
+  // that falls between two output rows is neither lost nor logged twice.
+  void collect_passages(const Simulation& sim);
   void close();
 
   const std::vector<SeriesRow>& rows() const { return rows_; }
@@ -51,11 +57,20 @@ class SieveMonitor : public Observer {
   const std::vector<Simulation::Passed>& passages() const { return passages_; }
   double holdup(const Simulation& sim) const;
 
-  // Accumulators and last-output values, for checkpoints.
+  // Accumulators and last-output values, for checkpoints. unpack throws std::length_error when v is not
+  // the size pack gives for this monitor's zones (a checkpoint of another zone count).
   std::vector<double> pack() const;
+  std::size_t packed_size() const;
   void unpack(const std::vector<double>& v);
-  // Series rows and passages of the run before a restart; written to the attached outputs.
+  // Series rows and passages of the run before a restart; written to the attached outputs. Throws
+  // std::length_error when they are not whole rows.
   void restore_history(const std::vector<double>& rows, const std::vector<double>& passages);
+  // The profile rows and snapshots the run before a restart wrote to its run file.
+  void restore_run_file(const io::RunFileHistory& history);
+  // What the attached run file holds so far (0 without one), for checkpoints.
+  std::size_t profile_rows_written() const;
+  std::size_t snapshots_written() const;
+  static const std::vector<io::Column>& profile_fields();
 
  private:
   double floor_y(const Simulation& sim) const;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace sievedem {
 
@@ -104,6 +106,9 @@ std::vector<double> ZoneProfiles::pack() const {
 }
 
 void ZoneProfiles::unpack(const std::vector<double>& v) {
+  if (v.size() != packed_size())
+    throw std::length_error("zone profile sums: " + std::to_string(v.size()) + " values, but " +
+                            std::to_string(zones()) + " zones need " + std::to_string(packed_size()));
   std::size_t o = 0;
   const int nz = zones();
   for (Sums* S : {&short_, &long_}) {

@@ -37,8 +37,10 @@ class ZoneProfiles {
   void reset_short_term() { short_ = Sums(zones()); }
   long samples_long() const { return long_.samples; }
 
-  // Raw sums, for checkpoints.
+  // Raw sums, for checkpoints: packed_size() = 2 (7 zones() + 1) values. unpack throws
+  // std::length_error for any other size (sums of another zone count).
   std::vector<double> pack() const;
+  std::size_t packed_size() const { return 2 * (7 * lower_.size() + 1); }
   void unpack(const std::vector<double>& v);
 
  private:

@@ -1,5 +1,13 @@
 #include "procedure/checkpointing.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "io/run_file.hpp"
 #include "procedure/packing.hpp"
 
 namespace sievedem {
@@ -41,6 +49,14 @@ const T& need(const std::map<std::string, T>& m, const std::string& key, const s
   auto it = m.find(key);
   if (it == m.end()) throw io::IoError(path + ": checkpoint lacks '" + key + "'");
   return it->second;
+}
+
+// A count stored as a scalar: a whole number >= 0.
+std::size_t count(const io::Checkpoint& c, const std::string& key, const std::string& path) {
+  const double v = need(c.scalar, key, path);
+  if (!(v >= 0 && v <= 1e15 && v == std::floor(v)))
+    throw io::IoError(fmt::format("{}: checkpoint '{}' = {} is not a count", path, key, v));
+  return static_cast<std::size_t>(v);
 }
 
 }  // namespace
@@ -90,6 +106,9 @@ io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& mon) {
     pass.insert(pass.end(), f, f + 5);
   }
   c.real["passages"] = pass;
+  // What the run file holds at this moment: a restart carries these rows over from it (item 5).
+  c.scalar["run_file_profile_rows"] = static_cast<double>(mon.profile_rows_written());
+  c.scalar["run_file_snapshots"] = static_cast<double>(mon.snapshots_written());
   return c;
 }
 
@@ -99,6 +118,29 @@ Scene scene_from_checkpoint(const io::Checkpoint& c, const std::string& path, co
       throw SceneError("--set", 0, s.substr(0, s.find('=')), "cannot change on a restart",
                        "run.duration or output.* (the rest would not continue the same run)");
   Scene sc = parse_scene(need(c.text, "scene", path), need(c.text, "scene_name", path), sets);
+  if (!sets.empty()) {
+    // The settings that shape the checkpointed diagnostics: the zone grid (the sums are per zone) and
+    // the output interval (the collision counts and the flow rate are per interval).
+    const Scene was = parse_scene(need(c.text, "scene", path), need(c.text, "scene_name", path));
+    auto refuse = [&](const std::string& key, const std::string& found, const std::string& allowed) {
+      throw SceneError("--set", 0, key, found + ": it cannot change on restart (the checkpoint's diagnostics depend on it)",
+                       allowed);
+    };
+    if (sc.output.zones != was.output.zones)
+      refuse("output.zones", std::to_string(sc.output.zones), "the checkpointed run's " + std::to_string(was.output.zones));
+    if (sc.output.zone_height != was.output.zone_height)
+      refuse("output.zone_height", fmt::format("{}", sc.output.zone_height),
+             fmt::format("the checkpointed run's {}", was.output.zone_height));
+    auto interval = [](const Scene& s) { return s.output.interval > 0 ? s.output.interval : s.duration / 100; };
+    if (interval(sc) != interval(was)) {
+      if (sc.output.interval == was.output.interval)  // unset in both: it follows run.duration
+        refuse("run.duration", fmt::format("{} s changes the output interval (output.interval is unset: duration/100)",
+                                           sc.duration),
+               fmt::format("output.interval={} (the checkpointed run's) set alongside", interval(was)));
+      refuse("output.interval", fmt::format("{} s", interval(sc)),
+             fmt::format("the checkpointed run's {} s", interval(was)));
+    }
+  }
   const auto& id = need(c.integer, "id", path);
   const auto& mat = need(c.integer, "material", path);
   const auto& radius = need(c.real, "radius", path);
@@ -118,31 +160,71 @@ Scene scene_from_checkpoint(const io::Checkpoint& c, const std::string& path, co
   return sc;
 }
 
-void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simulation& sim, SieveMonitor& mon) {
-  sim.state().data() = need(c.real, "state", path);
+io::RunFileHistory run_file_history(const io::Checkpoint& c, const std::string& path) {
+  const std::size_t rows = count(c, "run_file_profile_rows", path);
+  const std::size_t snapshots = count(c, "run_file_snapshots", path);
+  io::RunFileHistory none;
+  if (rows == 0 && snapshots == 0) return none;
+  const std::string run_file = (std::filesystem::path(path).parent_path() / "run.h5").string();
+  const auto& series = need(c.real, "series", path);
+  constexpr std::size_t w = sizeof(SeriesRow) / sizeof(double);
+  std::vector<double> times;
+  for (std::size_t k = 0; k + w <= series.size(); k += w) times.push_back(series[k]);
+  try {
+    return io::read_run_history(run_file, times, SieveMonitor::profile_fields(), rows, snapshots);
+  } catch (const io::IoError& e) {
+    throw io::IoError(fmt::format("{} (restart continues the run file beside the checkpoint {}, whose first {} profile "
+                                  "rows and {} snapshots it copies)",
+                                  e.what(), path, rows, snapshots));
+  }
+}
+
+void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simulation& sim, SieveMonitor& mon,
+                        const io::RunFileHistory* history) {
+  const std::size_t n = sim.state().size();
+  auto sized = [&](const std::vector<double>& v, std::size_t expected, const char* name) -> const std::vector<double>& {
+    if (v.size() != expected)
+      throw io::IoError(fmt::format("{}: checkpoint '{}' has {} values, expected {}", path, name, v.size(), expected));
+    return v;
+  };
+  sim.state().data() = sized(need(c.real, "state", path), sim.state().data().size(), "state");
   sim.set_time(need(c.scalar, "time", path));
   Dynamics& dyn = sim.dynamics();
   const auto& xb = need(c.real, "x_at_build", path);
   if (xb.size() != 3 * sim.state().size()) throw io::IoError(path + ": x_at_build has the wrong size");
   dyn.restore_neighbors(sim.state(), xb, need(c.scalar, "last_build_time", path));
   auto to_keys = [](const std::vector<int64_t>& v) { return std::vector<uint64_t>(v.begin(), v.end()); };
-  dyn.restore_histories(to_keys(need(c.integer, "pair_keys", path)), unpack_histories(need(c.real, "pair_history", path)),
-                        to_keys(need(c.integer, "bump_keys", path)), unpack_histories(need(c.real, "bump_history", path)),
+  const auto& pair_keys = need(c.integer, "pair_keys", path);
+  const auto& bump_keys = need(c.integer, "bump_keys", path);
+  sized(need(c.real, "pair_history", path), kHistoryFields * pair_keys.size(), "pair_history");
+  sized(need(c.real, "bump_history", path), kHistoryFields * bump_keys.size(), "bump_history");
+  sized(need(c.real, "wall_history", path), kHistoryFields * dyn.wall_history().size(), "wall_history");
+  for (const auto* keys : {&pair_keys, &bump_keys})
+    if (!std::is_sorted(keys->begin(), keys->end(),
+                        [](int64_t a, int64_t b) { return static_cast<uint64_t>(a) < static_cast<uint64_t>(b); }))
+      throw io::IoError(path + ": checkpoint contact keys are not in order");
+  dyn.restore_histories(to_keys(pair_keys), unpack_histories(need(c.real, "pair_history", path)), to_keys(bump_keys),
+                        unpack_histories(need(c.real, "bump_history", path)),
                         unpack_histories(need(c.real, "wall_history", path)));
   const auto& k = need(c.integer, "counters", path);
   if (k.size() != 9) throw io::IoError(path + ": counters have the wrong size");
   if (auto* fs = sim.fixed_step()) {
     Forces f;
-    f.force = need(c.real, "fixed_force", path);
-    f.torque = need(c.real, "fixed_torque", path);
+    f.force = sized(need(c.real, "fixed_force", path), 3 * n, "fixed_force");
+    f.torque = sized(need(c.real, "fixed_torque", path), 3 * n, "fixed_torque");
     fs->restore(need(c.scalar, "fixed_primed", path) != 0, f);
     IntegratorCounters& ic = fs->counters();
     ic.steps = k[0];
     ic.force_evaluations = k[1];
     ic.neighbor_rebuilds = k[2];
   }
-  mon.unpack(need(c.real, "monitor", path));
-  mon.restore_history(need(c.real, "series", path), need(c.real, "passages", path));
+  try {
+    mon.unpack(need(c.real, "monitor", path));
+    mon.restore_history(need(c.real, "series", path), need(c.real, "passages", path));
+  } catch (const std::length_error& e) {
+    throw io::IoError(fmt::format("{}: checkpoint does not fit this run: {}", path, e.what()));
+  }
+  if (history) mon.restore_run_file(*history);
 }
 
 }  // namespace sievedem

@@ -6,6 +6,7 @@
 
 #include "diagnose/sieve_monitor.hpp"
 #include "io/checkpoint.hpp"
+#include "io/run_file.hpp"
 #include "procedure/simulation.hpp"
 
 namespace sievedem {
@@ -13,11 +14,22 @@ namespace sievedem {
 io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& monitor);
 
 // Rebuilds the scene a checkpoint was taken from (its particles included).
-// `sets` may change what does not alter the trajectory so far (run.duration, output.*).
+// `sets` may change what does not alter the trajectory so far (run.duration, output.*), except what
+// shapes the checkpointed diagnostics: output.zones, output.zone_height and the output interval
+// (output.interval, or run.duration/100 where it is unset) are refused with a SceneError naming the key.
 Scene scene_from_checkpoint(const io::Checkpoint& c, const std::string& path,
                             const std::vector<std::string>& sets = {});
 
-// Restores a Simulation built from scene_from_checkpoint and its monitor to the checkpoint.
-void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simulation& sim, SieveMonitor& monitor);
+// What the checkpoint's run had written to its run file, read from DIR/run.h5 beside the checkpoint
+// (path): the profile rows and snapshots a restart copies into the continued run file. Read before the
+// continued run truncates that file (a restart into the same folder). Throws IoError naming the run file
+// when it is missing, damaged, another run's or shorter than the checkpoint says.
+io::RunFileHistory run_file_history(const io::Checkpoint& c, const std::string& path);
+
+// Restores a Simulation built from scene_from_checkpoint and its monitor to the checkpoint, and writes
+// the run so far to the monitor's attached outputs: the series and passages from the checkpoint, the
+// profile rows and snapshots from history (when given). Throws IoError when an array has the wrong size.
+void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simulation& sim, SieveMonitor& monitor,
+                        const io::RunFileHistory* history = nullptr);
 
 }  // namespace sievedem

@@ -135,12 +135,15 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
                      fmt::format("t = {:.4f} s, m_t = {:.2f}, {} on the sieve", sim.time(),
                                  mon.rows().empty() ? 0.0 : mon.rows().back().mass_holdup, sim.state().size()));
     });
+    // Spheres that fell since the last output row go into the log the checkpoint saves.
+    mon.collect_passages(sim);
     if (ck > 0 || sim.stopped()) io::write_checkpoint(dir + "/checkpoint.h5", make_checkpoint(sim, mon));
     if (sim.stopped()) {
       rep.interrupted = true;
       break;
     }
   }
+  mon.collect_passages(sim);
   mon.write_snapshot(sim);
   mon.close();
   write_final_csv(dir + "/final.csv", sim.dynamics().particles(), sim.state());
@@ -205,12 +208,14 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
 RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   const io::Checkpoint c = io::read_checkpoint(path);
   const Scene sc = scene_from_checkpoint(c, path, opt.restart_sets);
+  // The run file so far, read before the continued one replaces it (a restart into the same folder).
+  const io::RunFileHistory history = run_file_history(c, path);
   if (opt.prepare_output) opt.prepare_output();
   Simulation sim(sc);
   SieveMonitor mon(sim, reference_diameter(sc), floor_area(sc),
                    sc.output.interval > 0 ? sc.output.interval : sc.duration / 100);
   mon.attach_output(opt.output_dir + "/run.h5", opt.output_dir + "/series.csv", sc.output.snapshot_interval);
-  restore_checkpoint(c, path, sim, mon);
+  restore_checkpoint(c, path, sim, mon, &history);
   RunReport rep;
   rep.text = fmt::format("restart: from {} at t = {:.6g} s\n", path, sim.time());
   return shake(sim, mon, sc, opt, "restart", rep);

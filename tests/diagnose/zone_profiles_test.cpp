@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+
 #include <cmath>
 
 namespace sievedem {
@@ -39,6 +41,18 @@ TEST(ZoneProfiles, SolidFractionAndTemperatureOfPlacedSpheres) {
   EXPECT_EQ(a.solid_fraction[0], 0.0);
   EXPECT_NEAR(a.velocity_x[1], 0.0, 1e-15);
   EXPECT_NEAR(a.granular_temperature[1], 1.0 / 3.0, 1e-14);
+}
+
+// Issue 12 item 2: unpack read as many sums as this object's zones, whatever the vector held.
+TEST(ZoneProfiles, UnpackRefusesSumsOfAnotherZoneCount) {
+  ZoneProfiles forty(0.0, 0.01, 40, 0.0016), four_hundred(0.0, 0.01, 400, 0.0016);
+  const std::vector<double> v = forty.pack();
+  ASSERT_EQ(v.size(), forty.packed_size());
+  EXPECT_EQ(v.size(), 2u * (7 * 40 + 1));
+  EXPECT_THROW(four_hundred.unpack(v), std::length_error);
+  EXPECT_THROW(forty.unpack(std::vector<double>(v.begin(), v.end() - 1)), std::length_error);
+  EXPECT_THROW(forty.unpack({}), std::length_error);
+  EXPECT_NO_THROW(forty.unpack(v));
 }
 
 }  // namespace

@@ -144,5 +144,56 @@ TEST(Sieve, RestartFromACheckpointContinuesBitForBit) {
   for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_EQ(pr[k], pa[k]);
 }
 
+// Issue 12 item 2: `restart --set output.zones=400` of a 40-zone run read 400 zones' sums from a
+// checkpoint holding 40 (a heap over-read, garbage profiles, exit 0). The settings that shape the
+// checkpointed diagnostics are refused naming the key; a monitor state of the wrong size is refused.
+TEST(Sieve, RestartRefusesSettingsThatShapeTheCheckpointedState) {
+  Scene sc = thesis_bed({"run.duration=0.002", "output.interval=0.001", "output.zones=5"});
+  Simulation sim(sc);
+  SieveMonitor mon(sim, 0.01, 0.0016, 0.001);
+  sim.run_until(0.001, 0.001, &mon);
+  const io::Checkpoint c = make_checkpoint(sim, mon);
+  const std::string path = "dir/checkpoint.h5";
+  auto refused_key = [&](const std::vector<std::string>& sets) -> std::string {
+    try {
+      scene_from_checkpoint(c, path, sets);
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("cannot change on restart"), std::string::npos) << e.what();
+      return e.key();
+    }
+    return "";
+  };
+  EXPECT_EQ(refused_key({"output.zones=400"}), "output.zones");
+  EXPECT_EQ(refused_key({"output.zone_height=0.02"}), "output.zone_height");
+  EXPECT_EQ(refused_key({"output.interval=0.002"}), "output.interval");
+  EXPECT_EQ(refused_key({"output.zones=5", "output.interval=0.001", "run.duration=0.004"}), "");
+  EXPECT_EQ(refused_key({"output.snapshot_interval=0.0005", "output.checkpoint_interval=0.001"}), "");
+
+  // A checkpoint whose monitor state is another zone count's, or cut: refused, never over-read.
+  for (std::size_t size : {std::size_t{0}, std::size_t{6}, c.real.at("monitor").size() - 1,
+                           c.real.at("monitor").size() + 7}) {
+    io::Checkpoint bad = c;
+    bad.real["monitor"].resize(size, 1.0);
+    Simulation r(scene_from_checkpoint(bad, path));
+    SieveMonitor mr(r, 0.01, 0.0016, 0.001);
+    try {
+      restore_checkpoint(bad, path, r, mr);
+      ADD_FAILURE() << "a monitor state of " << size << " values was accepted";
+    } catch (const io::IoError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("zones need"), std::string::npos) << e.what();
+    }
+  }
+  // Cut contact histories and series rows: refused naming the array.
+  for (const char* name : {"pair_history", "wall_history", "series", "passages", "fixed_force"}) {
+    io::Checkpoint bad = c;
+    auto& v = bad.real[name];
+    v.push_back(0.5);
+    Simulation r(scene_from_checkpoint(bad, path));
+    SieveMonitor mr(r, 0.01, 0.0016, 0.001);
+    EXPECT_THROW(restore_checkpoint(bad, path, r, mr), io::IoError) << name;
+  }
+}
+
 }  // namespace
 }  // namespace sievedem
