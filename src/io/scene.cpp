@@ -473,6 +473,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   } catch (const toml::syntax_error& e) {
     throw SceneError(name, 0, "(file)", std::string("TOML syntax error: ") + e.what(), "TOML 1.0");
   }
+  const toml::value as_written = sets.empty() ? toml::value() : root;
   for (const auto& s : sets) apply_set(root, s);
 
   Scene sc;
@@ -480,7 +481,8 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   {
     std::ostringstream os;
     os << root;
-    sc.text = sets.empty() ? text : os.str();
+    // Sets that change nothing (a restart's run.duration as it was) leave the text as written.
+    sc.text = sets.empty() || root == as_written ? text : os.str();
   }
   Table top(root, "", name);
   top.refuse_unknown(keys::top);
