@@ -1,24 +1,33 @@
 #!/usr/bin/env bash
-# Crash safety of a sieving run (issue 8), on the thesis bed shaken for 0.06 s with a checkpoint every
-# 0.01 s:
+# Crash safety of a sieving run (issues 8 and 12), on the thesis bed shaken for 0.06 s with an output row
+# and a checkpoint every 0.01 s:
 #   1. an uninterrupted reference run;
 #   2. SIGKILL at a random moment after the first checkpoint, then `sievedem restart` from the last
-#      checkpoint: final.csv must equal the reference's byte for byte (three times);
-#   3. SIGTERM and SIGINT: exit 1 with "stopped by a signal", a readable checkpoint, and a restart
-#      that finishes bit for bit;
+#      checkpoint, into another folder (odd kills) or the same one (even kills): every output must equal
+#      the reference's: each dataset and attribute of run.h5 bit for bit (h5_digest), series.csv,
+#      final.csv, profiles_long_term.csv, run.xdmf byte for byte (CRASH_KILLS times, default 3);
+#   3. SIGTERM at a random moment, and SIGINT between two output rows just after a sphere passed (issue
+#      12 item 1: the passages since the last row were lost): exit 1 with "stopped by a signal", a
+#      readable checkpoint, and a restart (into the same folder) whose outputs all equal the reference's;
 #   4. truncated, extended and bit-flipped checkpoint and run files: `restart` (checkpoint, run file)
-#      and `compare` (run file) exit 1 with a message naming the file, create no output folder, and
-#      never crash (a signal, exit >= 128) or go on with part of the data.
-# Usage: crash_safety.sh SIEVEDEM SOURCE_DIR WORK_DIR   (CRASH_SEED=n repeats a run's random moments)
+#      and `compare` (run file, sealed at close: issue 12 item 13) exit 1 with a message naming the
+#      file, create no output folder, and never crash (a signal, exit >= 128) or go on with part of
+#      the data; a restart beside a missing or damaged run.h5 is refused naming it; settings that
+#      shape the checkpointed state are refused with exit 2 naming the key (issue 12 item 2).
+# Usage: crash_safety.sh SIEVEDEM SOURCE_DIR WORK_DIR H5_DIGEST
+#   CRASH_SEED=n repeats a run's random moments; CRASH_KILLS=n sets the number of SIGKILLs (default 3).
 set -uo pipefail
 bin=$1
 src=$2
 work=$3
+digest=$4
 scene=$src/scenes/thesis-sieve.toml
 packing=$src/scenes/thesis-sieve-packing.csv
 duration=0.06
+interval=0.01  # the scene's output.interval
 sets=(--set run.duration=$duration --set output.checkpoint_interval=0.01 --progress none --no-plot)
 seed=${CRASH_SEED:-$(( $(date +%s) % 100000 ))}
+kills=${CRASH_KILLS:-3}
 RANDOM=$seed
 rm -rf "$work"
 mkdir -p "$work"
@@ -30,7 +39,7 @@ faults=0
 pass() { checks=$((checks + 1)); printf '  ok    %s\n' "$1"; }
 fail() { checks=$((checks + 1)); failures=$((failures + 1)); printf '  FAIL  %s\n' "$1"; }
 
-echo "crash_safety: seed $seed (CRASH_SEED=$seed repeats it)"
+echo "crash_safety: seed $seed (CRASH_SEED=$seed repeats it), $kills kills"
 
 # 1. Reference.
 if "$bin" shake "$scene" --from "$packing" -o "$work/ref" "${sets[@]}" > "$work/ref.log" 2>&1; then
@@ -39,6 +48,30 @@ else
   fail "reference run: $(tail -1 "$work/ref.log")"
   exit 1
 fi
+if ! "$digest" "$work/ref/run.h5" > "$work/ref.digest"; then
+  fail "reference run.h5 cannot be digested"
+  exit 1
+fi
+ref_passages=$(grep -o '^[0-9]* of [0-9]* particles passed' "$work/ref.log" | cut -d' ' -f1)
+echo "  reference: $(wc -l < "$work/ref.digest") datasets, groups and attributes in run.h5, $ref_passages passages"
+
+# Every output of $2 equals the reference's: run.h5's datasets and attributes (values bit for bit),
+# series.csv, final.csv, profiles_long_term.csv, run.xdmf (bytes); and run.h5 is sealed.
+same_outputs() {
+  local label=$1 dir=$2 bad="" f
+  if ! "$digest" "$dir/run.h5" > "$dir.digest" 2> "$dir.digest.err"; then
+    bad+=" run.h5 unreadable ($(tail -1 "$dir.digest.err"))"
+  elif ! cmp -s "$work/ref.digest" "$dir.digest"; then
+    bad+=" run.h5 [$(diff "$work/ref.digest" "$dir.digest" | grep '^[<>]' | cut -d' ' -f2 | sort -u | head -4 | tr '\n' ' ')]"
+  fi
+  [ "$(head -c 13 "$dir/run.h5" 2> /dev/null)" = "sievedem-run" ] || bad+=" run.h5 not sealed"
+  for f in series.csv final.csv profiles_long_term.csv run.xdmf; do cmp -s "$work/ref/$f" "$dir/$f" || bad+=" $f"; done
+  if [ -z "$bad" ]; then
+    pass "$label: every output equals the uninterrupted run's (run.h5 $(wc -l < "$dir.digest") entries, series, final, profiles, xdmf)"
+  else
+    fail "$label: differs from the uninterrupted run:$bad"
+  fi
+}
 
 # Starts a shake into $1 in the background, waits for its first checkpoint, then a random 0-0.3 s.
 start_and_wait() {
@@ -48,26 +81,21 @@ start_and_wait() {
   sleep "0.$(printf '%03d' $((RANDOM % 300)))"
 }
 
-# Restarts from $1/checkpoint.h5 into $1-restart and compares final.csv with the reference.
+# Restarts from $2/checkpoint.h5 into $3 and compares every output with the reference.
 restart_and_compare() {
-  local label=$1 dir=$2
-  if ! "$bin" restart "$dir/checkpoint.h5" -o "$dir-restart" --set run.duration=$duration --progress none --no-plot \
-      > "$dir-restart.log" 2>&1; then
-    fail "$label: restart failed: $(tail -1 "$dir-restart.log")"
+  local label=$1 dir=$2 out=$3
+  if ! "$bin" restart "$dir/checkpoint.h5" -o "$out" --set run.duration=$duration --progress none --no-plot \
+      > "$out.restart.log" 2>&1; then
+    fail "$label: restart failed: $(tail -1 "$out.restart.log")"
     return
   fi
-  local from
-  from=$(grep -o 'at t = [0-9.e+-]* s' "$dir-restart.log" | head -1)
-  if cmp -s "$work/ref/final.csv" "$dir-restart/final.csv"; then
-    pass "$label: restart from the checkpoint ($from) ends bit for bit as the reference"
-  else
-    fail "$label: restart from the checkpoint ($from): final.csv differs from the reference"
-  fi
+  restart_from=$(grep -o 'at t = [0-9.e+-]* s' "$out.restart.log" | head -1 | cut -d' ' -f4)
+  same_outputs "$label (restart from t = $restart_from s into $( [ "$out" = "$dir" ] && echo the same || echo another ) folder)" "$out"
 }
 
 echo "  ($((SECONDS - start)) s)"
 # 2. SIGKILL.
-for k in 1 2 3; do
+for k in $(seq 1 "$kills"); do
   dir=$work/kill$k
   start_and_wait "$dir"
   kill -KILL "$pid" 2> /dev/null
@@ -76,18 +104,21 @@ for k in 1 2 3; do
   faults=$((faults + 1))
   if [ "$rc" -eq 137 ]; then pass "kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  kill $k: the run had ended (exit $rc)"; fi
   ls "$dir"/checkpoint.h5.tmp.* > /dev/null 2>&1 && echo "  note  kill $k: a temporary checkpoint was left (the rename never happened)"
-  restart_and_compare "kill $k" "$dir"
+  [ $k -le 3 ] && cp "$dir/run.h5" "$work/killed-run-$k.h5"  # the killed run's own file, for section 4
+  if [ $((k % 2)) -eq 1 ]; then restart_and_compare "kill $k" "$dir" "$dir-restart"
+  else restart_and_compare "kill $k" "$dir" "$dir"; fi
 done
 
 echo "  ($((SECONDS - start)) s)"
-# 3. SIGTERM, SIGINT.
-for sig in TERM INT; do
-  dir=$work/sig$sig
-  start_and_wait "$dir"
-  kill -"$sig" "$pid" 2> /dev/null
-  wait "$pid" 2> /dev/null
-  rc=$?
-  faults=$((faults + 1))
+# 3. SIGTERM at a random moment.
+dir=$work/sigTERM
+start_and_wait "$dir"
+kill -TERM "$pid" 2> /dev/null
+wait "$pid" 2> /dev/null
+rc=$?
+faults=$((faults + 1))
+check_signal_exit() {
+  local sig=$1 dir=$2 rc=$3
   if [ "$rc" -eq 1 ] && grep -q "error: stopped by a signal after writing a checkpoint" "$dir.log"; then
     pass "SIG$sig: exit 1, \"stopped by a signal after writing a checkpoint\""
   else
@@ -95,8 +126,45 @@ for sig in TERM INT; do
   fi
   grep -q "interrupted: checkpoint written to $dir/checkpoint.h5" "$dir.log" && pass "SIG$sig: the report names the checkpoint" \
     || fail "SIG$sig: the report does not name the checkpoint"
-  restart_and_compare "SIG$sig" "$dir"
+}
+check_signal_exit TERM "$dir" "$rc"
+restart_and_compare "SIGTERM" "$dir" "$dir"
+
+# SIGINT between two output rows, once a sphere has passed since the last row (issue 12 item 1). The
+# progress bar shows t and the spheres left about every 0.1 s of wall time; the reference's series.csv
+# has the spheres left at each row (column 12, particles_remaining).
+dir=$work/sigINT
+"$bin" shake "$scene" --from "$packing" -o "$dir" --set run.duration=$duration --set output.checkpoint_interval=0.01 \
+  --progress bar --no-plot > "$dir.log" 2> "$dir.progress" &
+pid=$!
+sent=""
+while kill -0 "$pid" 2> /dev/null; do
+  sleep 0.02
+  read -r t left < <(tr '\r' '\n' < "$dir.progress" | grep -o 't = [0-9.]* s, m_t = [0-9.]*, [0-9]* on' | tail -1 |
+    awk '{print $3, $8}') || continue
+  [ -n "${left:-}" ] || continue
+  at_row=$(awk -F, -v t="$t" -v dt=$interval 'NR > 1 && $1 <= t + 1e-9 { n = $12 } END { print n }' "$work/ref/series.csv")
+  next_row=$(awk -v t="$t" -v dt=$interval 'BEGIN { printf "%.6f", (int(t / dt + 1e-9) + 1) * dt }')
+  if [ -n "$at_row" ] && [ "$left" -lt "${at_row%.*}" ] && awk -v t="$t" -v n="$next_row" 'BEGIN { exit !(n - t > 0.003) }'; then
+    kill -INT "$pid" 2> /dev/null
+    sent="at t ~ $t s, $((${at_row%.*} - left)) sphere(s) passed since the row before"
+    break
+  fi
 done
+wait "$pid" 2> /dev/null
+rc=$?
+tr '\r' '\n' < "$dir.progress" >> "$dir.log"  # the error line went to stderr with the bar
+faults=$((faults + 1))
+if [ -z "$sent" ]; then
+  fail "SIGINT: no moment between two rows with a passage since the last row was seen (the run ended, exit $rc)"
+else
+  echo "  note  SIGINT sent $sent"
+  check_signal_exit INT "$dir" "$rc"
+  restart_and_compare "SIGINT between rows" "$dir" "$dir"
+  passed=$(grep -o '^[0-9]* of [0-9]* particles passed' "$dir.restart.log" | head -1)
+  [ "${passed%% *}" = "$ref_passages" ] && pass "SIGINT between rows: the restarted run reports $passed (as the reference)" \
+    || fail "SIGINT between rows: the restarted run reports $passed, the reference $ref_passages"
+fi
 
 echo "  ($((SECONDS - start)) s)"
 # 4. Damaged files. Each damage is a copy of the reference's checkpoint or run file.
@@ -155,25 +223,53 @@ for n in 0 8 100 1000 $((run_size / 2)) $((run_size - 1)); do
   expect_refused "run file truncated to $n bytes (compare)" "run-trunc-$n.h5" \
     "$bin" compare "$work/run-trunc-$n.h5" -o "$work/dmg-out" --no-plot
 done
-for at in 0 8 40 100 $((run_size / 3)) $((run_size / 2)) $((run_size - 8)); do
+# The run file is sealed at close (issue 12 item 13): a flipped byte anywhere is refused by name.
+for at in 0 8 40 100 600 $((run_size / 3)) $((run_size / 2)) $((run_size - 8)) $((RANDOM * 32768 + RANDOM)); do
   damage "$runh5" "$work/run-flip-$at.h5" flip "$at"
-  "$bin" compare "$work/run-flip-$at.h5" -o "$work/dmg-ok" --no-plot > "$work/dmg.log" 2>&1
+  expect_refused "run file with byte $((at % run_size)) flipped (compare)" "run-flip-$at.h5" \
+    "$bin" compare "$work/run-flip-$at.h5" -o "$work/dmg-out" --no-plot
+done
+damage "$runh5" "$work/run-long.h5" append 16
+expect_refused "run file with 16 bytes appended (compare)" "run-long.h5" "$bin" compare "$work/run-long.h5" -o "$work/dmg-out" --no-plot
+
+# A restart continues the run file beside the checkpoint (issue 12 item 5): a missing, damaged or
+# foreign one is refused naming it, before any output is written.
+mkdir -p "$work/no-run" "$work/bad-run" "$work/other-run"
+cp "$ck" "$work/no-run/checkpoint.h5"
+cp "$ck" "$work/bad-run/checkpoint.h5"
+damage "$runh5" "$work/bad-run/run.h5" flip $((run_size / 2))
+cp "$ck" "$work/other-run/checkpoint.h5"
+cp "$work/killed-run-1.h5" "$work/other-run/run.h5"  # a shorter run's file
+expect_refused "restart beside no run.h5" "no-run/run.h5" \
+  "$bin" restart "$work/no-run/checkpoint.h5" -o "$work/dmg-out" --progress none --no-plot
+expect_refused "restart beside a damaged run.h5" "bad-run/run.h5" \
+  "$bin" restart "$work/bad-run/checkpoint.h5" -o "$work/dmg-out" --progress none --no-plot
+expect_refused "restart beside another (shorter) run's run.h5" "other-run/run.h5" \
+  "$bin" restart "$work/other-run/checkpoint.h5" -o "$work/dmg-out" --progress none --no-plot
+
+# Settings that shape the checkpointed diagnostics cannot change on restart (issue 12 item 2: zones =
+# 400 read 400 zones' sums from a 40-zone checkpoint): exit 2 naming the key, no output folder.
+for set in output.zones=400 output.zones=5000 output.zone_height=0.02 output.interval=0.005; do
+  rm -rf "$work/dmg-out"
+  "$bin" restart "$ck" -o "$work/dmg-out" --set "$set" --set run.duration=0.08 --progress none --no-plot > "$work/dmg.log" 2>&1
   rc=$?
   faults=$((faults + 1))
-  # A flipped byte in a run file's data goes unseen (run files carry no checksum): compare then
-  # succeeds on damaged numbers. It must never crash, and a refusal must name the file.
-  if [ "$rc" -ge 128 ]; then fail "run file with byte $at flipped (compare): crashed (exit $rc)"
-  elif [ "$rc" -eq 0 ]; then echo "  note  run file with byte $at flipped (compare): read without notice (no checksum on run files)"
-  elif grep -q "error: .*run-flip-$at.h5" "$work/dmg.log"; then pass "run file with byte $at flipped (compare): $(grep 'error: ' "$work/dmg.log" | head -1 | sed "s|$work/||g" | cut -c1-100)"
-  else fail "run file with byte $at flipped (compare): exit $rc, $(tail -1 "$work/dmg.log")"; fi
+  if [ "$rc" -eq 2 ] && grep -q "error: .*${set%%=*}: .*cannot change on restart" "$work/dmg.log" && [ ! -e "$work/dmg-out" ]; then
+    pass "restart --set $set: exit 2, $(grep 'error: ' "$work/dmg.log" | head -1 | cut -c1-90)"
+  else
+    fail "restart --set $set: exit $rc, $(tail -1 "$work/dmg.log")"
+  fi
 done
 
-# The run file of a killed run (never closed) reads up to its last flush, or is refused by name.
-for k in 1 2 3; do
-  "$bin" compare "$work/kill$k/run.h5" -o "$work/dmg-ok" --no-plot > "$work/dmg.log" 2>&1
+# The run file of a killed run (never closed, so never sealed) reads up to its last flush, and compare
+# says it read it without a checksum; or it is refused by name.
+for k in $(seq 1 $((kills < 3 ? kills : 3))); do
+  "$bin" compare "$work/killed-run-$k.h5" -o "$work/dmg-ok" --no-plot > "$work/dmg.log" 2>&1
   rc=$?
   if [ "$rc" -ge 128 ]; then fail "killed run $k's run file (compare): crashed (exit $rc)"
-  elif [ "$rc" -eq 0 ] || grep -q "error: .*kill$k/run.h5" "$work/dmg.log"; then pass "killed run $k's run file (compare): exit $rc"
+  elif [ "$rc" -eq 0 ] && grep -q "has no seal" "$work/dmg.log"; then pass "killed run $k's run file (compare): exit 0, read without its seal (noted)"
+  elif [ "$rc" -eq 0 ]; then fail "killed run $k's run file (compare): exit 0 without the note that the seal is absent"
+  elif grep -q "error: .*killed-run-$k.h5" "$work/dmg.log"; then pass "killed run $k's run file (compare): exit $rc, refused by name"
   else fail "killed run $k's run file (compare): exit $rc, $(tail -1 "$work/dmg.log")"; fi
 done
 
