@@ -104,10 +104,15 @@ void register_run_commands(CLI::App& app) {
   });
 
   auto restart_args = std::make_shared<RunArgs>();
-  auto* restart = app.add_subcommand("restart", "continue a run from its checkpoint, bit for bit");
+  auto* restart = app.add_subcommand(
+      "restart",
+      "continue a run from its checkpoint, bit for bit (the run file too: profiles and snapshots up to the "
+      "checkpoint are copied from run.h5 beside the checkpoint, which must be there; -o may be its folder)");
   restart->add_option("checkpoint", restart_args->scene, "checkpoint file (DIR/checkpoint.h5)")->required();
   add_common(restart, *restart_args, false);
-  restart->add_option("--set", restart_args->sets, "extend or re-output the run: run.duration=..., output.*=...");
+  restart->add_option("--set", restart_args->sets,
+                      "extend or re-output the run: run.duration=..., output.*=... (not output.zones, "
+                      "output.zone_height or the output interval, which shape the checkpointed state)");
   restart->callback([restart_args] {
     RunOptions o;
     o.restart_sets = restart_args->sets;
