@@ -3,11 +3,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "diagnose/sieve_monitor.hpp"
 #include "io/checkpoint.hpp"
 #include "io/hdf5_util.hpp"
+#include "io/run_file.hpp"
 #include "procedure/checkpointing.hpp"
 #include "procedure/packing.hpp"
 #include "procedure/simulation.hpp"
@@ -142,6 +144,72 @@ TEST(Sieve, RestartFromACheckpointContinuesBitForBit) {
   for (std::size_t k = 0; k < ma.rows().size(); ++k) EXPECT_EQ(mr.rows()[k].kinetic_energy, ma.rows()[k].kinetic_energy);
   const auto pa = ma.profiles().long_term().granular_temperature, pr = mr.profiles().long_term().granular_temperature;
   for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_EQ(pr[k], pa[k]);
+}
+
+// Issue 12 item 5: a restarted run.h5 lacked the profiles and snapshots from before the checkpoint
+// (compare refused it). The restart copies them from the run file beside the checkpoint: the
+// continued run file holds what the uninterrupted one holds, bit for bit.
+TEST(Sieve, RestartContinuesTheRunFileBitForBit) {
+  const std::vector<std::string> sets = {"run.duration=0.004", "output.interval=0.001", "output.zones=5"};
+  const Scene sc = thesis_bed(sets);
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "restart_run_file_test";
+  for (const char* d : {"a", "b", "r"}) std::filesystem::create_directories(dir / d);
+  auto h5 = [&](const char* d) { return (dir / d / "run.h5").string(); };
+  auto csv = [&](const char* d) { return (dir / d / "series.csv").string(); };
+
+  Simulation a(sc);
+  SieveMonitor ma(a, 0.01, 0.0016, 0.001);
+  ma.attach_output(h5("a"), csv("a"), 0.001);
+  a.run_until(0.004, 0.001, &ma);
+  ma.collect_passages(a);
+  ma.close();
+
+  Simulation b(sc);
+  SieveMonitor mb(b, 0.01, 0.0016, 0.001);
+  mb.attach_output(h5("b"), csv("b"), 0.001);
+  b.run_until(0.0025, 0.001, &mb);  // between two output rows
+  mb.collect_passages(b);
+  const std::string ck = (dir / "b" / "checkpoint.h5").string();
+  io::write_checkpoint(ck, make_checkpoint(b, mb));
+  b.run_until(0.0035, 0.001, &mb);  // the run goes on past its checkpoint, then dies
+  mb.close();
+
+  const io::Checkpoint c = io::read_checkpoint(ck);
+  const io::RunFileHistory history = run_file_history(c, ck);
+  EXPECT_EQ(history.profile_time.size(), 2u) << "rows at 0.001 and 0.002 s, not the one b wrote after";
+  EXPECT_EQ(history.snapshots.size(), 2u);
+  Simulation r(scene_from_checkpoint(c, ck));
+  SieveMonitor mr(r, 0.01, 0.0016, 0.001);
+  mr.attach_output(h5("r"), csv("r"), 0.001);
+  restore_checkpoint(c, ck, r, mr, &history);
+  r.run_until(0.004, 0.001, &mr);
+  mr.collect_passages(r);
+  mr.close();
+
+  std::vector<double> times;
+  for (const SeriesRow& row : ma.rows()) times.push_back(row.time);
+  ASSERT_EQ(times.size(), 4u);
+  const auto fields = SieveMonitor::profile_fields();
+  const io::RunFileHistory ha = io::read_run_history(h5("a"), times, fields, 4, 4);
+  const io::RunFileHistory hr = io::read_run_history(h5("r"), times, fields, 4, 4);
+  auto same = [](const std::vector<double>& x, const std::vector<double>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0;
+  };
+  EXPECT_TRUE(same(ha.profile_time, hr.profile_time));
+  for (std::size_t f = 0; f < fields.size(); ++f) EXPECT_TRUE(same(ha.profiles[f], hr.profiles[f])) << fields[f].name;
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(ha.snapshots[k].time, hr.snapshots[k].time);
+    EXPECT_TRUE(same(ha.snapshots[k].position, hr.snapshots[k].position)) << "snapshot " << k;
+    EXPECT_TRUE(same(ha.snapshots[k].angular_velocity, hr.snapshots[k].angular_velocity)) << "snapshot " << k;
+  }
+  bool sealed = false;
+  io::File fa = io::open_run_file(h5("a"), &sealed), fr = io::open_run_file(h5("r"), &sealed);
+  EXPECT_TRUE(sealed);
+  io::Group sa = io::open_group(fa.get(), "series", h5("a")), sr = io::open_group(fr.get(), "series", h5("r"));
+  for (const std::string& name : io::link_names(sa.get(), h5("a")))
+    EXPECT_TRUE(same(io::read_double_array(sa.get(), name, h5("a")), io::read_double_array(sr.get(), name, h5("r"))))
+        << "/series/" << name;
+  std::filesystem::remove_all(dir);
 }
 
 // Issue 12 item 2: `restart --set output.zones=400` of a 40-zone run read 400 zones' sums from a
