@@ -291,7 +291,7 @@ RunFileHistory read_run_history(const std::string& path, const std::vector<doubl
                                 const std::vector<Column>& fields, std::size_t profile_rows, std::size_t snapshots) {
   RunFileHistory h;
   h.path = path;
-  File file = open_run_file(path, nullptr);
+  File file = open_run_file(path, &h.sealed);
   const hid_t root = file.get();
   if (H5Aexists(root, "format") <= 0 || read_string_attribute(root, "format", path) != kFormat)
     throw IoError(fmt::format("{}: not a sievedem run file (no attribute format = \"{}\" on /)", path, kFormat));

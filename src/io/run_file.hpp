@@ -54,7 +54,8 @@ File open_run_file(const std::string& path, bool* sealed);
 // What a restart carries over from the run file of the run it continues: the first profile rows and
 // snapshots, bit for bit.
 struct RunFileHistory {
-  std::string path;                               // where it was read
+  std::string path;                               // where it was read ("" when nothing was needed)
+  bool sealed = false;                            // its seal was intact (false: absent, a killed run)
   std::vector<double> zone_lower, zone_upper;     // m
   std::vector<std::string> profile_fields;        // in file order
   std::vector<double> profile_time;               // s, one per row

@@ -210,9 +210,13 @@ void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simula
   if (k.size() != 9) throw io::IoError(path + ": counters have the wrong size");
   if (auto* fs = sim.fixed_step()) {
     Forces f;
-    f.force = sized(need(c.real, "fixed_force", path), 3 * n, "fixed_force");
-    f.torque = sized(need(c.real, "fixed_torque", path), 3 * n, "fixed_torque");
-    fs->restore(need(c.scalar, "fixed_primed", path) != 0, f);
+    // Carried forces are read only once primed (before the first step they may be empty).
+    const bool primed = need(c.scalar, "fixed_primed", path) != 0;
+    const auto& force = need(c.real, "fixed_force", path);
+    const auto& torque = need(c.real, "fixed_torque", path);
+    f.force = primed || !force.empty() ? sized(force, 3 * n, "fixed_force") : force;
+    f.torque = primed || !torque.empty() ? sized(torque, 3 * n, "fixed_torque") : torque;
+    fs->restore(primed, f);
     IntegratorCounters& ic = fs->counters();
     ic.steps = k[0];
     ic.force_evaluations = k[1];

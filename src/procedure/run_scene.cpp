@@ -218,6 +218,10 @@ RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   restore_checkpoint(c, path, sim, mon, &history);
   RunReport rep;
   rep.text = fmt::format("restart: from {} at t = {:.6g} s\n", path, sim.time());
+  if (!history.path.empty())
+    rep.text += fmt::format("restart: {} profile rows and {} snapshots copied from {}{}\n", history.profile_time.size(),
+                            history.snapshots.size(), history.path,
+                            history.sealed ? "" : " (it has no seal: the run was killed; read without a checksum)");
   return shake(sim, mon, sc, opt, "restart", rep);
 }
 
