@@ -1,6 +1,8 @@
 // Writes checkpoint seeds for the fuzz corpora into DIR/checkpoint and DIR/sealed (the same files
 // without their 512-byte user block): a real one (the thesis bed after a few steps of shaking, with
-// contact histories and monitor state) and small synthetic ones (empty, one of each kind of entry).
+// contact histories and monitor state) and small synthetic ones (empty, one of each kind of entry);
+// and run-file seeds into DIR/run: a small run file compare reads (the thesis scene, 3 zones, 4 rows),
+// sealed, unsealed (a NUL user block, as a killed run leaves it) and without profiles.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -9,6 +11,7 @@
 
 #include "diagnose/sieve_monitor.hpp"
 #include "io/checkpoint.hpp"
+#include "io/run_file.hpp"
 #include "procedure/checkpointing.hpp"
 #include "procedure/packing.hpp"
 #include "procedure/simulation.hpp"
@@ -50,5 +53,24 @@ int main(int argc, char** argv) {
         << bytes.substr(io::detail::kCheckpointUserBlock);
   }
   fmt::print("wrote {} checkpoint seeds to {}\n", seeds.size(), dir.string());
+
+  fs::create_directories(dir / "run");
+  const std::vector<io::Column> series{{"time", "s"}, {"floor_y", "m"}, {"mass_holdup_remaining", "1"}};
+  const std::vector<io::Column> fields{{"solid_fraction", "1"}, {"velocity_y", "m/s"}, {"granular_temperature", "m^2/s^2"}};
+  for (const bool profiles : {true, false}) {
+    const fs::path p = dir / "run" / (profiles ? "small.h5" : "no-profiles.h5");
+    io::RunFile run(p.string(), sc.text, series);
+    if (profiles) run.define_profiles({0.0, 0.01, 0.02}, {0.01, 0.02, 0.03}, fields);
+    for (int k = 0; k < 4; ++k) {
+      run.append_series({0.01 * k, 1e-4 * k, 20.0 - 0.5 * k});
+      if (profiles) run.append_profiles(0.01 * k, {{0.5, 0.3, 0.0}, {-0.01, 0.02, 0.0}, {1e-4, 2e-4, 0.0}});
+    }
+    run.close();
+  }
+  std::ifstream in(dir / "run" / "small.h5", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::fill(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(io::kSealUserBlock), '\0');
+  std::ofstream(dir / "run" / "unsealed.h5", std::ios::binary) << bytes;
+  fmt::print("wrote 3 run-file seeds to {}\n", (dir / "run").string());
   return 0;
 }
