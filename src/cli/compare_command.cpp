@@ -9,8 +9,14 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -32,10 +38,58 @@ struct CompareArgs {
   bool no_plot = false;
 };
 
+// libhdf5 1.10 can loop for ever on a damaged run file that has no seal (fuzz/known/fuzz_run_file; a
+// sealed file is refused by its checksum before HDF5 reads it, an unsealed one is read unchecked so
+// that a run in progress stays readable). The read is therefore bounded: 60 s plus 30 s per GB of
+// file, far above what an intact file needs (the seal's checksum streams at several hundred MB/s),
+// after which the command stops with exit 1 instead of hanging. SIEVEDEM_READ_DEADLINE_S overrides
+// the bound (the test of this uses 2 s).
+class ReadDeadline {
+ public:
+  explicit ReadDeadline(const std::string& path) {
+    std::error_code ec;
+    const double bytes = static_cast<double>(std::filesystem::file_size(path, ec));
+    double seconds = 60.0 + 30.0 * (ec ? 0.0 : bytes / 1e9);
+    if (const char* s = std::getenv("SIEVEDEM_READ_DEADLINE_S")) seconds = std::atof(s);
+    watcher_ = std::thread([this, path, seconds] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (done_cv_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return done_; })) return;
+      std::fprintf(stderr,
+                   "error: %s: reading the run file took more than %.0f s: libhdf5 loops on some damaged files "
+                   "that have no seal; the file is probably damaged (rerun the case, or restart it from its "
+                   "checkpoint)\n",
+                   path.c_str(), seconds);
+      std::fflush(stderr);
+      std::_Exit(1);
+    });
+  }
+  ReadDeadline(const ReadDeadline&) = delete;
+  ReadDeadline& operator=(const ReadDeadline&) = delete;
+  ~ReadDeadline() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    done_cv_.notify_one();
+    watcher_.join();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable done_cv_;
+  bool done_ = false;
+  std::thread watcher_;
+};
+
+RunMeasurements read_bounded(const std::string& path, std::optional<int> zone) {
+  ReadDeadline deadline(path);
+  return read_run_measurements(path, zone);
+}
+
 void execute(const CompareArgs& a, const CLI::Option* zone_option) {
   std::optional<int> zone;
   if (zone_option->count() > 0) zone = a.zone;
-  const RunMeasurements run = read_run_measurements(a.run, zone);
+  const RunMeasurements run = read_bounded(a.run, zone);
   CompareOptions options;
   options.window = a.window;
   const Comparison c = compare_run(run, options);

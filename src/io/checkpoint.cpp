@@ -20,7 +20,9 @@ namespace sievedem::io {
 namespace {
 
 constexpr const char* kFormat = "sievedem-checkpoint";
-constexpr uint64_t kFormatVersion = 1;
+// 2: the Walton–Braun history's t_star holds τ* = T*/(μN) (1 held T* in newtons, which a version-2
+// reader would take for τ*), and the run file's profile and snapshot counts are recorded.
+constexpr uint64_t kFormatVersion = 2;
 constexpr const char* kChecksumAttribute = "content_fnv1a64";
 constexpr const char* kSections[] = {"real", "integer", "text", "scalar"};
 
