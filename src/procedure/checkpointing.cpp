@@ -132,11 +132,10 @@ Scene scene_from_checkpoint(const io::Checkpoint& c, const std::string& path, co
       refuse("output.zone_height", fmt::format("{}", sc.output.zone_height),
              fmt::format("the checkpointed run's {}", was.output.zone_height));
     auto interval = [](const Scene& s) { return s.output.interval > 0 ? s.output.interval : s.duration / 100; };
+    // Unset in both, the interval would follow a new run.duration (duration/100): it stays the
+    // checkpointed run's instead, so that a restart can lengthen a run.
+    if (sc.output.interval == was.output.interval && sc.output.interval <= 0) sc.output.interval = interval(was);
     if (interval(sc) != interval(was)) {
-      if (sc.output.interval == was.output.interval)  // unset in both: it follows run.duration
-        refuse("run.duration", fmt::format("{} s changes the output interval (output.interval is unset: duration/100)",
-                                           sc.duration),
-               fmt::format("output.interval={} (the checkpointed run's) set alongside", interval(was)));
       refuse("output.interval", fmt::format("{} s", interval(sc)),
              fmt::format("the checkpointed run's {} s", interval(was)));
     }

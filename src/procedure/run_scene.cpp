@@ -266,6 +266,9 @@ RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   restore_checkpoint(c, path, sim, mon, &history);
   RunReport rep;
   rep.text = fmt::format("restart: from {} at t = {:.6g} s\n", path, sim.time());
+  if (sc.integrator.kind == IntegratorKind::cvode)
+    rep.text += "restart: CVODE starts again at order 1 from the checkpointed state: the run continues to its "
+                "tolerances, not bit for bit with an uninterrupted one\n";
   if (!history.path.empty())
     rep.text += fmt::format("restart: {} profile rows and {} snapshots copied from {}{}\n", history.profile_time.size(),
                             history.snapshots.size(), history.path,

@@ -158,7 +158,11 @@ TEST(RunCommandOutputFolder, ANewRunRemovesTheOldRunsResultsAndTemporariesAndNot
 TEST(RunCommandOutputFolder, InputsInTheFolderAreKeptAndARestartIntoItsOwnFolderContinues) {
   TempDir tmp("clean-restart");
   const fs::path out = tmp.path / "o";
-  Result r = run_cli("run '" + kTwo + "' -o '" + out.string() + "' --set output.checkpoint_interval=0.0001" + kQuiet, tmp.path);
+  // output.interval set: a restart may then lengthen the run (with it unset, the interval is duration/100,
+  // which shapes the checkpointed diagnostics, and a new run.duration is refused).
+  Result r = run_cli("run '" + kTwo + "' -o '" + out.string() +
+                         "' --set output.checkpoint_interval=0.0001 --set output.interval=0.00001" + kQuiet,
+                     tmp.path);
   ASSERT_EQ(r.rc, 0) << r.err;
   ASSERT_TRUE(fs::exists(out / "checkpoint.h5"));
   plant(out, "checkpoint.h5.tmp.999999", "left by a kill\n");

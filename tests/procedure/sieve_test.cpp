@@ -282,6 +282,17 @@ TEST(Sieve, RestartRefusesSettingsThatShapeTheCheckpointedState) {
   EXPECT_EQ(refused_key({"output.interval=0.002"}), "output.interval");
   EXPECT_EQ(refused_key({"output.zones=5", "output.interval=0.001", "run.duration=0.004"}), "");
   EXPECT_EQ(refused_key({"output.snapshot_interval=0.0005", "output.checkpoint_interval=0.001"}), "");
+  {
+    // output.interval unset: a longer run.duration keeps the checkpointed interval (duration/100 of
+    // the run that wrote it), instead of changing it to the new duration's hundredth.
+    Scene unset = thesis_bed({"run.duration=0.002", "output.zones=5", "output.interval=0"});
+    Simulation su(unset);
+    SieveMonitor mu(su, 0.01, 0.0016, 0.002 / 100);
+    su.run_until(0.001, 0.002 / 100, &mu);
+    const Scene longer = scene_from_checkpoint(make_checkpoint(su, mu), path, {"run.duration=0.004"});
+    EXPECT_EQ(longer.duration, 0.004);
+    EXPECT_EQ(longer.output.interval, 0.002 / 100);
+  }
 
   // A checkpoint whose monitor state is another zone count's, or cut: refused, never over-read.
   for (std::size_t size : {std::size_t{0}, std::size_t{6}, c.real.at("monitor").size() - 1,
