@@ -1,6 +1,7 @@
 // Packings: particle sets at rest that a pour writes and a shake starts from. Stored as the
 // final-state CSV (id,diameter,x,y,z,vx,vy,vz,wx,wy,wz; SI).
 #pragma once
+#include <istream>
 #include <string>
 
 #include "io/scene.hpp"
@@ -12,8 +13,15 @@ struct Packing {
   State state;
 };
 
-// Reads a packing; every particle gets `material` of the scene. Errors name the file and line.
+// Reads a packing; every particle gets `material` of the scene. Strict: the header exactly as written
+// (after '#' comment lines), then rows of exactly its 11 columns, each cell whole: an integer id in
+// 0 .. 2^31-1, unique; finite numbers within a [[particle]]'s ranges (diameter 1e-9 < d <= 100 m,
+// position within 1e6 m, velocity 1e4 m/s, angular velocity 1e7 rad/s). Errors (SceneError) name the
+// file, the line and the column, and show the text as written (non-printable bytes escaped). The file
+// must be a regular file.
 Packing read_packing(const std::string& path, const Scene& scene, int material);
+// The same from a stream; `path` names it in messages.
+Packing parse_packing(std::istream& in, const std::string& path, const Scene& scene, int material);
 void write_packing(const std::string& path, const Particles& p, const State& s);
 
 // Puts a packing into a scene as its particles and resolves the time step for them.
