@@ -46,8 +46,15 @@ void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "
     scene = load_scene(a.scene, a.sets);
     if (a.progress.empty()) progress_mode = scene.output.progress;
     if (out.empty()) out = "out/" + std::filesystem::path(a.scene).stem().string();
-  } else if (out.empty()) {
-    throw SceneError("restart", 0, "-o", "missing", "an output folder for the continued run");
+  } else {
+    // A checkpoint that is not there is bad input (exit 2), as a scene that is not there.
+    std::error_code ec;
+    const auto st = std::filesystem::status(checkpoint, ec);
+    if (!std::filesystem::exists(st))
+      throw SceneError(checkpoint, 0, "(checkpoint)", "cannot be opened (no such file)", "a checkpoint.h5 written by a run");
+    if (!std::filesystem::is_regular_file(st))
+      throw SceneError(checkpoint, 0, "(checkpoint)", "is not a regular file", "a checkpoint.h5 written by a run");
+    if (out.empty()) throw SceneError("restart", 0, "-o", "missing", "an output folder for the continued run");
   }
   opt.output_dir = out;
   opt.prepare_output = [out] {

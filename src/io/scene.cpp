@@ -3,13 +3,19 @@
 #include <fmt/format.h>
 #include <toml.hpp>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
+#include <cstring>
 #include <functional>
+#include <memory>
 #include <set>
 #include <tuple>
 #include <sstream>
+#include <unordered_set>
 
 #include "geometry/neighbor_list.hpp"
 #include "io/scene_keys.hpp"
@@ -25,9 +31,34 @@ constexpr double kRandomClosePacking = 0.64;
 // sieve bump may have at the start: a settled bed's overlaps are far smaller (m g / K1 ~ 4e-11 m for
 // one thesis sphere, ~1e-8 m under a deep bed), a misplaced sphere's far larger.
 constexpr double kMaxStartOverlap = 0.01;
+// Boundary motion. Explicit amplitudes and frequencies, and the thesis's alpha and Gamma (whose
+// amplitudes and frequencies must lie within the same bounds).
+constexpr double kMaxVelocityAmplitude = 100;  // m/s
+constexpr double kMaxFrequency = 1e6;          // Hz
+constexpr double kMaxAlpha = 100;
+constexpr double kMaxGamma = 1000;
+// A fixed step must resolve the motion: the floor moves at most this share of a bump's diameter (of
+// the smallest sphere's, for a wall) in one step at its peak speed, and a period takes at least
+// kMinStepsPerPeriod steps. The thesis's Case 3 (alpha = 0.5, n = 25) moves 0.06% of db2 per step and
+// takes 1500 steps per period; the dt study's coarsest (n = 10) moves about 0.35% at alpha = 1 and
+// takes 300 steps per period at alpha = 0.25.
+constexpr double kMaxFloorStep = 0.01;
+constexpr double kMinStepsPerPeriod = 100;
+// The pour's insertion column (pour.cpp's kInsertionSolidFraction): its height when pour.height is 0.
+constexpr double kInsertionSolidFraction = 0.4;
+
+// The text a value was parsed from, when it was (a number as written: 1e400, not 1.79769e+308).
+const toml::detail::region* region_of(const toml::value& v) {
+  return dynamic_cast<const toml::detail::region*>(toml::detail::get_region(v));
+}
 
 std::string show(const toml::value& v) {
   std::ostringstream os;
+  if (v.is_floating() || v.is_integer())
+    if (const auto* r = region_of(v)) {
+      const std::string s = r->str();
+      if (!s.empty() && s.size() <= 64) return s;
+    }
   if (v.is_table()) return "a table";
   if (v.is_array() && v.as_array().size() > 8) return "an array of " + std::to_string(v.as_array().size());
   os << v;
@@ -36,11 +67,50 @@ std::string show(const toml::value& v) {
   return s;
 }
 
+// The line a value starts on; 0 for a value from --set (one line of its own) or one made by the
+// program (no source). toml11's own line number counts the newlines from the start of the file at
+// every call, which made reading quadratic in the number of [[particle]] tables: the line starts of
+// the source are indexed once per source and a value's offset found among them by binary search.
 int line_of(const toml::value& v) {
-  const auto loc = v.location();
-  if (loc.file_name().rfind("--set ", 0) == 0) return 0;  // one line of its own: no line number
-  return static_cast<int>(loc.line());
+  const toml::detail::region* r = region_of(v);
+  if (!r || !r->source() || r->name().rfind("--set ", 0) == 0) return 0;
+  struct Index {
+    std::weak_ptr<const std::vector<char>> source;
+    std::vector<std::size_t> starts;
+  };
+  thread_local Index index;
+  if (index.source.lock() != r->source()) {
+    index.starts.assign(1, 0);
+    const std::vector<char>& text = *r->source();
+    for (std::size_t i = 0; i < text.size(); ++i)
+      if (text[i] == '\n') index.starts.push_back(i + 1);
+    index.source = r->source();
+  }
+  const auto offset = static_cast<std::size_t>(r->first() - r->begin());
+  return static_cast<int>(std::upper_bound(index.starts.begin(), index.starts.end(), offset) - index.starts.begin());
 }
+
+// The file a value came from: `file`, or "--set key" for a value given by --set.
+std::string file_of(const toml::value& v, const std::string& file) {
+  const toml::detail::region_base* r = toml::detail::get_region(v);
+  const std::string f = r ? r->name() : std::string();
+  return f.rfind("--set ", 0) == 0 ? f : file;
+}
+
+// A float literal beyond the range of a double (toml11 reads 1e400 as the largest double and 1e-400
+// as 0): refused as out of range, showing the text as written.
+bool beyond_double(const toml::value& v) {
+  if (!v.is_floating()) return false;
+  const toml::detail::region* r = region_of(v);
+  if (!r) return false;
+  std::string s = r->str();
+  s.erase(std::remove(s.begin(), s.end(), '_'), s.end());
+  if (s.find_first_of("0123456789") == std::string::npos) return false;  // inf, nan
+  errno = 0;
+  const double d = std::strtod(s.c_str(), nullptr);
+  return errno == ERANGE && (std::isinf(d) || d == 0.0);
+}
+const char* kBeyondDouble = " is out of the range of a double (magnitudes 2.2e-308 .. 1.8e308, or 0)";
 
 struct Range {
   double lo = -HUGE_VAL, hi = HUGE_VAL;
@@ -71,15 +141,18 @@ Range between(double lo, double hi, const std::string& unit, bool lo_open = fals
 // A table being read: remembers which keys were used, so the rest can be refused by name.
 class Table {
  public:
-  Table(const toml::value& v, std::string path, std::string file)
-      : v_(v), path_(std::move(path)), file_(std::move(file)) {}
+  using KeyLines = std::map<std::string, std::pair<std::string, int>>;
+  Table(const toml::value& v, std::string path, std::string file, KeyLines* lines = nullptr)
+      : v_(v), path_(std::move(path)), file_(std::move(file)), lines_(lines) {}
 
   const std::string& file() const { return file_; }
   std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
   bool has(const std::string& k) const { return v_.as_table().count(k) > 0; }
   const toml::value& raw(const std::string& k) {
     used_.insert(k);
-    return v_.as_table().at(k);
+    const toml::value& x = v_.as_table().at(k);
+    if (lines_ && path_.rfind("particle[", 0) != 0) (*lines_)[key(k)] = {file_of(x), line_of(x)};
+    return x;
   }
   [[noreturn]] void fail(const std::string& k, const std::string& found, const std::string& allowed) const {
     const int line = has(k) ? line_of(v_.as_table().at(k)) : line_of(v_);
@@ -96,6 +169,7 @@ class Table {
     if (x.is_floating()) d = x.as_floating();
     else if (x.is_integer()) d = static_cast<double>(x.as_integer());
     else fail(k, show(x) + " is not a number", r.text());
+    if (beyond_double(x)) fail(k, show(x) + kBeyondDouble, r.text());
     if (!r.contains(d)) fail(k, show(x), r.text());
     return d;
   }
@@ -150,6 +224,7 @@ class Table {
       if (e.is_floating()) out[c] = e.as_floating();
       else if (e.is_integer()) out[c] = static_cast<double>(e.as_integer());
       else fail(k, show(x), allowed);
+      if (beyond_double(e)) fail(k, show(e) + kBeyondDouble, allowed);
       if (!r.contains(out[c])) fail(k, show(x), allowed);
     }
     return out;
@@ -160,7 +235,7 @@ class Table {
   Table table(const std::string& k) {
     const toml::value& x = raw(k);
     if (!x.is_table()) fail(k, show(x) + " is not a table", "a table");
-    return Table(x, key(k), file_);
+    return Table(x, key(k), file_, lines_);
   }
   std::vector<Table> tables(const std::string& k) {
     std::vector<Table> out;
@@ -169,16 +244,16 @@ class Table {
     if (!x.is_array()) fail(k, show(x), "an array of tables ([[" + k + "]])");
     const auto& a = x.as_array();
     for (std::size_t i = 0; i < a.size(); ++i) {
-      if (!a[i].is_table()) fail(k, show(a[i]), "an array of tables ([[" + k + "]])");
-      out.emplace_back(a[i], key(k) + "[" + std::to_string(i) + "]", file_);
+      // An element names its own source: `--set material.0=5` is the --set's fault, not the file's.
+      if (!a[i].is_table())
+        throw SceneError(file_of(a[i]), line_of(a[i]), key(k) + "[" + std::to_string(i) + "]",
+                         show(a[i]) + " is not a table", "an array of tables ([[" + k + "]])");
+      out.emplace_back(a[i], key(k) + "[" + std::to_string(i) + "]", file_, lines_);
     }
     return out;
   }
   // A value given by --set names "--set" as its file, not the scene file.
-  std::string file_of(const toml::value& v) const {
-    const std::string f = v.location().file_name();
-    return f.rfind("--set ", 0) == 0 ? f : file_;
-  }
+  std::string file_of(const toml::value& v) const { return sievedem::file_of(v, file_); }
   // Refuses keys that are not in `valid`, before any is read: a misspelt required key is reported
   // as the misspelling (with the nearest valid name), not as a missing key.
   void refuse_unknown(const std::vector<std::string>& valid) const {
@@ -202,19 +277,35 @@ class Table {
   }
   const toml::value& v_;
   std::string path_, file_;
+  KeyLines* lines_;
   std::set<std::string> used_;
 };
 
-BoundaryMotion read_motion(Table t, const std::string& kind_of, double sigma) {
+BoundaryMotion read_motion(Table t, const std::string& kind_of, double sigma,
+                           std::map<std::string, double>* given = nullptr) {
   BoundaryMotion m;
   if (t.has("alpha") || t.has("vn2") || t.has("gamma")) {
     t.refuse_unknown(keys::motion_thesis);
     // The thesis's parameters (section 3.0): velocity intensity α, normal share Vn², Γ = aω²/g.
-    const double alpha = t.number("alpha", positive("1"));
+    // Bounded like the explicit amplitudes (below): the thesis ran alpha = 0.25 .. 1 and Gamma = 30,
+    // Richman and Wang's theory held for Gamma = 2.84 .. 56.5. Whether the integrator resolves the
+    // motion (the floor's step and period against dt) is checked once dt is known (resolve_time_step).
+    const double alpha = t.number("alpha", between(0, kMaxAlpha, "1", true));
     const double vn2 = t.number("vn2", between(0, 3, "1"));
-    const double gamma = t.number("gamma", positive("1"));
-    const double g = t.number("g", positive("m/s^2"), 9.81);
+    const double gamma = t.number("gamma", between(0, kMaxGamma, "1", true));
+    if (given) (*given)[t.key("alpha")] = alpha, (*given)[t.key("gamma")] = gamma;
+    const double g = t.number("g", between(0, 1e3, "m/s^2", true), 9.81);
     const theory::BoundaryMotion a = theory::boundary_motion(alpha, vn2, gamma, sigma, g);
+    const double vmax = *std::max_element(a.vamp.begin(), a.vamp.end());
+    if (vmax > kMaxVelocityAmplitude)
+      t.fail("alpha", fmt::format("{} gives a velocity amplitude of {:.4g} m/s (sigma = {:g} m)", show(t.raw("alpha")), vmax, sigma),
+             fmt::format("0 < alpha <= {:.4g}: velocity amplitudes <= {:g} m/s, as sieve.motion.velocity_amplitude",
+                         alpha * kMaxVelocityAmplitude / vmax, kMaxVelocityAmplitude));
+    const double fmax = *std::max_element(a.frequency.begin(), a.frequency.end());
+    if (fmax > kMaxFrequency)
+      t.fail("gamma", fmt::format("{} gives a frequency of {:.4g} Hz", show(t.raw("gamma")), fmax),
+             fmt::format("0 < gamma <= {:.4g} at this alpha: frequencies <= {:g} Hz, as sieve.motion.frequency",
+                         gamma * kMaxFrequency / fmax, kMaxFrequency));
     for (int k = 0; k < 3; ++k) {
       m.velocity_amplitude[k] = a.vamp[k];
       m.frequency[k] = a.frequency[k];
@@ -229,8 +320,8 @@ BoundaryMotion read_motion(Table t, const std::string& kind_of, double sigma) {
   valid.insert(valid.end(), {"alpha", "vn2", "gamma"});
   if (t.has("g")) t.fail("g", "given without alpha, vn2 and gamma", "g only with the thesis's alpha, vn2, gamma");
   t.refuse_unknown(valid);
-  const Vec3 a = t.vec3("velocity_amplitude", between(-100, 100, "m/s"), Vec3::Zero());
-  const Vec3 f = t.vec3("frequency", between(0, 1e6, "Hz"), Vec3::Zero());
+  const Vec3 a = t.vec3("velocity_amplitude", between(-kMaxVelocityAmplitude, kMaxVelocityAmplitude, "m/s"), Vec3::Zero());
+  const Vec3 f = t.vec3("frequency", between(0, kMaxFrequency, "Hz"), Vec3::Zero());
   const Vec3 ph = t.vec3("phase", between(-2 * M_PI, 2 * M_PI, "rad"), Vec3::Zero());
   for (int k = 0; k < 3; ++k) {
     m.velocity_amplitude[k] = a[k];
@@ -307,6 +398,15 @@ void check_start_state(const Scene& sc, const ParticleName& name_of) {
              allowed_overlap + "; a packing poured on smaller apertures than it is shaken on starts clear of the bumps");
     }
   }
+}
+
+// Where the first of `keys` that was given was given: (file or "--set key", line); (scene, 0) if none.
+std::pair<std::string, int> key_place(const Scene& sc, const std::string& a, const std::string& b = "",
+                                      const std::string& c = "") {
+  for (const std::string* k : {&a, &b, &c})
+    if (!k->empty())
+      if (auto it = sc.key_lines.find(*k); it != sc.key_lines.end()) return it->second;
+  return {sc.path, 0};
 }
 
 // The contact-law keys of a [[material]] (normal_model already read): each law takes only its
@@ -399,12 +499,124 @@ void check_toml_text(const std::string& text, const std::string& file, const std
   }
 }
 
+}  // namespace
+
+// One pass over the text, skipping strings and comments; follows which brackets are open and whether
+// it is inside a key (from a line's start, a '{' or an inline table's ',' up to '=', or a table
+// header's brackets). Text that is not TOML is left to the parser to refuse.
+void check_toml_limits(const std::string& text, const std::string& file, const std::string& what) {
+  if (text.size() > kMaxSceneBytes)
+    throw SceneError(file, 0, what, fmt::format("{} bytes", text.size()),
+                     fmt::format("at most {} bytes ({} MiB)", kMaxSceneBytes, kMaxSceneBytes >> 20));
+  std::vector<char> open;  // '[' arrays and '{' inline tables, innermost last
+  int line = 1;
+  std::size_t line_start = 0;
+  bool in_key = true, header = false, key_started = false;
+  int parts = 1;
+  std::size_t key_length = 0;
+  const std::size_t n = text.size();
+  auto start_key = [&] { in_key = true, header = false, key_started = false, parts = 1, key_length = 0; };
+  auto column = [&](std::size_t i) { return i - line_start + 1; };
+  auto count_key = [&](std::size_t i, std::size_t chars) {
+    key_length += chars;
+    if (key_length > kMaxKeyLength)
+      throw SceneError(file, line, what, fmt::format("a key longer than {} characters (at column {})", kMaxKeyLength, column(i)),
+                       fmt::format("keys of at most {} characters", kMaxKeyLength));
+  };
+  for (std::size_t i = 0; i < n;) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line, line_start = ++i;
+      if (open.empty()) start_key();
+      continue;
+    }
+    if (c == ' ' || c == '\t' || c == '\r') {
+      ++i;
+      continue;
+    }
+    if (c == '#') {
+      while (i < n && text[i] != '\n') ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      const std::size_t begin = i;
+      const bool multi = i + 2 < n && text[i + 1] == c && text[i + 2] == c;
+      i += multi ? 3 : 1;
+      for (;;) {
+        if (i >= n) return;  // unterminated: the parser says so
+        if (text[i] == '\\' && c == '"') {
+          i += 2;
+          continue;
+        }
+        if (text[i] == '\n') {
+          if (!multi) return;
+          ++line, line_start = i + 1;
+        }
+        if (text[i] == c && (!multi || (i + 2 < n && text[i + 1] == c && text[i + 2] == c))) break;
+        ++i;
+      }
+      i += multi ? 3 : 1;
+      for (int extra = 0; multi && extra < 2 && i < n && text[i] == c; ++extra) ++i;  // """a"""" ends in a quote
+      if (in_key) key_started = true, count_key(begin, i - begin);
+      continue;
+    }
+    if (in_key) {
+      if (!key_started && !header && open.empty() && c == '[') {  // [table] or [[array of tables]]
+        header = true;
+        i += i + 1 < n && text[i + 1] == '[' ? 2 : 1;
+        continue;
+      }
+      key_started = true;
+      if (c == '=' && !header) {
+        in_key = false;
+      } else if (c == ']' && header) {
+        in_key = header = false;
+      } else if (c == '.') {
+        if (++parts > kMaxKeyParts)
+          throw SceneError(file, line, what, fmt::format("a dotted key of more than {} parts (at column {})", kMaxKeyParts, column(i)),
+                           fmt::format("keys and table headers of at most {} parts", kMaxKeyParts));
+      } else {
+        count_key(i, 1);
+      }
+      ++i;
+      continue;
+    }
+    if (c == '[' || c == '{') {
+      open.push_back(c);
+      if (static_cast<int>(open.size()) > kMaxNesting)
+        throw SceneError(file, line, what,
+                         fmt::format("arrays and inline tables nested more than {} deep (at column {})", kMaxNesting, column(i)),
+                         fmt::format("at most {} levels of nesting", kMaxNesting));
+      if (c == '{') start_key();
+    } else if ((c == ']' || c == '}') && !open.empty()) {
+      open.pop_back();
+    } else if (c == ',' && !open.empty() && open.back() == '{') {
+      start_key();
+    }
+    ++i;
+  }
+}
+
+namespace {
+
 void apply_set(toml::value& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw SceneError("--set", 0, assignment, "not of the form key.path=value", "key.path=TOML value");
   const std::string path = assignment.substr(0, eq);
   check_toml_text(assignment, "--set", path);
+  // One line: a line break would end the value and start another key, silently dropped.
+  const auto nl = assignment.find_first_of("\r\n");
+  if (nl != std::string::npos)
+    throw SceneError("--set", 0, path, fmt::format("a line break at character {} of the value", nl - eq),
+                     "a one-line TOML value");
+  if (path.size() > kMaxKeyLength)
+    throw SceneError("--set", 0, path.substr(0, 40) + "...", fmt::format("a key path of {} characters", path.size()),
+                     fmt::format("at most {} characters", kMaxKeyLength));
+  if (std::count(path.begin(), path.end(), '.') >= kMaxKeyParts)
+    throw SceneError("--set", 0, path.substr(0, 40) + "...", "a key path of more than " + std::to_string(kMaxKeyParts) + " parts",
+                     fmt::format("at most {} dotted parts", kMaxKeyParts));
+  check_toml_limits("v = " + assignment.substr(eq + 1), "--set", path);
   std::istringstream in("v = " + assignment.substr(eq + 1));
   toml::value parsed;
   try {
@@ -418,6 +630,14 @@ void apply_set(toml::value& root, const std::string& assignment) {
   std::string part, walked;
   std::vector<std::string> parts;
   while (std::getline(ps, part, '.')) parts.push_back(part);
+  if (path.back() == '.') parts.push_back("");
+  for (const std::string& p : parts)
+    if (p.empty() || p.find_first_of(" \t\"'") != std::string::npos)
+      throw SceneError("--set", 0, path, p.empty() ? "an empty part in the key path" : "a space or quote in the key path",
+                       "key.path of bare names and array indices, e.g. sieve.motion.alpha or material.0.density");
+  // A table the path creates carries the --set's own source, so that a refusal names the --set.
+  toml::value fresh_table = toml::table{};
+  if (const auto* r = region_of(parsed.as_table().at("v"))) toml::detail::change_region(fresh_table, *r);
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const std::string& p = parts[i];
     walked += (walked.empty() ? "" : ".") + p;
@@ -432,7 +652,7 @@ void apply_set(toml::value& root, const std::string& assignment) {
       node = &arr[idx];
     } else if (node->is_table()) {
       auto& tab = node->as_table();
-      if (!tab.count(p)) tab[p] = last ? toml::value() : toml::value(toml::table{});
+      if (!tab.count(p)) tab[p] = last ? toml::value() : fresh_table;
       node = &tab[p];
     } else {
       throw SceneError("--set", 0, walked, "is not a table", "a path through tables");
@@ -467,22 +687,25 @@ std::string nearest_name(const std::string& key, const std::vector<std::string>&
 Scene parse_scene(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
   toml::value root;
   check_toml_text(text, name, "(file)");
+  check_toml_limits(text, name, "(file)");
   try {
     std::istringstream in(text);
     root = toml::parse(in, name);
   } catch (const toml::syntax_error& e) {
-    throw SceneError(name, 0, "(file)", std::string("TOML syntax error: ") + e.what(), "TOML 1.0");
+    throw SceneError(name, static_cast<int>(e.location().line()), "(file)", std::string("TOML syntax error: ") + e.what(), "TOML 1.0");
   }
   for (const auto& s : sets) apply_set(root, s);
 
   Scene sc;
   sc.path = name;
-  {
+  if (sets.empty()) {
+    sc.text = text;
+  } else {  // serialised only when --set changed it (it costs as much as the parse)
     std::ostringstream os;
     os << root;
-    sc.text = sets.empty() ? text : os.str();
+    sc.text = os.str();
   }
-  Table top(root, "", name);
+  Table top(root, "", name, &sc.key_lines);
   top.refuse_unknown(keys::top);
   Model& m = sc.model;
 
@@ -508,13 +731,17 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   }
   if (m.materials.empty()) top.fail_missing("material", "at least one [[material]] table");
   // One contact model per scene (LAMMPS, too, refuses to mix functional forms); parameters mix.
-  for (const Material& mat : m.materials)
-    if (mat.normal_model != m.materials[0].normal_model || mat.tangential_model != m.materials[0].tangential_model)
-      throw SceneError(name, 0, "material.normal_model / material.tangential_model",
+  for (std::size_t i = 0; i < m.materials.size(); ++i)
+    if (const Material& mat = m.materials[i];
+        mat.normal_model != m.materials[0].normal_model || mat.tangential_model != m.materials[0].tangential_model) {
+      const auto [file, line] = key_place(sc, fmt::format("material[{}].normal_model", i), fmt::format("material[{}].tangential_model", i),
+                                          fmt::format("material[{}].name", i));
+      throw SceneError(file, line, "material.normal_model / material.tangential_model",
                        "\"" + mat.name + "\" uses " + to_string(mat.normal_model) + " + " + to_string(mat.tangential_model) +
                            ", \"" + m.materials[0].name + "\" " + to_string(m.materials[0].normal_model) + " + " +
                            to_string(m.materials[0].tangential_model),
                        "the same normal_model and tangential_model in every [[material]]");
+    }
   auto material_of = [&](Table& t, const std::string& k) {
     std::string allowed;
     for (const auto& kv : material_index) allowed += (allowed.empty() ? "" : " | ") + ("\"" + kv.first + "\"");
@@ -592,7 +819,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
              "bump diameter <= pitch, i.e. aperture >= (factor - 1)·pitch");
     sv.floor_y = t.number("floor_y", between(-1e6, 1e6, "m"), 0.0);
     sv.material = default_material(t, "material");
-    if (t.has("motion")) sv.motion = read_motion(t.table("motion"), "sieve.motion", sigma_hint);
+    if (t.has("motion")) sv.motion = read_motion(t.table("motion"), "sieve.motion", sigma_hint, &sc.motion_parameters);
     t.finish(keys::sieve);
     // The mesh fills the periodic cell in x and z.
     m.box.periodic[0] = m.box.periodic[2] = true;
@@ -612,7 +839,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     if (nrm.norm() < 1e-12) t.fail("normal", "zero vector", "a non-zero direction");
     w.normal = nrm.normalized();
     w.material = default_material(t, "material");
-    if (t.has("motion")) w.motion = read_motion(t.table("motion"), "wall.motion", sigma_hint);
+    if (t.has("motion")) w.motion = read_motion(t.table("motion"), "wall.motion", sigma_hint, &sc.motion_parameters);
     t.finish(keys::wall);
     m.walls.push_back(w);
   }
@@ -622,13 +849,13 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   int64_t next_id = 0;
   std::vector<Vec3> x0, v0, w0;
   std::vector<std::pair<std::string, int>> particle_at;  // file and line of each position, for the start checks
+  std::unordered_set<int64_t> ids;
   for (Table t : top.tables("particle")) {
     t.refuse_unknown(keys::particle);
     const int mat = default_material(t, "material");
     const double d = t.number("diameter", between(1e-9, 100, "m", true));
     int64_t pid = t.integer("id", 0, (1L << 31) - 1, next_id);
-    for (auto existing : sc.particles.id)
-      if (existing == pid) t.fail("id", std::to_string(pid) + " used twice", "unique ids");
+    if (!ids.insert(pid).second) t.fail("id", std::to_string(pid) + " used twice", "unique ids");
     next_id = std::max(next_id, pid + 1);
     sc.particles.add(pid, mat, d, m.materials[mat].density);
     x0.push_back(t.vec3("position", between(-1e6, 1e6, "m")));
@@ -675,6 +902,39 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
                              " spheres at solid fraction " + std::to_string(fraction),
                "a height at which the count fits below random close packing (solid fraction <= " +
                    std::to_string(kRandomClosePacking) + ")");
+    }
+    {
+      // A count that cannot settle: more spheres than the box holds above the floor at random close
+      // packing, or (the box open upwards) an insertion column too tall to fall to the floor within
+      // max_time (a top at height h lands after sqrt(2 h / g)). pour.count = 1e7 in the thesis's
+      // cell was a 10 km column: 1.7 GB and no end.
+      const double area = m.sieve ? m.sieve->area() : m.box.length(0) * m.box.length(2);
+      const double vp = M_PI * std::pow(p.diameter, 3) / 6.0;
+      double floor_top = 0;
+      if (m.sieve) floor_top = m.sieve->floor_y + 0.5 * (SieveMesh::aperture_factor(m.sieve->lattice) * m.sieve->pitch - (p.aperture > 0 ? p.aperture : std::min(0.9 * p.diameter, m.sieve->aperture())));
+      else if (!m.walls.empty()) floor_top = m.walls[0].point.y();
+      const bool closed = !m.box.periodic[1] && m.box.hi[1] > m.box.lo[1];
+      const double gy = m.gravity ? -m.gravity->y() : 0.0;
+      const double max_time = p.max_time > 0 ? p.max_time : 2.0;
+      if (closed) {
+        const double volume = area * std::max(0.0, m.box.hi[1] - floor_top);
+        const double fit = std::floor(kRandomClosePacking * volume / vp);
+        if (p.count > fit)
+          t.fail("count", fmt::format("{} spheres of {:g} m do not fit in the box above the floor ({:.4g} m^3, box.hi.y = {:g} m)",
+                                      p.count, p.diameter, volume, m.box.hi[1]),
+                 fmt::format("pour.count <= {:.0f} (random close packing, solid fraction {:g}, of the box above the floor)",
+                             fit, kRandomClosePacking));
+      } else if (gy > 0 && area > 0) {
+        const double fall = 0.5 * gy * max_time * max_time;  // m fallen in max_time from rest
+        const double column = p.count * vp / (area * kInsertionSolidFraction);
+        const double fit = std::floor(fall * area * kInsertionSolidFraction / vp);
+        if (p.height == 0 && column > fall)
+          t.fail("count", fmt::format("{} spheres of {:g} m make an insertion column {:.4g} m tall, which takes {:.3g} s to fall "
+                                      "to the floor",
+                                      p.count, p.diameter, column, std::sqrt(2 * column / gy)),
+                 fmt::format("pour.count <= {:.0f} (a column that falls within pour.max_time = {:g} s), or a longer pour.max_time",
+                             fit, max_time));
+      }
     }
     if (m.sieve && p.aperture == 0) {
       // The thesis pours onto a closed mesh (S2 < σ): default to 0.9 σ, or the shaking aperture when
@@ -785,14 +1045,20 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   top.finish(keys::top);
 
   // Consistency across tables.
-  if (sc.particles.size() == 0 && !sc.pour && sc.packing.empty())
-    throw SceneError(name, 0, "particle", "no particles", "[[particle]] entries, a [pour] table or run.packing");
+  if (sc.particles.size() == 0 && !sc.pour && sc.packing.empty()) {
+    const auto [file, line] = key_place(sc, "run.packing", "run.procedure", "run.duration");
+    throw SceneError(file, line, "particle", "no particles", "[[particle]] entries, a [pour] table or run.packing");
+  }
   const double dmax = std::max(2 * sc.particles.max_radius(), sc.pour ? sc.pour->diameter : 0.0);
   for (int k = 0; k < 3; ++k)
-    if (m.box.periodic[k] && m.box.length(k) <= 2 * dmax)
-      throw SceneError(name, 0, "box", "periodic length " + std::to_string(m.box.length(k)) + " m along " +
+    if (m.box.periodic[k] && m.box.length(k) <= 2 * dmax) {
+      // The sieve's cell sets x and z; [box] the rest.
+      const auto [file, line] = m.sieve && k != 1 ? key_place(sc, "sieve.apertures", "sieve.pitch")
+                                                  : key_place(sc, "box.hi", "box.lo", "box.periodic");
+      throw SceneError(file, line, "box", "periodic length " + std::to_string(m.box.length(k)) + " m along " +
                                            std::string(1, char('x' + k)),
                        "more than two largest diameters (" + std::to_string(2 * dmax) + " m)");
+    }
   m.build_laws();
   if (sc.pour && m.sieve && sc.shake && sc.pour->aperture > m.sieve->aperture())
     throw SceneError(name, pour_aperture_line, "pour.aperture",
@@ -832,6 +1098,60 @@ void check_start(const Scene& scene, const std::string& source) {
   });
 }
 
+namespace {
+
+// A fixed step must resolve each moving boundary (kMaxFloorStep, kMinStepsPerPeriod): a floor that
+// jumps by a large part of a bump between steps, or vibrates faster than the step samples it, runs
+// away unnoticed (alpha = 1e6 put the mesh 7.7 km above the bed at 7.7e5 m/s, and the run ended
+// "all passed"). The refusal names the motion key, the largest value this dt resolves, and dt's keys.
+void check_motion_resolution(const Scene& sc) {
+  const double dt = sc.integrator.dt;
+  if (sc.integrator.kind != IntegratorKind::fixed || !(dt > 0) || sc.particles.size() == 0) return;
+  const std::string steps = "or a smaller integrator.dt (a larger integrator.steps_per_collision)";
+  auto given = [&](const std::string& key) {
+    const auto it = sc.motion_parameters.find(key);
+    return it == sc.motion_parameters.end() ? 0.0 : it->second;
+  };
+  auto check = [&](const BoundaryMotion& mo, const std::string& table, double scale, const std::string& scale_name) {
+    const bool thesis = sc.key_lines.count(table + ".alpha") > 0;
+    double speed2 = 0, fmax = 0;
+    for (int k = 0; k < 3; ++k) {
+      speed2 += mo.velocity_amplitude[k] * mo.velocity_amplitude[k];
+      fmax = std::max(fmax, mo.frequency[k]);
+    }
+    const double speed = std::sqrt(speed2);  // the peak speed, at most
+    const double step = speed * dt;
+    if (step > kMaxFloorStep * scale) {
+      const std::string key = table + (thesis ? ".alpha" : ".velocity_amplitude");
+      const auto [file, line] = key_place(sc, key);
+      throw SceneError(file, line, key,
+                       fmt::format("peak speed {:.4g} m/s moves the {} {:.3g} m per step of dt = {:.4g} s, {:.3g}% of {} ({:.4g} m)",
+                                   speed, table == "sieve.motion" ? "mesh" : "wall", step, dt, 100 * step / scale, scale_name, scale),
+                       fmt::format("{} <= {:.4g} at this dt (the boundary moves at most {:g}% of {} per step), {}",
+                                   thesis ? "alpha" : "|velocity_amplitude|",
+                                   (thesis ? given(table + ".alpha") : speed) * kMaxFloorStep * scale / step,
+                                   100 * kMaxFloorStep, scale_name, steps));
+    }
+    if (fmax > 0 && 1.0 / (fmax * dt) < kMinStepsPerPeriod) {
+      const std::string key = table + (thesis ? ".gamma" : ".frequency");
+      const auto [file, line] = key_place(sc, key);
+      throw SceneError(file, line, key,
+                       fmt::format("frequency {:.4g} Hz: a period of {:.3g} steps of dt = {:.4g} s", fmax, 1.0 / (fmax * dt), dt),
+                       fmt::format("{} <= {:.4g} at this dt (at least {:g} steps per period), {}", thesis ? "gamma" : "frequency",
+                                   (thesis ? given(table + ".gamma") : fmax) / (fmax * dt * kMinStepsPerPeriod),
+                                   kMinStepsPerPeriod, steps));
+    }
+  };
+  if (sc.model.sieve && sc.model.sieve->motion.moving())
+    check(sc.model.sieve->motion, "sieve.motion", sc.model.sieve->bump_diameter, "the bump diameter");
+  for (std::size_t w = 0; w < sc.model.walls.size(); ++w)
+    if (sc.model.walls[w].motion.moving())
+      check(sc.model.walls[w].motion, fmt::format("wall[{}].motion", w), 2 * sc.particles.min_radius(),
+            "the smallest sphere's diameter");
+}
+
+}  // namespace
+
 void resolve_time_step(Scene& sc) {
   IntegratorSettings& ig = sc.integrator;
   const Particles& p = sc.particles;
@@ -842,7 +1162,8 @@ void resolve_time_step(Scene& sc) {
   ig.contact_time = contact_duration(law, 0.5 * p.mass[k]);
   if (ig.kind != IntegratorKind::fixed) return;
   if (!(ig.contact_time > 0.0 && std::isfinite(ig.contact_time)) && !(ig.dt > 0))
-    throw SceneError(sc.path, 0, "integrator.dt",
+    throw SceneError(key_place(sc, "integrator.steps_per_collision", "material[0].normal_model").first,
+                     key_place(sc, "integrator.steps_per_collision", "material[0].normal_model").second, "integrator.dt",
                      std::string("steps_per_collision with normal_model = \"") + to_string(law.normal_model) +
                          "\", whose contact time " +
                          (law.normal_model == NormalModel::hertz ? "depends on the impact speed" : "is infinite (overdamped)"),
@@ -850,8 +1171,9 @@ void resolve_time_step(Scene& sc) {
   if (ig.dt > 0) ig.steps_per_collision = ig.contact_time / ig.dt;
   else ig.dt = ig.contact_time / ig.steps_per_collision;
   const StabilityBound b = stability_bound(sc.model, p);
+  const auto [step_file, step_line] = key_place(sc, "integrator.dt", "integrator.steps_per_collision");
   if (ig.dt >= b.dt_max)
-    throw SceneError(sc.path, 0, ig.steps_per_collision > 0 ? "integrator.dt / integrator.steps_per_collision" : "integrator.dt",
+    throw SceneError(step_file, step_line, ig.steps_per_collision > 0 ? "integrator.dt / integrator.steps_per_collision" : "integrator.dt",
                      "dt = " + std::to_string(ig.dt) + " s (n = " + std::to_string(ig.steps_per_collision) +
                          ") is beyond the stability bound of the " + b.which,
                      "dt < 2/omega = " + std::to_string(b.dt_max) + " s, i.e. n > " +
@@ -861,17 +1183,74 @@ void resolve_time_step(Scene& sc) {
                                                       {"output.checkpoint_interval", sc.output.checkpoint_interval},
                                                       {"output.snapshot_interval", sc.output.snapshot_interval}};
   for (const auto& [key, value] : intervals)
-    if (value > 0 && value < ig.dt)
-      throw SceneError(sc.path, 0, key, fmt::format("{:g} s is shorter than one time step", value),
+    if (value > 0 && value < ig.dt) {
+      const auto [file, line] = key_place(sc, key);
+      throw SceneError(file, line, key, fmt::format("{:g} s is shorter than one time step", value),
                        fmt::format("0 (the default) or at least dt = {:g} s", ig.dt));
+    }
+  check_motion_resolution(sc);
 }
 
+// Reads a scene file: a regular file (a FIFO would block for ever, a directory or /proc/self/mem read
+// as empty and be reported as "material: missing") of at most kMaxSceneBytes, read without error.
 Scene load_scene(const std::string& path, const std::vector<std::string>& sets) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, 0, "(file)", "cannot be opened", "a readable TOML scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scene(ss.str(), path, sets);
+  const std::string allowed = "a readable TOML scene file";
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw SceneError(path, 0, "(file)", fmt::format("cannot be opened ({})", std::strerror(errno)), allowed);
+  if (S_ISDIR(st.st_mode)) throw SceneError(path, 0, "(file)", "is a directory, not a regular file", allowed);
+  if (!S_ISREG(st.st_mode))
+    throw SceneError(path, 0, "(file)", "is not a regular file (a FIFO, socket or device)", allowed);
+  const std::string too_big = fmt::format("at most {} MiB", kMaxSceneBytes >> 20);
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxSceneBytes)
+    throw SceneError(path, 0, "(file)", fmt::format("{} bytes", st.st_size), too_big);
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw SceneError(path, 0, "(file)", fmt::format("cannot be opened ({})", std::strerror(errno)), allowed);
+  std::string text;
+  char buf[65536];
+  std::size_t got;
+  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0 && text.size() <= kMaxSceneBytes) text.append(buf, got);
+  const int err = std::ferror(f) ? errno : 0;
+  std::fclose(f);
+  if (err != 0 || (text.empty() && st.st_size > 0))
+    throw SceneError(path, 0, "(file)", fmt::format("cannot be read ({})", std::strerror(err ? err : EIO)), allowed);
+  if (text.size() > kMaxSceneBytes) throw SceneError(path, 0, "(file)", "more than " + too_big, too_big);
+  return parse_scene(text, path, sets);
+}
+
+// Bytes per output: a series row in run.h5 (13 doubles) and series.csv (~16 characters each), a depth
+// profile row (8 quantities per zone), a snapshot row per sphere (id, x, v, omega, radius).
+double estimate_output_bytes(const Scene& sc, std::size_t particles) {
+  const double duration = sc.duration;
+  if (!(duration > 0)) return 0;
+  const bool fixed = sc.integrator.kind == IntegratorKind::fixed && sc.integrator.dt > 0;
+  auto count = [&](double interval) {  // outputs in the run: a fixed step writes at most once a step
+    if (fixed) interval = std::max(interval, sc.integrator.dt);
+    return std::floor(duration / interval) + 1;
+  };
+  const double rows = count(sc.output.interval > 0 ? sc.output.interval : duration / 100);
+  const double snapshots = sc.output.snapshot_interval > 0 ? count(sc.output.snapshot_interval) : 2;
+  const double row_bytes = 13 * 8 + 13 * 16 + sc.output.zones * 8 * 8;
+  return rows * row_bytes + snapshots * double(particles) * 88;
+}
+
+std::string output_size_warning(const Scene& sc, std::size_t particles) {
+  const double bytes = estimate_output_bytes(sc, particles);
+  if (bytes <= kLargeOutputBytes) return "";
+  const bool fixed = sc.integrator.kind == IntegratorKind::fixed && sc.integrator.dt > 0;
+  auto count = [&](double interval) {
+    if (fixed) interval = std::max(interval, sc.integrator.dt);
+    return std::floor(sc.duration / interval) + 1;
+  };
+  const double snapshots = sc.output.snapshot_interval > 0 ? count(sc.output.snapshot_interval) : 2;
+  const double snapshot_bytes = snapshots * double(particles) * 88;
+  const bool by_snapshots = snapshot_bytes >= 0.5 * bytes;
+  const char* key = by_snapshots ? "output.snapshot_interval" : "output.interval";
+  const double now = by_snapshots ? sc.output.snapshot_interval : sc.output.interval;
+  return fmt::format("this run will write about {:.3g} GB ({:.0f} snapshots of {} spheres, {:.3g} GB; series and profiles "
+                     "{:.3g} GB) over run.duration = {:g} s: raise {} (now {:g} s) to write less",
+                     bytes / 1e9, snapshots, particles, snapshot_bytes / 1e9, (bytes - snapshot_bytes) / 1e9, sc.duration, key,
+                     now);
 }
 
 }  // namespace sievedem

@@ -71,7 +71,24 @@ struct Scene {
   std::string packing;     // [run] packing: a packing file to start the shake from
   std::optional<double> shake_aperture;  // S2 for shaking when the pour used another
   std::vector<std::string> notes;  // derived values worth printing (db2 from S2, dt and n, ...)
+  // Where each key was given, for checks made after reading (the time step, the output intervals,
+  // the periodic box, the floor motion): key path -> (file, or "--set key" for an override; line, 0
+  // for none). Every key but those of [[particle]] entries.
+  std::map<std::string, std::pair<std::string, int>> key_lines;
+  std::map<std::string, double> motion_parameters;  // "sieve.motion.alpha", ".gamma" as given, for messages
 };
+
+// Limits on a scene's text, checked (with the strings and comments skipped) before the TOML parser
+// sees it, so that no input can exhaust the parser's stack or time: a scene file (or a --set value)
+// of at most kMaxSceneBytes, arrays and inline tables nested at most kMaxNesting deep, a key (or
+// table header) of at most kMaxKeyParts dotted parts and kMaxKeyLength characters.
+inline constexpr std::size_t kMaxSceneBytes = std::size_t(16) << 20;  // 16 MiB: ~200 000 [[particle]] tables
+inline constexpr int kMaxNesting = 32;
+inline constexpr int kMaxKeyParts = 32;
+inline constexpr std::size_t kMaxKeyLength = 256;
+
+// Refuses (SceneError naming `file`, the line and the limit) a text beyond the limits above.
+void check_toml_limits(const std::string& text, const std::string& file, const std::string& key);
 
 // Reads and validates a scene; `sets` are "key.path=value" overrides (value in TOML syntax).
 Scene load_scene(const std::string& path, const std::vector<std::string>& sets = {});
@@ -86,6 +103,13 @@ void resolve_time_step(Scene& scene);
 // box on a bounded non-periodic axis, or spheres overlapping each other, a wall or a sieve bump by
 // more than kMaxStartOverlap of the smaller diameter. For a packing installed into a scene.
 void check_start(const Scene& scene, const std::string& source);
+
+// The bytes a run of the scene with `particles` spheres will write (run.h5 snapshots and series,
+// series.csv), estimated from the output intervals and the duration; and, when that exceeds
+// kLargeOutputBytes, a warning naming the estimate and the key to change ("" otherwise).
+inline constexpr double kLargeOutputBytes = 1e9;
+double estimate_output_bytes(const Scene& scene, std::size_t particles);
+std::string output_size_warning(const Scene& scene, std::size_t particles);
 
 // A human-readable account of what the scene builds (for `sievedem info`).
 std::string describe(const Scene& scene);

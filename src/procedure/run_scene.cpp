@@ -181,6 +181,11 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
   }
   if (do_shake && !do_pour && packing_path.empty() && sc.particles.size() == 0)
     throw SceneError(sc.path, 0, "run.packing", "no particles to shake", "a packing (run.packing or --from) or [[particle]] entries");
+  // Warned before anything is written: outputs every few steps of a long run fill a disk.
+  if (do_shake) {
+    const std::string big = output_size_warning(sc, do_pour ? std::size_t(sc.pour->count) : sc.particles.size());
+    if (!big.empty()) fmt::print(stderr, "warning: {}\n", big);
+  }
   if (opt.prepare_output) opt.prepare_output();
 
   if (do_pour) {

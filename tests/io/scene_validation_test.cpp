@@ -6,7 +6,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -258,6 +261,9 @@ const std::vector<Case>& cases() {
       {"particles", "particle", Kind::range, "[[particle]]", "material", "\"steel\"", "particle[0].material", "is not a [[material]] name"},
       {"particles", "particle", Kind::type, "[[particle]]", "diameter", "\"big\"", "particle[0].diameter", kNotNumber},
       {"particles", "particle", Kind::range, "[[particle]]", "diameter", "0.0", "particle[0].diameter", "1e-09 < value <= 100 (m)"},
+      // Beyond a double: shown as written (was 1.79769e+308), refused as out of range (was 0 / accepted).
+      {"particles", "particle", Kind::range, "[[particle]]", "diameter", "1e400", "particle[0].diameter", "1e400 is out of the range of a double"},
+      {"particles", "particle", Kind::range, "[[particle]]", "diameter", "1e-400", "particle[0].diameter", "1e-400 is out of the range of a double"},
       {"particles", "particle", Kind::type, "[[particle]]", "position", "\"here\"", "particle[0].position", kVec},
       {"particles", "particle", Kind::type, "[[particle]]", "position", "[0.01, \"y\", 0.01]", "particle[0].position", kVec},
       {"particles", "particle", Kind::range, "[[particle]]", "position", "[0.01, 2e6, 0.01]", "particle[0].position", "2e+06"},
@@ -286,6 +292,11 @@ const std::vector<Case>& cases() {
       {"particles", "motion", Kind::range, "[wall.motion]", "phase", "[0.0, 0.0, 7.0]", "wall[0].motion.phase", "(rad)"},
       {"particles", "motion", Kind::unknown, "[wall.motion]", "frequence", "[0.0, 0.0, 0.0]", "wall[0].motion.frequence", "did you mean 'frequency'"},
       {"particles", "motion", Kind::consistency, "[wall.motion]", "g", "9.81", "wall[0].motion.g", "only with the thesis's alpha, vn2, gamma"},
+      // A moving boundary the fixed step does not resolve (n = 50, dt = 2.7e-6 s): 1 MHz was accepted.
+      {"particles", "motion", Kind::consistency, "[wall.motion]", "frequency", "[0.0, 1e6, 0.0]", "wall[0].motion.frequency", "steps per period", {{"[wall.motion]", "velocity_amplitude", "[0.0, 0.1, 0.0]"}}},
+      {"particles", "motion", Kind::consistency, "[wall.motion]", "frequency", "[0.0, 5000.0, 0.0]", "wall[0].motion.frequency", "frequency <= ", {{"[wall.motion]", "velocity_amplitude", "[0.0, 0.1, 0.0]"}}},
+      {"particles", "motion", Kind::consistency, "[wall.motion]", "velocity_amplitude", "[0.0, 100.0, 0.0]", "wall[0].motion.velocity_amplitude", "of the smallest sphere's diameter per step", {{"[wall.motion]", "frequency", "[0.0, 10.0, 0.0]"}}},
+      {"particles", "motion", Kind::range, "[wall.motion]", "velocity_amplitude", "[0.0, 1e400, 0.0]", "wall[0].motion.velocity_amplitude", "1e400 is out of the range of a double"},
 
       // [sieve.motion] in the thesis's parameters
       {"sieve", "motion_thesis", Kind::type, "[sieve.motion]", "alpha", "\"half\"", "sieve.motion.alpha", kNotNumber},
@@ -294,6 +305,13 @@ const std::vector<Case>& cases() {
       {"sieve", "motion_thesis", Kind::range, "[sieve.motion]", "vn2", "3.5", "sieve.motion.vn2", "0 <= value <= 3"},
       {"sieve", "motion_thesis", Kind::type, "[sieve.motion]", "gamma", "false", "sieve.motion.gamma", kNotNumber},
       {"sieve", "motion_thesis", Kind::range, "[sieve.motion]", "gamma", "-1.0", "sieve.motion.gamma", "0 < value"},
+      // The runaway floor: alpha = 1e6 ran to 7.7e5 m/s and 7.7 km above the bed, "all passed";
+      // Gamma = 1e9 was accepted.
+      {"sieve", "motion_thesis", Kind::range, "[sieve.motion]", "alpha", "1e6", "sieve.motion.alpha", "0 < value <= 100 (1)"},
+      {"sieve", "motion_thesis", Kind::range, "[sieve.motion]", "gamma", "1e9", "sieve.motion.gamma", "0 < value <= 1000 (1)"},
+      {"sieve", "motion_thesis", Kind::consistency, "[sieve.motion]", "alpha", "90.0", "sieve.motion.alpha", "moves the mesh"},
+      {"sieve", "motion_thesis", Kind::consistency, "[sieve.motion]", "alpha", "50.0", "sieve.motion.alpha", "% of the bump diameter", {{"[sieve.motion]", "gamma", "1.0"}}},
+      {"sieve", "motion_thesis", Kind::consistency, "[sieve.motion]", "gamma", "500.0", "sieve.motion.gamma", "steps per period"},
       {"sieve", "motion_thesis", Kind::type, "[sieve.motion]", "g", "\"earth\"", "sieve.motion.g", kNotNumber},
       {"sieve", "motion_thesis", Kind::range, "[sieve.motion]", "g", "0.0", "sieve.motion.g", "(m/s^2)"},
       {"sieve", "motion_thesis", Kind::type, "[sieve.motion]", "phase", "0.5", "sieve.motion.phase", kVec},
@@ -309,7 +327,7 @@ const std::vector<Case>& cases() {
       {"particles", "box", Kind::range, "[box]", "hi", "[0.05, 2e6, 0.05]", "box.hi", "(m)"},
       {"particles", "box", Kind::consistency, "[box]", "hi", "[-0.01, 0.1, 0.05]", "box.hi", "hi <= lo on periodic axis x"},
       {"particles", "box", Kind::consistency, "[box]", "hi", "[0.05, -0.1, 0.05]", "box.hi", "hi < lo on axis y"},
-      {"particles", "box", Kind::consistency, "[box]", "hi", "[0.015, 0.1, 0.05]", "box", "more than two largest diameters", {}, nullptr, 0},
+      {"particles", "box", Kind::consistency, "[box]", "hi", "[0.015, 0.1, 0.05]", "box", "more than two largest diameters"},
       {"particles", "box", Kind::unknown, "[box]", "periodc", "[\"x\"]", "box.periodc", "did you mean 'periodic'", {{"[box]", "periodic", nullptr}}},
 
       // [integrator], fixed step
@@ -319,11 +337,11 @@ const std::vector<Case>& cases() {
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "scheme", "\"euler\"", "integrator.scheme", "\"symplectic_euler\" | \"velocity_verlet\""},
       {"particles", "integrator_fixed", Kind::type, "[integrator]", "steps_per_collision", "\"many\"", "integrator.steps_per_collision", kNotNumber},
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "steps_per_collision", "0.5", "integrator.steps_per_collision", "1 <= value <= 1e+08"},
-      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "1.5", "integrator.dt / integrator.steps_per_collision", "stability bound", {}, nullptr, 0},
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "1.5", "integrator.dt / integrator.steps_per_collision", "stability bound"},
       {"particles", "integrator_fixed", Kind::type, "[integrator]", "dt", "\"small\"", "integrator.dt", kNotNumber, {{"[integrator]", "steps_per_collision", nullptr}}},
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "dt", "0.0", "integrator.dt", "0 < value <= 1 (s)", {{"[integrator]", "steps_per_collision", nullptr}}},
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "dt", "2.0", "integrator.dt", "0 < value <= 1 (s)", {{"[integrator]", "steps_per_collision", nullptr}}},
-      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "1e-3", "integrator.dt / integrator.steps_per_collision", "stability bound", {{"[integrator]", "steps_per_collision", nullptr}}, nullptr, 0},
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "1e-3", "integrator.dt / integrator.steps_per_collision", "stability bound", {{"[integrator]", "steps_per_collision", nullptr}}},
       {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "1e-6", "integrator.dt", "not both"},
       {"particles", "integrator_fixed", Kind::unknown, "[integrator]", "step_per_collision", "50", "integrator.step_per_collision", "did you mean 'steps_per_collision'", {{"[integrator]", "steps_per_collision", nullptr}}},
       {"particles", "integrator_fixed", Kind::unknown, "[integrator]", "rtol", "1e-6", "integrator.rtol", "unknown key"},
@@ -402,6 +420,12 @@ const std::vector<Case>& cases() {
       {"sieve", "pour", Kind::type, "[pour]", "height", "\"tall\"", "pour.height", kNotNumber},
       {"sieve", "pour", Kind::range, "[pour]", "height", "-1.0", "pour.height", "0 <= value (m)"},
       {"sieve", "pour", Kind::consistency, "[pour]", "height", "0.001", "pour.height", "random close packing"},
+      {"sieve", "pour", Kind::range, "[pour]", "height", "1e400", "pour.height", "1e400 is out of the range of a double"},
+      // A count that cannot settle (pour.count = 1e7 ran without end): the column cannot fall to the
+      // floor in max_time (0.1 s: at most 59 spheres), or (a closed box) does not fit above the floor.
+      {"sieve", "pour", Kind::consistency, "[pour]", "count", "1000", "pour.count", "pour.count <= 59 (a column that falls within pour.max_time = 0.1 s)", {{"[pour]", "height", nullptr}}},
+      {"sieve", "pour", Kind::consistency, "[pour]", "count", "10000000", "pour.count", "insertion column", {{"[pour]", "height", nullptr}}},
+      {"sieve", "pour", Kind::consistency, "[pour]", "count", "100", "pour.count", "pour.count <= 92 (random close packing", {{"[pour]", "height", nullptr}, {"[box]", "hi", "[0.0, 0.05, 0.0]"}}},
       {"sieve", "pour", Kind::type, "[pour]", "kinetic_energy_threshold", "\"low\"", "pour.kinetic_energy_threshold", kNotNumber},
       {"sieve", "pour", Kind::range, "[pour]", "kinetic_energy_threshold", "-1.0", "pour.kinetic_energy_threshold", "(J per particle)"},
       {"sieve", "pour", Kind::type, "[pour]", "max_time", "[2.0]", "pour.max_time", kNotNumber},
@@ -409,15 +433,15 @@ const std::vector<Case>& cases() {
       {"sieve", "pour", Kind::type, "[pour]", "growth_time", "\"fast\"", "pour.growth_time", kNotNumber},
       {"sieve", "pour", Kind::range, "[pour]", "growth_time", "-0.01", "pour.growth_time", "0 <= value (s)"},
       {"sieve", "pour", Kind::unknown, "[pour]", "cout", "20", "pour.cout", "did you mean 'count'", {{"[pour]", "count", nullptr}}},
-      {"sieve", "pour", Kind::consistency, "[integrator]", "steps_per_collision", "1.2", "integrator.dt / integrator.steps_per_collision", "stability bound", {}, nullptr, 0},
+      {"sieve", "pour", Kind::consistency, "[integrator]", "steps_per_collision", "1.2", "integrator.dt / integrator.steps_per_collision", "stability bound"},
 
       // [output]
       {"particles", "output", Kind::type, "[output]", "interval", "\"often\"", "output.interval", kNotNumber},
       {"particles", "output", Kind::range, "[output]", "interval", "-1.0", "output.interval", "0 <= value (s)"},
-      {"particles", "output", Kind::consistency, "[output]", "interval", "1e-9", "output.interval", "shorter than one time step", {}, nullptr, 0},
+      {"particles", "output", Kind::consistency, "[output]", "interval", "1e-9", "output.interval", "shorter than one time step"},
       {"particles", "output", Kind::type, "[output]", "checkpoint_interval", "true", "output.checkpoint_interval", kNotNumber},
       {"particles", "output", Kind::range, "[output]", "checkpoint_interval", "-0.5", "output.checkpoint_interval", "0 <= value (s)"},
-      {"particles", "output", Kind::consistency, "[output]", "checkpoint_interval", "1e-9", "output.checkpoint_interval", "shorter than one time step", {}, nullptr, 0},
+      {"particles", "output", Kind::consistency, "[output]", "checkpoint_interval", "1e-9", "output.checkpoint_interval", "shorter than one time step"},
       {"particles", "output", Kind::type, "[output]", "snapshot_interval", "[0.1]", "output.snapshot_interval", kNotNumber},
       {"particles", "output", Kind::range, "[output]", "snapshot_interval", "-0.1", "output.snapshot_interval", "0 <= value (s)"},
       {"particles", "output", Kind::type, "[output]", "zones", "10.0", "output.zones", kNotInteger},
@@ -715,6 +739,187 @@ TEST(SceneValidation, MissingRequiredKeysNameTheKeyAndTheRange) {
   EXPECT_NE(std::string(e.what()).find("missing; allowed: 1 <= value <= 100000 (kg/m^3)"), std::string::npos) << e.what();
 }
 
+// Issue 12 item 6: the parser's stack and time. `x = ` and 100 000 '[' (or 50 000 nested inline
+// tables, a 50 000-part dotted key) overflowed the stack (exit 139); a 1 MB key took over a minute.
+// Refused before toml11 sees the text, naming the line and the limit; strings and comments are skipped.
+TEST(SceneValidation, DeepNestingLongKeysAndHugeTextsAreRefusedBeforeParsing) {
+  auto repeat = [](const std::string& s, int n) {
+    std::string out;
+    out.reserve(s.size() * n);
+    for (int i = 0; i < n; ++i) out += s;
+    return out;
+  };
+  const std::string head = "# a scene\n\n";  // the bad line is line 3
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"x = " + repeat("[", 100000), "nested more than 32 deep"},
+      {"x = " + repeat("{a = ", 50000) + "1" + repeat("}", 50000), "nested more than 32 deep"},
+      {"x = " + repeat("[", 33) + repeat("]", 33), "nested more than 32 deep"},
+      {"x = [\n" + repeat("[\n", 40), "nested more than 32 deep"},
+      {"a" + repeat(".a", 50000) + " = 1", "a dotted key of more than 32 parts"},
+      {"[a" + repeat(".a", 40) + "]", "a dotted key of more than 32 parts"},
+      {"t = {" + std::string("a") + repeat(".a", 40) + " = 1}", "a dotted key of more than 32 parts"},
+      {std::string(1 << 20, 'k') + " = 1", "a key longer than 256 characters"},
+      {"\"" + std::string(300, 'k') + "\" = 1", "a key longer than 256 characters"},
+  };
+  for (const auto& [body, fragment] : bad) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const SceneError e = refusal(head + body);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string m = e.what();
+    EXPECT_NE(m.find(fragment), std::string::npos) << body.substr(0, 40) << ": " << m.substr(0, 300);
+    EXPECT_EQ(e.line() >= 3, true) << m.substr(0, 300);
+    EXPECT_EQ(e.key(), "(file)");
+    EXPECT_NE(m.find("allowed: "), std::string::npos) << m.substr(0, 300);
+    EXPECT_LT(s, 5.0) << body.substr(0, 40);
+  }
+  EXPECT_EQ(refusal(head + "x = " + repeat("[", 100000)).line(), 3);
+  // The limit is on nesting, not on count; brackets in strings and comments do not count.
+  const std::string fine = render(particles_base()).text;
+  EXPECT_NO_THROW(parse_scene(fine + "# " + repeat("[", 1000) + "\n", "test.toml"));
+  EXPECT_EQ(refusal("s = '" + repeat("[{", 1000) + "'\n" + fine).key(), "s");  // unknown key, not a limit
+  EXPECT_EQ(refusal("s = \"\"\"" + repeat("[\\\"", 1000) + "\n\"\"\"\n" + fine).key(), "s");  // unknown key, not a limit
+  EXPECT_EQ(refusal("v = " + repeat("[", 32) + repeat("]", 32) + "\n" + fine).key(), "v");
+  EXPECT_EQ(refusal("v = [" + repeat("[1.5, 2.5], ", 5000) + "]\n" + fine).key(), "v");
+  EXPECT_EQ(refusal(std::string(kMaxSceneBytes + 1, '#')).key(), "(file)");
+  EXPECT_NE(std::string(refusal(std::string(kMaxSceneBytes + 1, '#')).what()).find("at most 16777216 bytes (16 MiB)"), std::string::npos);
+  // A --set value is held to the same limits.
+  const SceneError set = refusal(fine, {"run.duration=" + repeat("[", 100000)});
+  EXPECT_EQ(set.file(), "--set");
+  EXPECT_NE(std::string(set.what()).find("nested more than 32 deep"), std::string::npos) << set.what();
+  const SceneError parts = refusal(fine, {"a" + repeat(".a", 40) + "=1"});
+  EXPECT_NE(std::string(parts.what()).find("more than 32 parts"), std::string::npos) << parts.what();
+}
+
+// Issue 12 item 6: reading was quadratic in the [[particle]] count (toml11's line number counted the
+// newlines from the start for each particle): 2.3 s for 2 500, 27 s for 10 000. Compared as a ratio
+// of 4 times the particles, since the machine is shared: quadratic gives ~16, linear ~4.
+TEST(SceneValidation, ReadingIsLinearInTheParticleCount) {
+  auto scene = [](int n) {
+    std::string t = "[[material]]\nname = \"a\"\ndensity = 1200.0\nstiffness = 1.55e5\nrestitution = 0.9\n"
+                    "[run]\nduration = 0.01\n[box]\nlo = [0.0, 0.0, 0.0]\nhi = [10.0, 10.0, 10.0]\n";
+    for (int i = 0; i < n; ++i)
+      t += fmt::format("[[particle]]\ndiameter = 0.01\nposition = [{:.4f}, {:.4f}, {:.4f}]\n", 0.02 * (i % 100) + 0.01,
+                       0.02 * (i / 100 % 100) + 0.01, 0.02 * (i / 10000) + 0.01);
+    return t;
+  };
+  const std::string small = scene(5000), large = scene(20000);
+  auto best_of = [](const std::string& text, int tries) {
+    double best = 1e30;
+    for (int i = 0; i < tries; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const Scene sc = parse_scene(text, "many.toml");
+      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      EXPECT_GT(sc.particles.size(), 4999u);
+    }
+    return best;
+  };
+  const double t_small = best_of(small, 3), t_large = best_of(large, 3);
+  std::printf("[ scene validation ] parse_scene: 5 000 particles %.3f s, 20 000 %.3f s (ratio %.2f)\n", t_small, t_large,
+              t_large / t_small);
+  EXPECT_LT(t_large / t_small, 8.0);
+  // Lines are still right after the change: the last particle's position.
+  try {
+    std::string text = scene(3000);
+    text.replace(text.rfind("position = ["), 12, "position = [1e7, ");
+    parse_scene(text, "many.toml");
+    ADD_FAILURE();
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.line(), 10 + 3 * 3000) << e.what();
+    EXPECT_EQ(e.key(), "particle[2999].position");
+  }
+}
+
+// Issue 12 item 12: the lines of the keys to blame, the --set's own text, a scene that is not a
+// regular file.
+TEST(SceneValidation, RefusalsAfterReadingNameTheLineOfTheKeyToBlame) {
+  Base b = particles_base();
+  edit(b, "[[material]]", "normal_model", "\"walton\"");
+  std::string text = render(b).text + "\n[[material]]\nname = \"b\"\ndensity = 1.0\nstiffness = 1.0\n"
+                                      "normal_model = \"hooke\"\n";
+  const SceneError e = refusal(text);
+  EXPECT_NE(std::string(e.what()).find("same normal_model"), std::string::npos) << e.what();
+  EXPECT_EQ(e.line(), std::count(text.begin(), text.end(), '\n')) << e.what();  // the second material's normal_model
+  // TOML syntax errors give toml11's line.
+  EXPECT_EQ(refusal("a = 1\nb = 2\nc = 1.0.0\n").line(), 3);
+  // The stability bound and the intervals named by the --set that set them.
+  const SceneError set = refusal(render(particles_base()).text, {"integrator.steps_per_collision=1.5"});
+  EXPECT_EQ(set.file(), "--set integrator.steps_per_collision") << set.what();
+}
+
+TEST(SceneValidation, SetOverridesAreOneLineOfBareKeysAndNameThemselves) {
+  const std::string two = render(particles_base()).text;
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"run.duration=0.5\nrun.procedure = \"pour\"", "a line break"},
+      {"run.duration=0.5\r", "a line break"},
+      {"a..b=1", "an empty part in the key path"},
+      {".a=1", "an empty part in the key path"},
+      {"run.=1", "an empty part in the key path"},
+      {"run.\"x y\"=1", "a space or quote"},
+  };
+  for (const auto& [set, fragment] : bad) {
+    const SceneError e = refusal(two, {set});
+    EXPECT_EQ(e.file(), "--set") << set << ": " << e.what();
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << set << ": " << e.what();
+  }
+  // Blamed on the --set, not on line 1 of the scene.
+  const SceneError element = refusal(two, {"material.0=5"});
+  EXPECT_EQ(element.file(), "--set material.0") << element.what();
+  EXPECT_EQ(element.key(), "material[0]") << element.what();
+  EXPECT_EQ(element.line(), 0);
+  const SceneError fresh = refusal(two, {"a.b=1"});
+  EXPECT_EQ(fresh.file(), "--set a.b") << fresh.what();
+  EXPECT_EQ(fresh.line(), 0);
+  const SceneError big = refusal(two, {"run.duration=1e400"});
+  EXPECT_NE(std::string(big.what()).find("1e400 is out of the range of a double"), std::string::npos) << big.what();
+}
+
+TEST(SceneValidation, AScenePathThatIsNotARegularFileIsRefusedBeforeOpening) {
+  const fs::path dir = fs::temp_directory_path() / ("sievedem-notfile-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string fifo = (dir / "fifo.toml").string();
+  ASSERT_EQ(std::system(("mkfifo '" + fifo + "'").c_str()), 0);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {dir.string(), "is a directory"},
+      {fifo, "is not a regular file"},
+      {"/proc/self/mem", "cannot be read"},
+      {(dir / "missing.toml").string(), "cannot be opened (No such file or directory)"},
+  };
+  for (const auto& [path, fragment] : bad) {
+    try {
+      load_scene(path);
+      ADD_FAILURE() << path;
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.key(), "(file)") << e.what();
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// Issue 12 item 12: output and snapshot intervals of dt wrote 22 GB for the default scene's 2 s
+// unannounced. The estimate, and the warning naming the key to change.
+TEST(SceneValidation, LargeOutputsAreEstimatedAndWarnedOf) {
+  const std::string thesis = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/thesis-sieve.toml";
+  Scene sc = load_scene(thesis, {"run.procedure=\"shake\""});
+  Particles p;
+  for (int i = 0; i < 611; ++i) p.add(i, 0, 0.01, 1200.0);
+  sc.particles = p;
+  sc.state = State(611);
+  sc.integrator.dt = 5.4e-6;
+  EXPECT_LT(estimate_output_bytes(sc, 611), 1e8);  // the scene as shipped: ~3 MB of snapshots
+  EXPECT_EQ(output_size_warning(sc, 611), "");
+  sc.output.interval = sc.output.snapshot_interval = sc.integrator.dt;
+  const double bytes = estimate_output_bytes(sc, 611);
+  EXPECT_GT(bytes, 18e9);
+  EXPECT_LT(bytes, 26e9);
+  const std::string w = output_size_warning(sc, 611);
+  EXPECT_NE(w.find("output.snapshot_interval"), std::string::npos) << w;
+  EXPECT_NE(w.find(" GB"), std::string::npos) << w;
+  sc.output.snapshot_interval = 0.1;
+  sc.output.zones = 4000;
+  EXPECT_NE(output_size_warning(sc, 611).find("raise output.interval"), std::string::npos) << output_size_warning(sc, 611);
+}
+
 // ---------------------------------------------------------------------------------------------------
 // The command: exit code 2, one line naming file:line, key, value, allowed; the output folder untouched.
 
@@ -783,23 +988,33 @@ TEST_F(SceneValidationCli, BadScenesExitTwoAndLeaveTheOutputFolderAsItWas) {
   const std::string bad_start = write("start.toml", render(b).text);
   const std::string start_line = line(b, "[[particle]]", "position");
   const std::string bad_packing = write("packing.csv", "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz\n0,0.01,0,0.1,0,0,0,0,0,0,nan\n");
+  const std::string dup_packing = write("dup.csv", "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz\n0,0.01,0,0.1,0,0,0,0,0,0,0\n"
+                                                   "0,0.01,0.02,0.1,0.02,0,0,0,0,0,0\n");
   struct Bad {
     std::string args, fragment;
   };
   const std::vector<Bad> bad = {
       {"run '" + bad_range + "'", "range.toml:" + range_line + ": material[0].restitution: 1.5; allowed: 0 < value <= 1"},
       {"run '" + bad_key + "'", "key.toml:" + key_line + ": material[0].densty: unknown key (did you mean 'density'?)"},
-      {"run '" + bad_toml + "'", "syntax.toml: (file): TOML syntax error"},
+      {"run '" + bad_toml + "'", "syntax.toml:1: (file): TOML syntax error"},
       {"run '" + bad_start + "'", "start.toml:" + start_line + ": particle[0].position: sphere id 0 overlaps wall[0]"},
       {"run '" + good + "' --set run.duration=-1.0", "--set run.duration: run.duration: -1.0"},
       {"run '" + good + "' --set 'run.duration'", "not of the form key.path=value"},
       {"run '" + tmp_.string() + "/missing.toml'", "missing.toml: (file): cannot be opened"},
       {"pour '" + thesis + "' --set pour.height=0.001", "pour.height"},
       {"pour '" + thesis + "' --set integrator.steps_per_collision=1.2", "stability bound"},
-      {"shake '" + thesis + "' --from '" + bad_packing + "'", "packing.csv:2: column 11"},
+      {"shake '" + thesis + "' --from '" + bad_packing + "'", "packing.csv:2: wz: \"nan\" is not a finite number"},
       {"shake '" + thesis + "' --from '" + packing + "' --set sieve.aperture=0.0085", "pour.aperture"},
       {"shake '" + thesis + "' --from '" + packing + "' --set output.checkpoint_interval=1e-9",
        "output.checkpoint_interval: 1e-09 s is shorter than one time step"},
+      // Issue 12 item 12: a missing checkpoint exited 1, a directory as the scene said "material: missing".
+      {"restart '" + tmp_.string() + "/missing.h5'", "missing.h5: (checkpoint): cannot be opened"},
+      {"run '" + tmp_.string() + "'", ": (file): is a directory"},
+      {"run '" + good + "' --set 'a..b=1'", "--set: a..b: an empty part in the key path"},
+      {"shake '" + thesis + "' --from '" + dup_packing + "'", "dup.csv:3: id: 0 used twice"},
+      {"run '" + thesis + "' --set run.duration=0.01 --set 'sieve.motion={alpha=1e6, vn2=3.0, gamma=30.0}'",
+       "sieve.motion.alpha: 1e6; allowed: 0 < value <= 100"},
+      {"pour '" + thesis + "' --set pour.count=10000000", "pour.count: 10000000 spheres"},
   };
   int tried = 0;
   for (const Bad& c : bad) {
