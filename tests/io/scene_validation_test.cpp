@@ -839,6 +839,10 @@ TEST(SceneValidation, RefusalsAfterReadingNameTheLineOfTheKeyToBlame) {
   const SceneError e = refusal(text);
   EXPECT_NE(std::string(e.what()).find("same normal_model"), std::string::npos) << e.what();
   EXPECT_EQ(e.line(), std::count(text.begin(), text.end(), '\n')) << e.what();  // the second material's normal_model
+  // No particles: the [run] keys that would have named a packing.
+  const std::string none = "[[material]]\nname = \"a\"\ndensity = 1200.0\nstiffness = 1.55e5\nrestitution = 0.9\n"
+                           "[run]\nduration = 0.001\npacking = \"\"\n";
+  EXPECT_EQ(refusal(none).line(), 8) << refusal(none).what();
   // TOML syntax errors give toml11's line.
   EXPECT_EQ(refusal("a = 1\nb = 2\nc = 1.0.0\n").line(), 3);
   // The stability bound and the intervals named by the --set that set them.
