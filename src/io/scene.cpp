@@ -132,7 +132,6 @@ struct Range {
     return os.str();
   }
 };
-Range positive(const std::string& unit) { return {0, HUGE_VAL, true, false, unit}; }
 Range nonnegative(const std::string& unit) { return {0, HUGE_VAL, false, false, unit}; }
 Range between(double lo, double hi, const std::string& unit, bool lo_open = false, bool hi_open = false) {
   return {lo, hi, lo_open, hi_open, unit};
@@ -471,6 +470,8 @@ void read_contact_parameters(Table& t, Material& mat) {
     refuse("tangential_damping_ratio", "tangential_model = \"mindlin\"");
 }
 
+}  // namespace
+
 // TOML 1.0 text is UTF-8 with no control characters but tab, LF and CR. Checked before toml11 parses
 // it: toml11 3.7 reads past its buffer on invalid UTF-8 in a literal string (fuzz_scene: `'\xa1'`).
 void check_toml_text(const std::string& text, const std::string& file, const std::string& key) {
@@ -498,8 +499,6 @@ void check_toml_text(const std::string& text, const std::string& file, const std
     i += n;
   }
 }
-
-}  // namespace
 
 // One pass over the text, skipping strings and comments; follows which brackets are open and whether
 // it is inside a key (from a line's start, a '{' or an inline table's ',' up to '=', or a table

@@ -89,6 +89,9 @@ inline constexpr std::size_t kMaxKeyLength = 256;
 
 // Refuses (SceneError naming `file`, the line and the limit) a text beyond the limits above.
 void check_toml_limits(const std::string& text, const std::string& file, const std::string& key);
+// Refuses (SceneError naming `file`, the line and the column) text that is not UTF-8 or holds control
+// characters other than tab, LF and CR (TOML 1.0; toml11 3.7 reads past its buffer on invalid UTF-8).
+void check_toml_text(const std::string& text, const std::string& file, const std::string& key);
 
 // Reads and validates a scene; `sets` are "key.path=value" overrides (value in TOML syntax).
 Scene load_scene(const std::string& path, const std::vector<std::string>& sets = {});

@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "io/hdf5_util.hpp"
+#include "io/scene.hpp"
 
 extern char** environ;
 
@@ -260,6 +261,14 @@ std::string format_number(double x) {
 
 Spec parse_spec(const std::string& text, const std::string& name, const std::string& base_dir) {
   toml::value root;
+  // The scene reader's checks first (fuzz_sweep): toml11 read past its buffer on invalid UTF-8 and
+  // overflowed its stack on 5 000 nested '[' (fuzz/regressions/fuzz_sweep/).
+  try {
+    check_toml_text(text, name, "(file)");
+    check_toml_limits(text, name, "(file)");
+  } catch (const SceneError& e) {
+    throw std::invalid_argument(e.what());
+  }
   try {
     std::istringstream in(text);
     root = toml::parse(in, name);
