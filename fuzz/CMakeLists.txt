@@ -5,11 +5,13 @@
 #   fuzz_checkpoint         read_checkpoint on arbitrary bytes
 #   fuzz_checkpoint_sealed  read_checkpoint on arbitrary HDF5 bytes given a valid integrity header, so
 #                           that the HDF5 parser and the schema checks behind the checksum are reached
+#   fuzz_packing            parse_packing (`shake --from` CSV) on arbitrary bytes
+#   fuzz_sweep              parse_spec (sweep files) on arbitrary text, and expand on small accepted specs
 #   fuzz_make_seeds         writes checkpoint seeds (a real run's, small synthetic ones) for the corpora
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SIEVEDEM_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
-foreach(target fuzz_scene fuzz_checkpoint fuzz_checkpoint_sealed)
+foreach(target fuzz_scene fuzz_checkpoint fuzz_checkpoint_sealed fuzz_packing fuzz_sweep)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE sievedem)
   target_compile_features(${target} PRIVATE cxx_std_17)

@@ -3,7 +3,8 @@
 # (the shipped scenes, fuzz/corpus/, checkpoints from fuzz_make_seeds), replays every input kept in
 # fuzz/regressions/ once, then fuzzes each target for FUZZ_SECONDS (default 60). A finding is written
 # to build-fuzz/findings/ and fails the job; keep it in fuzz/regressions/<target>/ once fixed.
-# Environment: JOBS (default nproc), FUZZ_SECONDS, FUZZ_TARGETS (default: fuzz_scene fuzz_checkpoint).
+# Environment: JOBS (default nproc), FUZZ_SECONDS, FUZZ_TARGETS (default: fuzz_scene fuzz_checkpoint
+# fuzz_packing fuzz_sweep).
 # fuzz_checkpoint_sealed (on demand: FUZZ_TARGETS=fuzz_checkpoint_sealed) fuzzes libhdf5 behind a forged
 # checksum; it finds libhdf5 1.10's own faults within a minute (a leak when H5Fopen fails, an overlapping
 # memcpy in H5HG_read for a variable-length string attribute), which no damaged file reaches.
@@ -11,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${JOBS:-$(nproc)}
 seconds=${FUZZ_SECONDS:-60}
-targets=(${FUZZ_TARGETS:-fuzz_scene fuzz_checkpoint})
+targets=(${FUZZ_TARGETS:-fuzz_scene fuzz_checkpoint fuzz_packing fuzz_sweep})
 start=$SECONDS
 
 # clang and its runtime (libFuzzer, sanitizers) from Debian.
@@ -26,7 +27,7 @@ cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -
   -DSIEVEDEM_OPENMP=OFF -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_FLAGS_RELEASE="-O1 -g1" -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" \
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   > /dev/null
-cmake --build build-fuzz --target fuzz_scene fuzz_checkpoint fuzz_checkpoint_sealed fuzz_make_seeds -j "$jobs"
+cmake --build build-fuzz --target fuzz_scene fuzz_checkpoint fuzz_checkpoint_sealed fuzz_packing fuzz_sweep fuzz_make_seeds -j "$jobs"
 built=$SECONDS
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}
@@ -35,8 +36,11 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 bin=build-fuzz/fuzz
 corpus=build-fuzz/corpus
 rm -rf "$corpus" build-fuzz/findings
-mkdir -p "$corpus"/{fuzz_scene,fuzz_checkpoint,fuzz_checkpoint_sealed} build-fuzz/findings
+mkdir -p "$corpus"/{fuzz_scene,fuzz_checkpoint,fuzz_checkpoint_sealed,fuzz_packing,fuzz_sweep} build-fuzz/findings
 cp scenes/*.toml scenes/sweeps/*.toml fuzz/corpus/scene/* "$corpus/fuzz_scene/" 2> /dev/null || true
+cp fuzz/corpus/packing/* "$corpus/fuzz_packing/"
+head -c 16000 scenes/thesis-sieve-packing.csv > "$corpus/fuzz_packing/thesis-sieve-packing-head.csv"
+cp scenes/sweeps/*.toml scenes/thesis-matrix.toml fuzz/corpus/sweep/* "$corpus/fuzz_sweep/"
 "$bin/fuzz_make_seeds" build-fuzz/seeds > /dev/null
 cp build-fuzz/seeds/checkpoint/* "$corpus/fuzz_checkpoint/"
 cp build-fuzz/seeds/sealed/* "$corpus/fuzz_checkpoint_sealed/"
