@@ -114,17 +114,20 @@ damage() {  # damage SRC DST OP ARG: truncate to ARG bytes, append ARG zero byte
       printf "\\$(printf '%03o' $((byte ^ 255)))" | dd of="$dst" bs=1 seek="$at" conv=notrunc status=none ;;
   esac
 }
-expect_refused() {  # expect_refused LABEL FILE COMMAND...
-  local label=$1 file=$2
-  shift 2
+expect_refused() {  # expect_refused LABEL FILE COMMAND...: a damaged file, exit 1
+  expect_refused_rc 1 "$@"
+}
+expect_refused_rc() {  # expect_refused_rc RC LABEL FILE COMMAND...
+  local want=$1 label=$2 file=$3
+  shift 3
   rm -rf "$work/dmg-out"
   "$@" > "$work/dmg.log" 2>&1
   local rc=$?
   faults=$((faults + 1))
   if [ "$rc" -ge 128 ]; then
     fail "$label: crashed (exit $rc): $(tail -1 "$work/dmg.log")"
-  elif [ "$rc" -ne 1 ]; then
-    fail "$label: exit $rc, expected 1: $(tail -1 "$work/dmg.log")"
+  elif [ "$rc" -ne "$want" ]; then
+    fail "$label: exit $rc, expected $want: $(tail -1 "$work/dmg.log")"
   elif ! grep -q "error: .*$file" "$work/dmg.log"; then
     fail "$label: the message does not name $file: $(tail -1 "$work/dmg.log")"
   elif [ -e "$work/dmg-out/final.csv" ]; then
@@ -148,8 +151,9 @@ for at in 0 25 60 100 600 2000 $((ck_size / 3)) $((ck_size / 2)) $((ck_size - 8)
     "$bin" restart "$work/ck-flip-$at.h5" -o "$work/dmg-out" --progress none --no-plot
 done
 expect_refused "run file given as the checkpoint" "run.h5" "$bin" restart "$runh5" -o "$work/dmg-out" --progress none --no-plot
-expect_refused "a folder given as the checkpoint" "ref" "$bin" restart "$work/ref" -o "$work/dmg-out" --progress none --no-plot
-expect_refused "a missing checkpoint" "nothing.h5" "$bin" restart "$work/nothing.h5" -o "$work/dmg-out" --progress none --no-plot
+# No checkpoint there, or not a file: bad input (exit 2), as a missing scene.
+expect_refused_rc 2 "a folder given as the checkpoint" "ref" "$bin" restart "$work/ref" -o "$work/dmg-out" --progress none --no-plot
+expect_refused_rc 2 "a missing checkpoint" "nothing.h5" "$bin" restart "$work/nothing.h5" -o "$work/dmg-out" --progress none --no-plot
 for n in 0 8 100 1000 $((run_size / 2)) $((run_size - 1)); do
   damage "$runh5" "$work/run-trunc-$n.h5" truncate "$n"
   expect_refused "run file truncated to $n bytes (compare)" "run-trunc-$n.h5" \
