@@ -17,7 +17,7 @@ Simulation::Simulation(const Scene& scene) : scene_(scene), state_(scene.state) 
   const Model& m = scene_.model;
   for (int k = 0; k < 3; ++k)
     if (!m.box.periodic[k] && m.box.hi[k] > m.box.lo[k] && !(m.sieve && k == 1)) bounded_axes_.push_back(k);
-  work_free_ = fixed_step() != nullptr;
+  work_free_ = true;  // both integrators: CVODE's error test does not see a mislocated switch (issue 14)
   for (const auto& w : m.walls) work_free_ = work_free_ && !w.motion.moving();
   if (m.sieve) work_free_ = work_free_ && !m.sieve->motion.moving();
   for (const auto& mat : m.materials) work_free_ = work_free_ && mat.normal_model != NormalModel::walton_thesis_reset;

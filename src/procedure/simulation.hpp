@@ -25,7 +25,7 @@ struct FaultSnapshot {
 // beside the last good checkpoint, as a diagnostic).
 class NumericalFault : public std::runtime_error {
  public:
-  enum class Kind { non_finite, overlap, energy_growth, left_box };
+  enum class Kind { non_finite, overlap, energy_growth, left_box, integrator };  // integrator: a stalled or failed step
   NumericalFault(const std::string& what, double t, long step)
       : std::runtime_error(what), time(t), step(step) {}
   NumericalFault(Kind kind, const std::string& what, double t, long step, std::vector<int64_t> ids,
@@ -47,8 +47,8 @@ class NumericalFault : public std::runtime_error {
 // - total energy E = E_kin + E_rot + E_elastic − Σ m g·x rising more than max_energy_rise·E_scale above
 //   its lowest value since the start of the run_until call (or the last removal), when nothing does work
 //   on the particles: no wall or mesh moves, the normal law is not the energy-adding thesis reset, gravity
-//   has no periodic component, and the integrator is a fixed step (CVODE's error control bounds its own
-//   energy error). E_scale = E_kin + E_rot + E_elastic + Σ m |g| d after the first step: the energy in
+//   has no periodic component (either integrator: CVODE's error test does not see a mislocated
+//   switch, issue 14). E_scale = E_kin + E_rot + E_elastic + Σ m |g| d after the first step: the energy in
 //   motion plus that which lifts every sphere by its diameter. The bound 1 (energy may not double) sits
 //   above the transient error of a stable symplectic step, which peaks within one contact at about
 //   ω·dt·E (symplectic Euler's staggered energy) or (ω·dt)²/4·E (velocity Verlet): measured on the

@@ -291,5 +291,25 @@ TEST(Cvode, RefusesLawsWithoutRoots) {
   }
 }
 
+TEST(Cvode, TheEnergyWatchdogWatchesCvodeToo) {
+  // Issue 14: the energy check was off for CVODE, so e = 3.32 (energy ×11) passed. Energy put in
+  // from outside mid-run (velocities doubled, no work done by any boundary) now stops the run.
+  struct Pump : Observer {
+    bool done = false;
+    void on_step(const Simulation& s, const EvaluationStats&) override {
+      if (done || s.time() < 2.5e-4) return;  // after the impact (it ends by 2.3e-4 s)
+      done = true;
+      const_cast<Simulation&>(s).state().vel() *= 2.0;
+    }
+  } pump;
+  Simulation sim(parse_scene(head_on(0.9, kD, kD, cvode_table("adams", 1e-6)), "t"));
+  try {
+    sim.run_until(1e-3, 0.0, &pump);
+    FAIL() << "no fault";
+  } catch (const NumericalFault& f) {
+    EXPECT_EQ(f.kind, NumericalFault::Kind::energy_growth) << f.what();
+  }
+}
+
 }  // namespace
 }  // namespace sievedem
