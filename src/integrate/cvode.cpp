@@ -20,6 +20,7 @@
 #include <unordered_map>
 
 #include "integrate/fixed_step.hpp"
+#include "procedure/simulation.hpp"  // NumericalFault
 
 namespace sievedem {
 
@@ -33,6 +34,17 @@ constexpr double kLandShare = 0.6;
 constexpr double kRebuildShare = 0.8;  // rebuild the neighbour list when 0.8 of skin/2 is used     // land on t_stop when less than this share of a step remains
 constexpr int kMinSlots = 8;
 constexpr long kJacobianEvery = 5;     // BDF: steps between difference-quotient Jacobians
+// Stall guard (cvode.hpp): a fault when more than kStallSteps steps pass without progress, progress
+// being an advance of the time by kProgressShare of the shortest contact time t_c or by the time
+// since the last contact start (whichever is less). The second term lets through the slowest honest
+// case seen: Adams on the stiff Walton–Braun hugging at the start of a gross-sliding contact, whose
+// stiffness ∝ 1/μN ∝ 1/(t − t_start), so the step grows like the time since the start and the
+// count like its logarithm (2.8e6 steps for one contact at rtol = 1e-9, about 6e4 per doubling of
+// t − t_start). A Zeno sequence (steps of 1e-15 s as μN → 0 at the end of a contact) or a pair of
+// switches at every step advances neither and reaches the budget in seconds.
+constexpr long kStallSteps = 200000;
+constexpr double kProgressShare = 1e-2;
+constexpr int kMaxRetries = 40;        // penetration: halvings of a step before the contact is started late
 
 inline Vec3 load3(const double* a, int i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
 inline void add3(double* a, int i, const Vec3& v) {
@@ -76,6 +88,11 @@ struct CvodeIntegrator::Impl {
     double t_star = 0.0;     // N
     Vec3 s_ref = Vec3::Zero();
     int slot = -1;
+    // Per-contact scales of its root functions (cvode.hpp): the overlap scale α_s (m) and the
+    // normal speed scale v_s (m/s); their noise is (rtol + atol) times these.
+    double len_scale = 0, vel_scale = 0;
+    double mstar = 0;        // kg, reduced mass
+    uint8_t masked = 0;      // bit r: root r masked (it fired and has not yet moved away)
   };
   struct Geometry {
     double alpha, alpha_dot, dist;
@@ -111,11 +128,21 @@ struct CvodeIntegrator::Impl {
   std::vector<int> free_slots;
   std::vector<Contact> contacts;
   std::size_t n_pairs = 0, n_bumps = 0;
-  std::vector<uint8_t> armed;
   std::vector<double> gtrue;
   std::vector<int> rootdir, rootsfound;
   double length_scale = 1, velocity_scale = 1, omega_scale = 1, force_scale = 1, tc_min = 1;
-  double eps_len = 0, eps_vel = 0, eps_force = 0, eps_rate = 0;
+  double scene_speed = 1;  // V_s, m/s: frame-independent velocity scale of the scene (scales())
+  // Stall watch (cvode.hpp): the time and step count at the last mark of progress.
+  double t_mark = 0;
+  long steps_mark = 0;
+  int last_event_contact = -1;
+  long stall_steps = kStallSteps;
+  double t_anchor = 0;  // the last contact start (or setup)
+  // Penetration (a separated candidate found overlapping at a step end): the step is redone from
+  // its start z0 with a stop time at half its length, so that the start root is located.
+  std::vector<double> z0;
+  double retry_cap = HUGE_VAL;
+  int retries = 0;
   double t_cur = 0, h_last = 0;
   bool ready = false;
   bool stale = false;  // the problem changed outside (particle removed)
@@ -317,22 +344,51 @@ struct CvodeIntegrator::Impl {
     for (std::size_t k = 0; k < contacts.size(); ++k) contact_roots(contacts[k], t, zz, g + kRoots * k);
   }
 
+  // Noise level of root r of contact c: (rtol + atol) times the contact's own scale of that
+  // quantity (cvode.hpp). Positions are held to (rtol + atol)·L with L ≤ α_s (scales()), so an
+  // overlap-type root is known to about tol·α_s; the release root starts at e²·α_max, which is
+  // below tol·α_s for e² < tol, and must therefore never be masked for being small (only the root
+  // that fired is masked, switch_contact()).
+  // The contact's own scales are floored by what the error weights resolve at all (scales()):
+  // positions to tol·L, velocities to rtol·V_s + atol·V, stored forces to tol·K1·L; below that a
+  // root's sign is integration noise (at the start of a frictional contact μN is below it, and a
+  // smaller threshold made stick and slide alternate at every step).
   double root_noise(const Contact& c, int r) const {
+    const double tol = set.rtol + set.atol;
+    const double len = tol * std::max(c.len_scale, length_scale);
+    const double vel = std::max(tol * c.vel_scale, set.rtol * scene_speed + set.atol * velocity_scale);
+    // Stick root μN − |F|: the noise of μN at the overlap scale, floored by the stored force's.
+    const double force = tol * std::max(std::max(c.law->tangential.mu, 1e-3) * c.law->normal.k1 * c.len_scale, force_scale);
     switch (r) {
-      case 0: return eps_len;
-      case 1: return c.branch == NormalBranch::loading ? eps_vel : eps_len;
-      case 2: return eps_len;
-      case 3: return c.sliding ? eps_rate : eps_force;
-      default: return eps_vel;
+      case 0: return len;
+      case 1: return c.branch == NormalBranch::loading ? vel : len;
+      case 2: return len;
+      case 3: return c.sliding ? force / c.contact_time : force;
+      default: return vel;
     }
+  }
+  // The contact's scales from its normal approach speed w (m/s) when it starts: α_s = w·√(m*/K1)
+  // (the loading peak of a free impact at speed w), v_s = the relative speed. Floored at 1e-3 of
+  // the scene speed V_s, so that a grazing start does not make every noise level zero.
+  void start_scales(Contact& c, double w, double speed) const {
+    const double floor = 1e-3 * scene_speed;
+    c.len_scale = std::max(w, floor) * std::sqrt(c.mstar / c.law->normal.k1);
+    c.vel_scale = std::max(speed, floor);
   }
 
   // ---- error weights (cvode.hpp) ----
+  // The whole weight setup is here and in scales(). Positions and velocities get tolerances
+  // that do not depend on the Galilean frame: a position's size is meaningless (an arbitrary
+  // origin) and so is a velocity's (an arbitrary frame: a uniform drift of 5 m/s made rtol·|v_i|
+  // 37 % costlier and the contact time 14–400× less accurate), so both use scene scales,
+  // (rtol + atol)·L and rtol·V_s + atol·V. Angular velocities and tangential forces are
+  // frame-independent and keep the relative term.
   void weights(const double* zz, double* w) const {
     const int n3 = 3 * n;
     const double wx = 1.0 / ((set.rtol + set.atol) * length_scale);
+    const double wv = 1.0 / (set.rtol * scene_speed + set.atol * velocity_scale);
     for (int k = 0; k < n3; ++k) w[k] = wx;
-    for (int k = n3; k < 2 * n3; ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * velocity_scale);
+    for (int k = n3; k < 2 * n3; ++k) w[k] = wv;
     for (int k = 2 * n3; k < 3 * n3; ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * omega_scale);
     for (int k = 3 * n3; k < len(); ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * force_scale);
   }
@@ -355,8 +411,10 @@ struct CvodeIntegrator::Impl {
     auto* self = static_cast<Impl*>(user);
     try {
       self->root_values(t, N_VGetArrayPointer(yv), gout);
-      for (std::size_t k = 0; k < self->armed.size(); ++k)
-        if (!self->armed[k]) gout[k] = 1.0;  // masked (cvode.hpp)
+      for (std::size_t k = 0; k < self->contacts.size(); ++k)
+        if (const uint8_t m = self->contacts[k].masked)
+          for (int r = 0; r < kRoots; ++r)
+            if (m & (1u << r)) gout[kRoots * k + r] = 1.0;  // masked (cvode.hpp)
       return 0;
     } catch (...) {
       self->pending = std::current_exception();
@@ -524,6 +582,8 @@ struct CvodeIntegrator::Impl {
     }
     c.contact_time = walton_contact_time(c.law->normal.k1, c.law->normal.k2, mstar);
     c.d_min = dmin;
+    c.mstar = mstar;
+    start_scales(c, scene_speed, scene_speed);  // until it starts: the scene speed
     return c;
   }
 
@@ -559,6 +619,9 @@ struct CvodeIntegrator::Impl {
         c.sliding = o.sliding;
         c.t_star = o.t_star;
         c.s_ref = o.s_ref;
+        c.len_scale = o.len_scale;
+        c.vel_scale = o.vel_scale;
+        c.masked = o.masked;
         if (o.slot >= 0) {
           c.slot = take_slot();
           store3(slot_ptr(z.data(), c.slot), 0, Vec3(old_slots[3 * o.slot], old_slots[3 * o.slot + 1], old_slots[3 * o.slot + 2]));
@@ -568,6 +631,15 @@ struct CvodeIntegrator::Impl {
       if (c.kind == ContactEvent::pair) classify(c, t, dyn->pair_history()[k]);
       else if (c.kind == ContactEvent::bump) classify(c, t, dyn->bump_history()[k - n_pairs]);
       else classify(c, t, dyn->wall_history()[static_cast<std::size_t>(c.i) * nw + c.j]);
+      // A new candidate has fired nothing: mask only what starts within its noise of zero (CVODE
+      // cannot see a crossing from zero), until it has moved away.
+      if (set.events) {
+        double g[kRoots];
+        contact_roots(c, t, z.data(), g);
+        c.masked = 0;
+        for (int r = 0; r < kRoots; ++r)
+          if (g[r] <= root_noise(c, r)) c.masked |= 1u << r;
+      }
     }
   }
 
@@ -590,6 +662,8 @@ struct CvodeIntegrator::Impl {
     const NormalBranch from = NormalBranch::separated;
     c.branch = decide_branch(c.law->normal, g.alpha, g.alpha_dot, c.alpha_max);
     if (c.branch == NormalBranch::separated) return;
+    start_scales(c, std::abs(g.alpha_dot), g.vrel.norm());
+    if (c.alpha_max > 0) c.len_scale = std::max(c.len_scale, c.alpha_max);
     if (!h.touching) started.push_back({c.kind, c.i, c.j});
     if (c.law->tangential_model == TangentialModel::walton_braun) {
       c.slot = take_slot();
@@ -621,14 +695,14 @@ struct CvodeIntegrator::Impl {
       ++ctr.neighbor_rebuilds;
     }
     n = static_cast<int>(s.size());
-    scales();
     if (dyn->model().needs_rotation()) capacity = std::max(capacity, kMinSlots);  // μ = 0: no slots
     z.assign(len(), 0.0);
     acc.assign(len(), 0.0);
     std::copy(s.data().begin(), s.data().begin() + 9 * n, z.begin());
+    t_cur = t;
+    scales();  // from the state: the scene speed
     build_contacts(t, old_slots);
     if (capacity > 0 && 2 * (capacity - static_cast<int>(free_slots.size())) > capacity) grow_pool();  // room to grow
-    t_cur = t;
     rhs(t, z.data(), acc.data());
     ++ctr.force_evaluations;
     ++cc.pool_resizes;
@@ -638,24 +712,59 @@ struct CvodeIntegrator::Impl {
     rebuilds_seen = dyn->rebuilds();
     ready = true;
     stale = false;
+    t_mark = t_anchor = t;
+    steps_mark = ctr.steps;
+    retries = 0;
+    retry_cap = HUGE_VAL;
+    last_event_contact = -1;
   }
 
+  // Scales of the error weights (cvode.hpp). V_s, the scene speed, is frame-independent: the
+  // largest relative speed in the initial state (the spread of the particle velocities, and each
+  // particle against each plane wall), the boundaries' velocity amplitudes and √(g·d_min); the
+  // natural V = L√(K1/m*) when all of these are zero. The overlap scale is
+  // L = min(1e-3·d_min, V_s·√(m*_min/K1_max)): the impact overlap α = v√(m*/K1) of the stiffest,
+  // lightest pair at the scene speed, where that is below 1e-3 d (a glass sphere of 4 mm at
+  // K1 = 1e9 N/m overlaps 2.7e-7 m at 1 m/s, 15× less than 1e-3 d), so that positions and hence
+  // overlaps are held to (rtol + atol)·L ≤ (rtol + atol)·α.
   void scales() {
     const Particles& p = parts();
+    const Model& m = model();
     const double rmin = p.min_radius();
-    length_scale = kOverlapScale * 2.0 * rmin;
     const std::size_t k = std::min_element(p.mass.begin(), p.mass.end()) - p.mass.begin();
-    const ContactLaw& law = model().law(p.material[k], p.material[k]);
+    const ContactLaw& law = m.law(p.material[k], p.material[k]);
     const double mstar = 0.5 * p.mass[k];
+    double k1_max = 0;
+    for (const ContactLaw& l : m.laws) k1_max = std::max(k1_max, l.normal.k1);
+    // Scene speed V_s.
+    double vs = 0;
+    if (n > 0) {
+      Vec3 lo = load3(z.data() + 3 * n, 0), hi = lo;
+      for (int i = 1; i < n; ++i) {
+        lo = lo.cwiseMin(load3(z.data() + 3 * n, i));
+        hi = hi.cwiseMax(load3(z.data() + 3 * n, i));
+      }
+      vs = (hi - lo).norm();
+      for (std::size_t w = 0; w < m.walls.size(); ++w) {
+        const Vec3 amp(m.walls[w].motion.velocity_amplitude[0], m.walls[w].motion.velocity_amplitude[1],
+                       m.walls[w].motion.velocity_amplitude[2]);
+        vs = std::max(vs, amp.norm());
+        for (int i = 0; i < n; ++i) vs = std::max(vs, (load3(z.data() + 3 * n, i) - m.walls[w].motion.velocity(t_cur)).norm());
+      }
+      if (m.sieve) {
+        const auto& a = m.sieve->motion.velocity_amplitude;
+        vs = std::max(vs, std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
+      }
+      if (m.gravity) vs = std::max(vs, std::sqrt(m.gravity->norm() * 2.0 * rmin));
+    }
+    length_scale = kOverlapScale * 2.0 * rmin;
+    if (vs > 0 && k1_max > 0) length_scale = std::min(length_scale, vs * std::sqrt(mstar / k1_max));
     velocity_scale = length_scale * std::sqrt(law.normal.k1 / mstar);
+    scene_speed = vs > 0 ? vs : velocity_scale;
     omega_scale = velocity_scale / rmin;
     force_scale = law.normal.k1 * length_scale;
-    tc_min = walton_contact_time(law.normal.k1, law.normal.k2, mstar);
-    const double tol = set.rtol + set.atol;
-    eps_len = tol * length_scale;
-    eps_vel = tol * velocity_scale;
-    eps_force = tol * force_scale;
-    eps_rate = eps_force / tc_min;
+    tc_min = HUGE_VAL;
+    for (const ContactLaw& l : m.laws) tc_min = std::min(tc_min, walton_contact_time(l.normal.k1, l.normal.k2, mstar));
   }
 
   bool needs_setup(const State& s, double t) const {
@@ -663,16 +772,12 @@ struct CvodeIntegrator::Impl {
     return std::memcmp(s.data().data(), z.data(), sizeof(double) * 9 * n) != 0;
   }
 
-  // ---- masks (cvode.hpp): at a restart, mask what is within its noise of zero ----
-  void update_masks(double t, bool at_restart) {
+  // ---- the true root values at t (masks are per contact, switch_contact()) ----
+  void update_masks(double t, bool) {
     if (!set.events) return;
     const std::size_t nr = kRoots * contacts.size();
     gtrue.resize(nr);
     root_values(t, z.data(), gtrue.data());
-    if (at_restart) {
-      armed.assign(nr, 0);
-      for (std::size_t k = 0; k < nr; ++k) armed[k] = gtrue[k] > root_noise(contacts[k / kRoots], k % kRoots);
-    }
   }
 
   // ---- switches ----
@@ -689,10 +794,12 @@ struct CvodeIntegrator::Impl {
         c.alpha_max = 0.0;
         c.sliding = false;
         c.t_star = 0.0;
+        start_scales(c, g.alpha_dot, g.vrel.norm());
         const Vec3 vt = g.vrel - g.vrel.dot(g.n) * g.n;
-        c.s_ref = vt.norm() > eps_vel ? Vec3(vt.normalized()) : Vec3::Zero();
+        c.s_ref = vt.norm() > root_noise(c, 4) ? Vec3(vt.normalized()) : Vec3::Zero();
         if (frictional) c.slot = take_slot();
         started.push_back({c.kind, c.i, c.j});
+        t_anchor = t;
       } else {  // contact ends: history cleared
         c.branch = NormalBranch::separated;
         c.alpha_max = 0.0;
@@ -720,6 +827,7 @@ struct CvodeIntegrator::Impl {
       if (b0 == NormalBranch::loading) {
         c.branch = NormalBranch::unloading;
         c.alpha_max = g.alpha;
+        if (g.alpha > 0) c.len_scale = g.alpha;  // the overlap scale is now known: α_max
       } else if (b0 == NormalBranch::unloading) {
         c.branch = NormalBranch::loading;
       }
@@ -746,10 +854,44 @@ struct CvodeIntegrator::Impl {
       }
     }
     if (root >= 0) {
+      // Masks: only the root that fired is masked (it is at zero now, and CVODE sees no crossing
+      // from zero), until it has moved away by its noise (step_end_events). A start or an end of
+      // the contact changes every function, so it clears the other masks; a normal switch keeps
+      // the tangential ones and a tangential switch the normal ones.
+      const uint8_t normal_bits = 0x7, tangential_bits = 0x18;
+      if (root == 0) c.masked = 0;
+      else if (root <= 2) c.masked &= tangential_bits;
+      else c.masked &= normal_bits;
+      c.masked |= static_cast<uint8_t>(1u << root);
+      last_event_contact = static_cast<int>(&c - contacts.data());
       ++ctr.root_events;
       if (late) ++cc.late_events;
       note(t, c, root, b0, late);
     }
+  }
+
+  // Below which value root r of c counts as crossed when CVODE did not report it (a late event):
+  // −noise in general, but 0 for the ends of the normal branches, α > 0 while touching and
+  // α > α0 while unloading, since past them the frozen formula is an attractive force: a branch
+  // is never continued past its end (at the latest it ends at the end of the step).
+  // A stored force past the cap while sticking acts as μN·F̂ (tangential_rate), i.e. it slides
+  // already; switching to slide is only needed if sliding would then go on (m ≥ 0). Where m < 0
+  // the switch would be undone at once (slide → stick), a pair of restarts per step that stalled
+  // CVODE at the start of a gross-sliding contact (μN ≈ 0, the stored force over the cap by its
+  // integration error); the force then stays on the cap and leaves it as the stick law says.
+  bool noop_slide(const Contact& c, int r, double t) const {
+    if (r != 3 || c.sliding || c.slot < 0) return false;
+    const Geometry g = geometry(c, t, z.data());
+    double N, Ndot;
+    normal(c, g, N, Ndot);
+    if (!tangential_active(c, N)) return false;
+    return tangential(c, g, N, Ndot, z.data()).slide_margin < 0.0;
+  }
+
+  double late_threshold(const Contact& c, int r) const {
+    const bool touching = c.branch == NormalBranch::loading || c.branch == NormalBranch::unloading;
+    if ((r == 0 && touching) || (r == 2 && c.branch == NormalBranch::unloading)) return 0.0;
+    return -root_noise(c, r);
   }
 
   // Applies the roots that fired, then settles each touched contact: a switch can leave another
@@ -774,7 +916,7 @@ struct CvodeIntegrator::Impl {
         bool fired[kRoots];
         bool any = false;
         for (int r = 0; r < kRoots; ++r) {
-          fired[r] = g[r] < -root_noise(contacts[k], r);
+          fired[r] = g[r] < late_threshold(contacts[k], r);
           any = any || fired[r];
         }
         if (!any) break;
@@ -790,21 +932,23 @@ struct CvodeIntegrator::Impl {
     std::vector<int> late(kRoots * contacts.size(), 0);
     bool any_late = false;
     for (std::size_t k = 0; k < gtrue.size(); ++k) {
-      if (armed[k]) continue;
-      const double eps = root_noise(contacts[k / kRoots], k % kRoots);
-      if (gtrue[k] > eps) armed[k] = 1;
-      else if (gtrue[k] < -eps) late[k] = 1, any_late = true;
+      Contact& c = contacts[k / kRoots];
+      const int r = static_cast<int>(k % kRoots);
+      const uint8_t bit = static_cast<uint8_t>(1u << r);
+      // Armed: below the threshold with no report means it was already there at the restart.
+      if (gtrue[k] < late_threshold(c, r) && !noop_slide(c, r, t)) late[k] = 1, any_late = true;
+      else if ((c.masked & bit) && gtrue[k] > root_noise(c, r)) c.masked &= static_cast<uint8_t>(~bit);
     }
     for (std::size_t k = 0; k < contacts.size(); ++k) {
       Contact& c = contacts[k];
       if (c.slot < 0 || !(c.branch == NormalBranch::loading || c.branch == NormalBranch::unloading)) continue;
-      if (!armed[kRoots * k + 4] && c.s_ref.squaredNorm() > 0.0) continue;
+      if ((c.masked & 0x10) && c.s_ref.squaredNorm() > 0.0) continue;
       const Geometry g = geometry(c, t, z.data());
       const Vec3 vt = g.vrel - g.vrel.dot(g.n) * g.n;
       const double speed = vt.norm();
-      if (speed > eps_vel && (c.s_ref.squaredNorm() == 0.0 || vt.dot(c.s_ref) > 0.0)) {
+      if (speed > root_noise(c, 4) && (c.s_ref.squaredNorm() == 0.0 || vt.dot(c.s_ref) > 0.0)) {
         c.s_ref = vt / speed;
-        armed[kRoots * k + 4] = 1;
+        c.masked &= static_cast<uint8_t>(~0x10u);
       }
     }
     if (!any_late) return false;
@@ -947,6 +1091,81 @@ struct CvodeIntegrator::Impl {
     dyn->restore_histories(pk, ph, bk, bh, wh);
   }
 
+  // ---- faults: what went wrong, where, and what to change ----
+  std::string describe(const Contact& c) const {
+    const auto& id = parts().id;
+    std::string who = c.kind == ContactEvent::pair   ? fmt::format("particle id {} – particle id {}", id[c.i], id[c.j])
+                      : c.kind == ContactEvent::bump ? fmt::format("particle id {} – sieve bump {}", id[c.i], c.j)
+                                                     : fmt::format("particle id {} – wall {}", id[c.i], c.j);
+    const Geometry g = geometry(c, t_cur, z.data());
+    return fmt::format("{} ({}{}, overlap {:.3g} m, α_max {:.3g} m, contact time {:.3g} s)", who, to_string(c.branch),
+                       c.slot >= 0 ? (c.sliding ? ", sliding" : ", sticking") : "", g.alpha, c.alpha_max, c.contact_time);
+  }
+  // The contact to name: the one that switched last, else the touching one with the shortest t_c.
+  const Contact* culprit() const {
+    if (last_event_contact >= 0 && last_event_contact < static_cast<int>(contacts.size())) return &contacts[last_event_contact];
+    const Contact* best = nullptr;
+    for (const Contact& c : contacts)
+      if (c.branch != NormalBranch::separated && (!best || c.contact_time < best->contact_time)) best = &c;
+    return best;
+  }
+  std::vector<int64_t> culprit_ids() const {
+    const Contact* c = culprit();
+    if (!c) return {};
+    std::vector<int64_t> ids{parts().id[c->i]};
+    if (c->kind == ContactEvent::pair) ids.push_back(parts().id[c->j]);
+    return ids;
+  }
+  [[noreturn]] void fault(const std::string& what) const {
+    const Contact* c = culprit();
+    throw NumericalFault(NumericalFault::Kind::integrator,
+                         what + (c ? "; contact: " + describe(*c) : std::string("; no contact")), t_cur, ctr.steps,
+                         culprit_ids(), nullptr);
+  }
+  // A failed CVode call: a NumericalFault (exit 1) that names the flag, the contact and the remedy.
+  [[noreturn]] void step_failed(int flag) {
+    char* nm = CVodeGetReturnFlagName(flag);
+    const std::string name = nm ? nm : "?";
+    std::free(nm);
+    const std::string remedy =
+        flag == CV_TOO_MUCH_ACC
+            ? fmt::format("rtol = {:.3g}, atol = {:.3g} ask for more than double precision gives here: raise them", set.rtol, set.atol)
+            : fmt::format("the contact law is too stiff or too kinked for rtol = {:.3g}, atol = {:.3g}: tighten them, try method = \"{}\", "
+                          "or use the fixed step (kind = \"fixed\")",
+                          set.rtol, set.atol, set.method == Multistep::bdf ? "adams" : "bdf");
+    std::string msg = fmt::format("CVode failed with {} ({}) at t = {:.9g} s, step {}", name, flag, t_cur, ctr.steps);
+    if (!last_message.empty()) msg += ": " + last_message;
+    fault(msg + "; " + remedy);
+  }
+  // Stall guard (kStallSteps): a Zeno sequence of switches or steps shrinking without end.
+  void watch_progress() {
+    if (t_cur - t_mark >= std::min(kProgressShare * tc_min, std::max(t_mark - t_anchor, 0.0))) {
+      t_mark = t_cur;
+      steps_mark = ctr.steps;
+      return;
+    }
+    const long taken = ctr.steps - steps_mark;
+    if (taken <= stall_steps) return;
+    fault(fmt::format("CVODE stalled: {} steps advanced the time by only {:.3g} s since t = {:.9g} s (mean step {:.3g} s; "
+                      "the shortest contact time is {:.3g} s, the last contact start at t = {:.9g} s), {} switches so far; "
+                      "the switching law has no solution at this tolerance near this contact: change rtol = {:.3g} (up or "
+                      "down by 10×), try method = \"{}\", or use the fixed step (kind = \"fixed\")",
+                      taken, t_cur - t_mark, t_mark, (t_cur - t_mark) / taken, tc_min, t_anchor, ctr.root_events, set.rtol,
+                      set.method == Multistep::bdf ? "adams" : "bdf"));
+  }
+  // A separated candidate overlapping by more than its noise at the end of a step whose start
+  // had it apart: CVODE stepped over its start root (masked, or inside an interval the root test
+  // did not resolve). Returns its index, or −1.
+  int penetrated(double t0, double t1) const {
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      const Contact& c = contacts[k];
+      if (c.branch != NormalBranch::separated) continue;
+      if (geometry(c, t1, z.data()).alpha <= root_noise(c, 0)) continue;
+      if (geometry(c, t0, z0.data()).alpha <= 0.0) return static_cast<int>(k);
+    }
+    return -1;
+  }
+
   // ---- one CVODE step ----
   void step_once(State& s, double t_stop) {
     const double t0 = t_cur;
@@ -959,7 +1178,7 @@ struct CvodeIntegrator::Impl {
       build_contacts(t0, old_slots);
       restart(t0);
     }
-    const double cap = std::min(approach_cap(t0), neighbour_cap());
+    const double cap = std::min({approach_cap(t0), neighbour_cap(), retry_cap});
     double tstop = t_stop > t0 ? t_stop : t0 + (h_last > 0 ? h_last : tc_min / 10);
     const bool capped = t0 + cap < tstop;
     if (capped) tstop = t0 + cap;
@@ -967,20 +1186,59 @@ struct CvodeIntegrator::Impl {
     const double tout = tstop < HUGE_VAL ? tstop : t0 + 1.0;
     realtype tret = t0;
     last_message.clear();
+    if (set.events) z0 = z;
     const int flag = CVode(mem, tout, y, &tret, CV_ONE_STEP);
     rethrow_pending();
-    check(flag, "CVode");
+    if (flag < 0) step_failed(flag);
     harvest();
     t_cur = tret;
     h_last = tret - t0;
     if (capped && tret == tstop) ++cc.capped_steps;
+    watch_progress();
+    if (set.events) {
+      // Penetration: redo the step from its start, capped at half its length, with the start
+      // root armed, until the root finder locates the start (after kMaxRetries halvings the
+      // contact starts late, here, by step_end_events).
+      const int k = penetrated(t0, tret);
+      if (k >= 0 && retries < kMaxRetries) {
+        std::copy(z0.begin(), z0.end(), z.begin());
+        t_cur = t0;
+        retry_cap = 0.5 * (tret - t0);
+        ++retries;
+        ++cc.rejected_steps;
+        contacts[k].masked &= static_cast<uint8_t>(~1u);
+        rhs(t0, z.data(), acc.data());
+        restart(t0);
+        return;
+      }
+    }
+    retries = 0;
+    retry_cap = HUGE_VAL;
     check(CVodeGetDky(mem, tret, 1, dky), "CVodeGetDky");
     std::copy(N_VGetArrayPointer(dky), N_VGetArrayPointer(dky) + len(), acc.begin());
     bool again = false;
     if (flag == CV_ROOT_RETURN) {
       check(CVodeGetRootInfo(mem, rootsfound.data()), "CVodeGetRootInfo");
-      apply(tret, rootsfound, false);
-      again = true;
+      // A stick root that found the stored force at the cap where sliding would not go on
+      // (noop_slide) changes nothing: it is masked and CVODE goes on without a restart.
+      bool real = false;
+      for (std::size_t k = 0; k < rootsfound.size(); ++k) {
+        if (!rootsfound[k]) continue;
+        Contact& c = contacts[k / kRoots];
+        const int r = static_cast<int>(k % kRoots);
+        if (noop_slide(c, r, tret)) {
+          rootsfound[k] = 0;
+          c.masked |= static_cast<uint8_t>(1u << r);
+        } else {
+          real = true;
+        }
+      }
+      if (real) {
+        apply(tret, rootsfound, false);
+        again = true;
+      } else {
+        again = step_end_events(tret);
+      }
     } else if (set.events) {
       again = step_end_events(tret);
     } else {
@@ -1068,6 +1326,7 @@ double CvodeIntegrator::step_size() const { return impl_->h_last > 0 ? impl_->h_
 const CvodeSettings& CvodeIntegrator::settings() const { return impl_->set; }
 const CvodeCounters& CvodeIntegrator::cvode_counters() const { return impl_->cc; }
 void CvodeIntegrator::log_events(bool on) { impl_->logging = on; }
+void CvodeIntegrator::stall_budget(long steps) { impl_->stall_steps = steps; }
 const std::vector<CvodeEvent>& CvodeIntegrator::events() const { return impl_->log; }
 
 }  // namespace sievedem

@@ -20,9 +20,25 @@
 // The right-hand side is a pure function of (t, z) and the frozen modes. At a root the modes and
 // histories change, the stored forces are edited (a new slot starts at zero, a released contact's
 // force is zero), the histories are written back into Dynamics (same keys), and CVodeReInit
-// restarts the method (at order 1). A root function that is within its noise level ε of zero after
-// a switch is masked (returns +1) until it has moved away by ε; if it is found below −ε at a step
-// end the switch is made there ("late event", counted). ε is the error-weight scale of its kind.
+// restarts the method (at order 1).
+// Masks and noise (issue 14). Only the root that fired is masked (returns +1: it is at zero after
+// its switch and CVODE sees no crossing from zero), until it has moved away by its noise level ε;
+// a new candidate masks what starts within ε of zero. Every other root stays armed however small
+// it is: the release root g2 starts at e²·α_max, below any sensible ε when e² < rtol. At each step
+// end a root found below its threshold is switched there ("late event", counted): −ε, except the
+// ends of the normal branches (α < 0 while touching, α < α0 while unloading), whose threshold is 0
+// because beyond them the frozen formula is an attractive force — a branch is never continued past
+// its end. ε is per contact: (rtol + atol) × the contact's own scale, α_s = w·√(m*/K1) from its
+// approach speed w at the start, α_max once loading has ended, v_s its relative speed, K1·α_s for
+// forces, floored by what the error weights resolve (tol·L, rtol·V_s + atol·V, tol·K1·L). A stick
+// root that reaches the cap where sliding would not go on (m < 0) is masked without a switch (the
+// stored force over the cap already acts as μN·F̂; stick → slide → stick at every step stalled).
+// Penetration: a separated candidate found overlapping by more than ε at a step end that it began
+// apart was stepped over; the step is redone from its start with a stop time at half its length
+// (up to 40 halvings, then the contact starts late). Stalls: more than 2e5 steps without progress
+// (1e-2 of the shortest contact time, or the time since the last contact start, whichever is less)
+// and any failed CVode call are a NumericalFault (kind integrator) naming the contact, its branch
+// and stick/slide mode, and what to change.
 //
 // Without events (`events = false`) CVODE integrates across the kinks: the RHS decides the mode
 // from the state — walton_normal(α, α_max) with α_max the history of the last accepted step, and
@@ -51,11 +67,17 @@
 // let the modified Newton iteration accept wrong solutions near the Coulomb cap).
 //
 // Error weights (CVodeWFtolerances): w_i = 1/(rtol·m_i + atol·s_i), s_i the natural scale of the
-// component and m_i its magnitude, except for positions, whose size is meaningless (an arbitrary
-// origin): there m_i = s_i. Scales: length L = 1e-3 × the smallest diameter (the overlap scale),
-// velocity V = L·√(K1/m*) (the impact speed that gives an overlap L), angular velocity V/R_min,
-// force K1·L. So atol is dimensionless (a fraction of the natural scales), and positions, hence
-// overlaps, are accurate to (rtol + atol)·L whatever their distance from the origin.
+// component and m_i its magnitude, except for positions and velocities, whose sizes are meaningless
+// (an arbitrary origin, an arbitrary Galilean frame): there m_i is a scene scale, L for positions
+// and V_s for velocities. V_s, the scene speed, is frame-independent: the largest relative speed in
+// the state at setup (the spread of the particle velocities, each particle against each plane
+// wall), the boundaries' velocity amplitudes and √(g·d_min). Scales: length
+// L = min(1e-3 d_min, V_s·√(m*_min/K1_max)) (the overlap scale: the impact overlap of the lightest,
+// stiffest pair at the scene speed where that is smaller than 1e-3 d), velocity V = L·√(K1/m*) (the
+// impact speed that gives an overlap L), angular velocity V/R_min, force K1·L. So atol is
+// dimensionless (a fraction of the natural scales), positions, hence overlaps, are accurate to
+// (rtol + atol)·L whatever their distance from the origin, and velocities to rtol·V_s + atol·V
+// whatever the frame.
 #pragma once
 #include <memory>
 #include <string>
@@ -85,6 +107,7 @@ struct CvodeCounters {
   long nonlinear_iterations = 0;
   long late_events = 0;             // switches made at a step end (masked or grazing roots)
   long capped_steps = 0;            // steps shortened by the approach cap
+  long rejected_steps = 0;          // steps redone because a separated candidate ended up overlapping
   long pool_resizes = 0;            // new CVODE memory for a larger slot pool (or a new N)
   long history_reinits = 0;         // events = false: re-initialisations after a history change
   double wall_seconds = 0;          // inside advance()
@@ -125,6 +148,9 @@ class CvodeIntegrator : public TimeIntegrator {
   const CvodeSettings& settings() const;
   const CvodeCounters& cvode_counters() const;
   void log_events(bool on);
+  // Stall guard: the most steps allowed while the time advances less than 1e-2 of the shortest
+  // contact time (default kStallSteps in cvode.cpp); for tests.
+  void stall_budget(long steps);
   const std::vector<CvodeEvent>& events() const;
 
  private:

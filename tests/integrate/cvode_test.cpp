@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -288,6 +289,166 @@ TEST(Cvode, RefusesLawsWithoutRoots) {
     FAIL() << "no exception";
   } catch (const SceneError& e) {
     EXPECT_EQ(e.key(), "integrator.kind");
+  }
+}
+
+
+// ---- issue 14: stiff contacts, frame independence, stalls, the energy check ----
+
+constexpr double kGlass = 2500.0;
+double glass_mass(double d) { return kGlass * M_PI * d * d * d / 6.0; }
+
+// Glass spheres of 4 and 7 mm, K1 = 1e9 N/m, e = 0.05, head-on at 1 m/s (centre of mass drifting
+// at `drift` m/s along x). The impact overlap is v√(m*/K1) = 2.7e-7 m, 15× below 1e-3 d_min, and
+// the release root starts at e²·α_max = 6.6e-10 m.
+std::string stiff_head_on(const std::string& integrator, double drift = 0.0) {
+  const double d1 = 0.004, d2 = 0.007, m1 = glass_mass(d1), m2 = glass_mass(d2), M = m1 + m2, sep = 0.5 * (d1 + d2) + 1e-7;
+  return fmt::format(
+      "[[material]]\nname = \"glass\"\ndensity = {}\nstiffness = 1e9\nrestitution = 0.05\nfriction = 0\n"
+      "[[particle]]\ndiameter = {}\nposition = [{:.17g}, 0, 0]\nvelocity = [{:.17g}, 0, 0]\n"
+      "[[particle]]\ndiameter = {}\nposition = [{:.17g}, 0, 0]\nvelocity = [{:.17g}, 0, 0]\n{}\n[run]\nduration = 2e-4\n",
+      kGlass, d1, -sep * m2 / M, m2 / M + drift, d2, sep * m1 / M, -m1 / M + drift, integrator);
+}
+
+// CVODE's bound on an impact's restitution error (verification/extremes/README.md): each accepted
+// step errs by at most √n_y·(rtol·V_s + atol·V) ≤ √n_y·(rtol + atol)·V_s per velocity component,
+// the branches are linear oscillators (no amplification) and the relative velocity is a difference
+// of two: |Δe| ≤ 2·N·√n_y·(rtol + atol)·V_s/u0.
+double restitution_bound(long steps, int n_y, double rtol, double atol, double vs, double u0) {
+  return 2.0 * steps * std::sqrt(n_y) * (rtol + atol) * vs / u0;
+}
+
+double kinetic(const Simulation& sim) {
+  const auto& p = sim.dynamics().particles();
+  double e = 0;
+  for (std::size_t i = 0; i < sim.state().size(); ++i)
+    e += 0.5 * p.mass[i] * sim.state().vel().col(i).squaredNorm() + 0.5 / p.inv_inertia[i] * sim.state().omega().col(i).squaredNorm();
+  return e;
+}
+
+TEST(CvodeStiff, HeadOnGlassAtLooseTolerancesIsRightOrStopped) {
+  // Issue 14: e = 3.32 (energy ×11) at rtol 1e-2, e = −0.035 at 1e-3/1e-4 (pulled back together),
+  // BDF captured, all with exit 0: the release root was masked (below a scene-wide noise level) and
+  // the unloading line continued into attraction. Now: a correct e within CVODE's bound with no
+  // energy gained, the spheres apart, the release located by the root finder — or a fault.
+  for (const char* method : {"adams", "bdf"})
+    for (double rtol : {1e-2, 1e-3, 1e-4}) {
+      const std::string what = fmt::format("{} rtol {}", method, rtol);
+      Simulation sim(parse_scene(stiff_head_on(cvode_table(method, rtol)), "t"));
+      cvode_of(sim).log_events(true);
+      const double e0 = kinetic(sim);
+      try {
+        sim.run_until(2e-4, 0.0, nullptr);
+      } catch (const NumericalFault& f) {
+        EXPECT_NE(std::string(f.what()).find("rtol"), std::string::npos) << what << ": " << f.what();
+        continue;
+      }
+      const double u = sim.state().vel()(0, 1) - sim.state().vel()(0, 0);
+      const double bound = restitution_bound(sim.integrator().counters().steps, 18, rtol, rtol, 1.0, 1.0);
+      EXPECT_GE(u, 0.0) << what;
+      EXPECT_LE(std::abs(u - 0.05), bound) << what << ": e = " << u;
+      EXPECT_LE(kinetic(sim), e0 * (1 + 1e-9)) << what << ": energy gained";
+      const double gap = sim.state().pos()(0, 1) - sim.state().pos()(0, 0) - 0.0055;
+      EXPECT_GT(gap, 0.0) << what << ": still overlapping";
+      bool released = false;
+      for (const CvodeEvent& ev : cvode_of(sim).events())
+        released = released || (ev.from == NormalBranch::unloading && ev.to == NormalBranch::released && !ev.late);
+      EXPECT_TRUE(released) << what << ": the release root was not located";
+    }
+}
+
+TEST(CvodeStiff, SteepFrictionalWallImpactEndsInBoundedTime) {
+  // Issue 14: μ = 2 at 80° on the same stiff glass: 60 s and 5.9 M steps of 8.6e-16 s for a third
+  // of the run at rtol 1e-4 (a Zeno stall as μN → 0 sliding), and at rtol 1e-2 the sphere ended
+  // inside the wall. Now either a fault or, within seconds, a rebound off the wall with e_n = e
+  // within CVODE's bound and a tangential impulse within Coulomb's, spin from the same impulse.
+  const double d = 0.004, th = 80 * M_PI / 180, un = std::cos(th), ut = std::sin(th);
+  for (double rtol : {1e-2, 1e-4}) {
+    const std::string text = fmt::format(
+        "[[material]]\nname = \"glass\"\ndensity = {}\nstiffness = 1e9\nrestitution = 0.05\nfriction = 2\n"
+        "tangential_stiffness_ratio = 0.773\n"
+        "[[particle]]\ndiameter = {}\nposition = [0, {:.17g}, 0]\nvelocity = [{:.17g}, {:.17g}, 0]\n"
+        "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n"
+        "[integrator]\nkind = \"cvode\"\nmethod = \"adams\"\nrtol = {}\n[run]\nduration = 2e-5\n",
+        kGlass, d, 0.5 * d + 2e-7, ut, -un, rtol);
+    Simulation sim(parse_scene(text, "t"));
+    const double e0 = kinetic(sim);
+    const auto wall0 = std::chrono::steady_clock::now();
+    try {
+      sim.run_until(2e-5, 0.0, nullptr);
+    } catch (const NumericalFault& f) {
+      EXPECT_NE(std::string(f.what()).find("rtol"), std::string::npos) << f.what();
+      continue;
+    }
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(), 10.0) << rtol;
+    const double atol = 1e-9;
+    const int n_y = 9 + 3 * 8;
+    const double B = restitution_bound(sim.integrator().counters().steps, n_y, rtol, atol, 1.0, un);
+    const Vec3 v = sim.state().vel().col(0);
+    EXPECT_GT(sim.state().pos()(1, 0), 0.5 * d) << rtol << ": inside the wall";
+    EXPECT_LE(std::abs(v[1] / un - 0.05), B) << rtol;
+    const double dvt = ut - v[0], cap = 2.0 * (1 + v[1] / un) * un;
+    EXPECT_GE(dvt, -B * un) << rtol;
+    EXPECT_LE(dvt, cap + B * un) << rtol;
+    EXPECT_NEAR(-sim.state().omega()(2, 0) * 0.5 * d, 2.5 * dvt, 2.5 * B * un + 1e-9) << rtol;
+    EXPECT_LE(kinetic(sim), e0 * (1 + 1e-9)) << rtol;
+  }
+}
+
+TEST(CvodeStiff, ErrorWeightsDoNotDependOnTheFrame) {
+  // Issue 14 item 2: rtol·|v_i| made a uniform 5 m/s drift cost 37 % more RHS evaluations and the
+  // contact time 14–400× less accurate. With the relative-speed scale the drifting impact takes the
+  // same steps, to the round-off of the shifted positions (allowed: 10 % of the evaluations), and
+  // reaches the same e within CVODE's bound and the same force duration to its round-off.
+  auto run = [](double drift, double& e, double& tc, long& rhs, long& steps) {
+    // A skin of 1 m: the neighbour list's step cap and rebuilds (which do depend on how far the
+    // particles move in the box) stay out of the comparison.
+    Simulation sim(parse_scene(head_on(0.6, 0.01, 0.02, cvode_table("adams", 1e-6)) + "\n[neighbor]\nskin = 1.0\n", "t"));
+    for (std::size_t i = 0; i < 2; ++i) sim.state().vel()(0, i) += drift;
+    cvode_of(sim).log_events(true);
+    sim.run_until(4e-4, 0.0, nullptr);
+    e = sim.state().vel()(0, 1) - sim.state().vel()(0, 0);
+    const auto& ev = cvode_of(sim).events();
+    double t0 = NAN, t1 = NAN;
+    for (const CvodeEvent& x : ev) {
+      if (x.to == NormalBranch::loading && std::isnan(t0)) t0 = x.t;
+      if (x.to == NormalBranch::released && std::isnan(t1)) t1 = x.t;
+    }
+    tc = t1 - t0;
+    rhs = cvode_of(sim).cvode_counters().rhs_evaluations;
+    steps = sim.integrator().counters().steps;
+  };
+  double e0, tc0, e5, tc5;
+  long rhs0, rhs5, n0, n5;
+  run(0.0, e0, tc0, rhs0, n0);
+  run(5.0, e5, tc5, rhs5, n5);
+  EXPECT_LE(std::abs(rhs5 - rhs0), 0.1 * rhs0) << rhs0 << " vs " << rhs5;
+  const double B = restitution_bound(std::max(n0, n5), 18, 1e-6, 1e-6, 1.0, 1.0);
+  EXPECT_LE(std::abs(e5 - 0.6), B);
+  EXPECT_LE(std::abs(e5 - e0), 2 * B);
+  const double m1 = sphere_mass(0.01), m2 = sphere_mass(0.02);
+  const double tc = walton_contact_time(kK1, kK1 / 0.36, m1 * m2 / (m1 + m2));
+  // The same steps give the same error (3.7e-10 s here); 2× allows for the rounding of positions
+  // shifted by 2 mm (the issue saw 14–400×).
+  EXPECT_LE(std::abs(tc5 - tc), 2 * std::abs(tc0 - tc) + 1e-15) << "drift " << tc5 - tc << " vs " << tc0 - tc;
+}
+
+TEST(CvodeStiff, AStallIsAFaultThatNamesTheContactAndTheRemedy) {
+  // The stall guard: with a budget of 200 steps per 1e-2 t_c, the stiff Walton–Braun hugging at the
+  // start of a gross-sliding contact (Adams, rtol 1e-9: steps of ~1e-13 s) stops as a fault.
+  Simulation sim(parse_scene(oblique_wall(0.1, 1.0, 0.1, cvode_table("adams", 1e-9)), "t"));
+  cvode_of(sim).stall_budget(200);
+  try {
+    sim.run_until(4e-4, 0.0, nullptr);
+    FAIL() << "no fault";
+  } catch (const NumericalFault& f) {
+    const std::string what = f.what();
+    EXPECT_EQ(f.kind, NumericalFault::Kind::integrator);
+    EXPECT_NE(what.find("CVODE stalled"), std::string::npos) << what;
+    EXPECT_NE(what.find("particle id 0 – wall 0"), std::string::npos) << what;
+    EXPECT_NE(what.find("rtol"), std::string::npos) << what;
+    EXPECT_NE(what.find("kind = \"fixed\""), std::string::npos) << what;
+    ASSERT_EQ(f.ids.size(), 1u);
   }
 }
 
