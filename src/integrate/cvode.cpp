@@ -44,6 +44,7 @@ constexpr long kJacobianEvery = 5;     // BDF: steps between difference-quotient
 // switches at every step advances neither and reaches the budget in seconds.
 constexpr long kStallSteps = 200000;
 constexpr double kProgressShare = 1e-2;
+constexpr double kLoosestRtol = 1e-2;  // CvodeIntegrator: a looser rtol resolves no contact
 constexpr int kMaxRetries = 40;        // penetration: halvings of a step before the contact is started late
 
 inline Vec3 load3(const double* a, int i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
@@ -1309,6 +1310,15 @@ bool cvode_supports(const ContactLaw& law) {
 CvodeIntegrator::CvodeIntegrator(CvodeSettings settings) : impl_(std::make_unique<Impl>(settings)) {
   if (!(settings.rtol > 0) || !(settings.atol > 0))
     throw std::invalid_argument("CvodeIntegrator: rtol and atol must be positive");
+  // The error test admits a local error of √n_y·(rtol·V_s + atol·V) per velocity component and
+  // step (n_y ≥ 18 for two spheres, so ≥ 4·rtol·V_s): at rtol > 1e-2 that is a large part of the
+  // impact speed itself, no step of a contact is resolved, and the energy balance is noise (the
+  // extremes grid found 1–14 % gained at rtol = 0.1, e = 0.5, exit 0). Refused before any step.
+  if (settings.rtol > kLoosestRtol)
+    throw std::invalid_argument(fmt::format(
+        "CvodeIntegrator: rtol = {:.3g} is too loose to resolve a contact (the error test then allows a velocity error of "
+        "more than {:.0f} % of the impact speed per step): use rtol <= {:g}",
+        settings.rtol, 100 * 4 * settings.rtol, kLoosestRtol));
 }
 CvodeIntegrator::~CvodeIntegrator() = default;
 

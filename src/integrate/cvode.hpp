@@ -92,7 +92,7 @@ enum class Multistep { adams, bdf };
 
 struct CvodeSettings {
   Multistep method = Multistep::adams;  // adams: fixed-point iteration; bdf: Newton + dense LU
-  double rtol = 1e-6;
+  double rtol = 1e-6;    // at most 1e-2 (a looser one resolves no contact: the constructor refuses it)
   double atol = 1e-9;    // dimensionless, relative to the natural scales (above)
   double max_step = 0;   // s; 0 = none
   bool events = true;

@@ -278,6 +278,18 @@ TEST(Cvode, SundialsFailuresNameTheCallAndFlag) {
   }
 }
 
+TEST(Cvode, RefusesAnRtolTooLooseToResolveAContact) {
+  // rtol = 0.1 admits a velocity error of 40 % of the impact speed per step: the extremes grid
+  // found energy gained with exit 0. Refused before any step, with the bound to use.
+  try {
+    Simulation sim(parse_scene(head_on(0.5, kD, kD, cvode_table("adams", 0.1)), "t"));
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("use rtol <= 0.01"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(Simulation(parse_scene(head_on(0.5, kD, kD, cvode_table("adams", 1e-2)), "t")));
+}
+
 TEST(Cvode, RefusesLawsWithoutRoots) {
   const std::string text = fmt::format(
       "[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\ngamma_n = 100.0\nnormal_model = \"hooke\"\n"
