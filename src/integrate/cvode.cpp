@@ -1162,7 +1162,8 @@ struct CvodeIntegrator::Impl {
       const Contact& c = contacts[k];
       if (c.branch != NormalBranch::separated) continue;
       if (geometry(c, t1, z.data()).alpha <= root_noise(c, 0)) continue;
-      if (geometry(c, t0, z0.data()).alpha <= 0.0) return static_cast<int>(k);
+      // Apart at the start (strictly: CVODE sees no crossing from an exact zero): redo the step.
+      if (geometry(c, t0, z0.data()).alpha < 0.0) return static_cast<int>(k);
     }
     return -1;
   }
