@@ -61,10 +61,17 @@ double thesis_steps_per_collision(double dt, double e, double d, double rho, dou
 
 // Predicted relative restitution error |Δe|/e of either fixed-step scheme (one leapfrog map on a
 // velocity-independent force) on Walton's partially latching law with n = t_c/dt steps per contact,
-// from the exact discrete energy identity of verification/two_sphere (its README and header):
-//   |Δe| ≤ (ω1dt)²/(2e)·[(1 − e²)/4 + π²(1+e)²/(96 e n)],   ω1dt = π(1+e)/(2n)
-// (e = 1: π⁴/(48n³)), worst over the phase at which the contact starts. Leading order in 1/n; it
-// stays above the measured error down to n = 3 (tests/integrate/fixed_step_test.cpp).
+// at any n and any phase at which the contact starts:
+//   |Δe|/e ≤ (ω1dt)²/4·(1 + 1/e²),   ω1dt = π(1+e)/(2n)
+// verification/two_sphere's exact discrete identity gives e_num² − e² = (ω1dt)²·B + O(dt³) with
+// |B| ≤ ¼ for any start, end and turning phases, i.e. |Δe|/e ≈ (ω1dt)²/(8e²) at leading order; its
+// higher orders grow with the release spring's ω2dt = ω1dt/e, and at coarse n the leading term is
+// exceeded (e = 0.3, n = 5: 0.33 measured against 0.23). The bound used adds the release term:
+// each switch of the force inside a step (start on K1, release on K2 = K1/e²) errs by at most
+// (ω dt)²/4 of the speed. The integer-n form of two_sphere, π⁴/(48n³) at e = 1, holds only when
+// start and end phases cancel (a whole number of steps per contact): at n = 50.5 the error is 29×
+// that, so it is no bound for a bed. Checked against head-on runs over 20 start phases, n = 2.8 …
+// 50.5, e = 0.3 … 1 (tests/integrate/fixed_step_test.cpp): the measured error stays below it.
 double walton_restitution_error(double e, double n);
 // The smallest n at which walton_restitution_error(e, n) ≤ rel (it decreases with n).
 double walton_min_steps(double e, double rel);

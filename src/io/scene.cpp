@@ -977,7 +977,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
       // of the Nordsieck differences, several u·|y|: DASSL's accuracy test (100·u·‖y‖ ≤ 1) keeps
       // the factor 100 for that. So rtol ≥ 100·u. atol scales the absolute part to the natural
       // scales of each component, whose own round-off is u·scale: the same floor.
-      ig.rtol = t.number("rtol", between(kCvodeMinTolerance, 1e-1, "1; below 100*DBL_EPSILON CVODE cannot deliver it (CV_TOO_MUCH_ACC)"), 1e-6);
+      ig.rtol = t.number("rtol", between(kCvodeMinTolerance, kCvodeMaxRtol, "1; below 100*DBL_EPSILON CVODE cannot deliver it (CV_TOO_MUCH_ACC); above 1e-2 the error test admits a velocity error of a large part of the impact speed per step and resolves no contact"), 1e-6);
       ig.atol = t.number("atol", between(kCvodeMinTolerance, 1, "dimensionless: a fraction of the natural scales L = 1e-3 d_min, V = L sqrt(K1/m*), V/R, K1 L; below 100*DBL_EPSILON CVODE cannot deliver it"), 1e-9);
       ig.max_step = t.number("max_step", nonnegative("s"), 0.0);
       ig.events = t.boolean("events", true);
@@ -1207,8 +1207,8 @@ void resolve_time_step(Scene& sc) {
     const double n_min = walton_min_steps(e, kMaxRestitutionError);
     throw SceneError(step_file, step_line, step_key,
                      fmt::format("dt = {:g} s resolves the {} contact (e = {:g}, t_c = {:g} s) in n = {:g} steps: "
-                                 "predicted restitution error {:.3g} % (|de|/e <= (w1 dt)^2/(2e^2) [(1 - e^2)/4 + "
-                                 "pi^2 (1+e)^2/(96 e n)], w1 dt = pi (1+e)/(2n))",
+                                 "predicted restitution error {:.3g} % (|de|/e <= (w1 dt)^2/4 (1 + 1/e^2), "
+                                 "w1 dt = pi (1+e)/(2n))",
                                  ig.dt, what, e, tc, n, 100 * err),
                      fmt::format("n >= {:.4g} steps for this contact, i.e. dt <= {:g} s (restitution error <= {:g} %)",
                                  n_min, tc / n_min, 100 * kMaxRestitutionError));

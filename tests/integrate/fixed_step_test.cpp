@@ -18,9 +18,9 @@ namespace {
 constexpr double kK1 = 1.55e5, kRho = 1200.0, kD = 0.01;
 
 TEST(FixedStepAccuracy, RestitutionBoundHasItsClosedForms) {
-  // e = 1: π⁴/(48 n³) (verification/two_sphere/README.md); the root of 10 % is (π⁴/4.8)^(1/3).
-  for (double n : {2.0, 5.0, 76.0}) EXPECT_NEAR(walton_restitution_error(1.0, n), std::pow(M_PI, 4) / (48 * n * n * n), 1e-15);
-  EXPECT_NEAR(walton_min_steps(1.0, 0.1), std::cbrt(std::pow(M_PI, 4) / 4.8), 1e-12);
+  // (ω1dt)²/4·(1 + 1/e²), ω1dt = π(1+e)/(2n): at e = 1, π²/(2n²); the root of 10 % is π/√0.2.
+  for (double n : {2.0, 5.0, 76.0}) EXPECT_NEAR(walton_restitution_error(1.0, n), M_PI * M_PI / (2 * n * n), 1e-15);
+  EXPECT_NEAR(walton_min_steps(1.0, 0.1), M_PI / std::sqrt(0.2), 1e-12);
   for (double e : {0.1, 0.3, 0.6, 0.9, 1.0}) {
     const double n = walton_min_steps(e, 0.1);
     EXPECT_NEAR(walton_restitution_error(e, n), 0.1, 1e-12) << e;
@@ -52,16 +52,19 @@ double measured_restitution(double e, double n, double phi) {
 }
 
 TEST(FixedStepAccuracy, RestitutionBoundIsConservativeAgainstTwoSphereRuns) {
-  // The bound is the worst case over the start phase at leading order in 1/n; measured over ten
-  // phases per (e, n) it must hold down to n = 5 (and beyond its derivation's range, since the
-  // scene reader refuses with it there). The allowance 1e-12 is round-off of ~100 steps.
+  // The bound must hold at every start phase and every n, whole or not: a bed's contacts last no
+  // whole number of steps. The previous bound (π⁴/(48n³) at e = 1) held at n = 5, 10, 25 and was
+  // exceeded 2.7× at n = 4.5 and 29× at n = 50.5. Twenty phases per (e, n), from the reader's
+  // loosest accepted n for e = 1 down to n = 2.8; the allowance 1e-12 is round-off of ~1000 steps.
   for (double e : {0.3, 0.6, 0.9, 1.0})
-    for (double n : {5.0, 10.0, 25.0}) {
+    for (double n : {2.8, 3.5, 4.5, 5.0, 7.5, 10.0, 10.5, 25.5, 50.5}) {
+      // A predicted error of 100 % or more says nothing (e = 0.3 at n < 4: the spheres stay captured).
+      if (walton_restitution_error(e, n) >= 1) continue;
       double worst = 0;
-      for (int k = 0; k < 10; ++k) worst = std::max(worst, std::abs(measured_restitution(e, n, 0.05 + 0.1 * k) - e) / e);
+      for (int k = 0; k < 20; ++k) worst = std::max(worst, std::abs(measured_restitution(e, n, 0.025 + 0.05 * k) - e) / e);
       const double bound = walton_restitution_error(e, n);
       EXPECT_LE(worst, bound + 1e-12) << "e = " << e << ", n = " << n;
-      std::printf("[ restitution ] e = %.1f n = %4.0f  measured |de|/e = %.3e  bound %.3e\n", e, n, worst, bound);
+      std::printf("[ restitution ] e = %.1f n = %5.1f  measured |de|/e = %.3e  bound %.3e\n", e, n, worst, bound);
     }
 }
 

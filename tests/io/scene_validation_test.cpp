@@ -338,12 +338,12 @@ const std::vector<Case>& cases() {
       {"particles", "integrator_fixed", Kind::type, "[integrator]", "steps_per_collision", "\"many\"", "integrator.steps_per_collision", kNotNumber},
       {"particles", "integrator_fixed", Kind::range, "[integrator]", "steps_per_collision", "0.5", "integrator.steps_per_collision", "1 <= value <= 1e+08"},
       {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "1.5", "integrator.steps_per_collision", "stability bound"},
-      // Accuracy (issue 14 item 3): e = 1 at n = 2 ran to e = 1.216 (energy +48 %); the bound predicts
-      // π⁴/(48·2³) = 25.4 % and allows n ≥ (π⁴/4.8)^(1/3) = 2.728 (friction 0: the K0 spring's own
-      // stability bound would refuse n = 2 first).
-      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "2", "integrator.steps_per_collision", "predicted restitution error 25.4 %", {{"[[material]]", "restitution", "1.0"}, {"[[material]]", "friction", "0.0"}}},
-      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "2", "integrator.steps_per_collision", "n >= 2.728 steps", {{"[[material]]", "restitution", "1.0"}, {"[[material]]", "friction", "0.0"}}},
-      // e = 0.9, dt = 4.4e-5 s: n = 3.05 sphere-sphere steps, 11 % predicted; stable (n > 2.45).
+      // Accuracy (issue 14 item 3): e = 1 at n = 2 ran to e = 1.216 (energy +48 %); the bound
+      // (ω1dt)²/4·(1 + 1/e²) with ω1dt = π/2 predicts π²/8 = 123 % and allows n ≥ π/√0.2 = 7.025
+      // (friction 0: the K0 spring's own stability bound would refuse n = 2 first).
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "2", "integrator.steps_per_collision", "predicted restitution error 123 %", {{"[[material]]", "restitution", "1.0"}, {"[[material]]", "friction", "0.0"}}},
+      {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "steps_per_collision", "2", "integrator.steps_per_collision", "n >= 7.025 steps", {{"[[material]]", "restitution", "1.0"}, {"[[material]]", "friction", "0.0"}}},
+      // e = 0.9, dt = 4.4e-5 s: n = 3.05 sphere-sphere steps, 53 % predicted; stable (n > 2.45).
       {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "4.4e-05", "integrator.dt", "sphere-sphere contact (e = 0.9", {{"[integrator]", "steps_per_collision", nullptr}}},
       // Every dt in {:g}: a stiff material's step used to read "dt = 0.000000 s".
       {"particles", "integrator_fixed", Kind::consistency, "[integrator]", "dt", "1e-06", "integrator.dt", "dt = 1e-06 s (n = ", {{"[integrator]", "steps_per_collision", nullptr}, {"[[material]]", "stiffness", "1e12"}}},
@@ -361,7 +361,9 @@ const std::vector<Case>& cases() {
       {"cvode", "integrator_cvode", Kind::type, "[integrator]", "method", "2", "integrator.method", kNotString},
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "method", "\"rk\"", "integrator.method", "\"adams\" | \"bdf\""},
       {"cvode", "integrator_cvode", Kind::type, "[integrator]", "rtol", "\"tight\"", "integrator.rtol", kNotNumber},
-      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "0.5", "integrator.rtol", "2.22045e-14 <= value <= 0.1"},
+      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "0.5", "integrator.rtol", "2.22045e-14 <= value <= 0.01"},
+      // 0.1 was accepted and gained 1-14 % energy on oblique pairs (verification/extremes): refused.
+      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "0.1", "integrator.rtol", "resolves no contact"},
       // Issue 14 item 3: 1e-14 failed in CVODE at t = 0 (CV_TOO_MUCH_ACC); the floor is 100·DBL_EPSILON.
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "1e-14", "integrator.rtol", "CVODE cannot deliver it"},
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "atol", "1e-15", "integrator.atol", "2.22045e-14 <= value <= 1"},

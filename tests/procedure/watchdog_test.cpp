@@ -205,9 +205,10 @@ TEST(Watchdog, EnergyGrowingWithoutWorkStops) {
 
 TEST(Watchdog, StableCollisionsAtCoarseStepsDoNotTripTheEnergyBound) {
   // Symplectic Euler's staggered energy swings by ≈ ω·dt·E within a contact: 0.66 E at n = 3.
-  // n = 3.2 is the coarsest step the reader accepts for e = 0.9 (restitution error 10 % at 3.14).
+  // n = 7.1 is the coarsest step the reader accepts for e = 0.9 (predicted restitution error
+  // (ω1dt)²/4·(1 + 1/e²) = 10 % at n = 7.05).
   for (const char* scheme : {"symplectic_euler", "velocity_verlet"})
-    for (const char* n : {"3.2", "5", "25"}) {
+    for (const char* n : {"7.1", "10", "25"}) {
       Simulation sim(parse_scene(two_spheres(0.5), "two.toml",
                                  {std::string("integrator.scheme=\"") + scheme + "\"",
                                   std::string("integrator.steps_per_collision=") + n}));
