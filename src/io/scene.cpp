@@ -1230,10 +1230,9 @@ void resolve_time_step(Scene& sc) {
   check_motion_resolution(sc);
 }
 
-// Reads a scene file: a regular file (a FIFO would block for ever, a directory or /proc/self/mem read
-// as empty and be reported as "material: missing") of at most kMaxSceneBytes, read without error.
-Scene load_scene(const std::string& path, const std::vector<std::string>& sets) {
-  const std::string allowed = "a readable TOML scene file";
+// A regular file (a FIFO would block for ever, a directory or /proc/self/mem read as empty and be
+// reported as "material: missing") of at most kMaxSceneBytes, read without error.
+std::string read_toml_file(const std::string& path, const std::string& allowed) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
     throw SceneError(path, 0, "(file)", fmt::format("cannot be opened ({})", std::strerror(errno)), allowed);
@@ -1254,7 +1253,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& sets) 
   if (err != 0 || (text.empty() && st.st_size > 0))
     throw SceneError(path, 0, "(file)", fmt::format("cannot be read ({})", std::strerror(err ? err : EIO)), allowed);
   if (text.size() > kMaxSceneBytes) throw SceneError(path, 0, "(file)", "more than " + too_big, too_big);
-  return parse_scene(text, path, sets);
+  return text;
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& sets) {
+  return parse_scene(read_toml_file(path, "a readable TOML scene file"), path, sets);
 }
 
 // Bytes per output: a series row in run.h5 (13 doubles) and series.csv (~16 characters each), a depth

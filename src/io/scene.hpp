@@ -94,6 +94,10 @@ void check_toml_limits(const std::string& text, const std::string& file, const s
 // characters other than tab, LF and CR (TOML 1.0; toml11 3.7 reads past its buffer on invalid UTF-8).
 void check_toml_text(const std::string& text, const std::string& file, const std::string& key);
 
+// The text of a TOML file (scene or sweep): refused (SceneError naming path, `allowed` saying what
+// is expected) unless a regular file of at most kMaxSceneBytes read without error; never opens a FIFO.
+std::string read_toml_file(const std::string& path, const std::string& allowed);
+
 // Reads and validates a scene; `sets` are "key.path=value" overrides (value in TOML syntax).
 Scene load_scene(const std::string& path, const std::vector<std::string>& sets = {});
 Scene parse_scene(const std::string& text, const std::string& name,

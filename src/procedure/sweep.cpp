@@ -439,12 +439,9 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
 }
 
 Spec load_spec(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) bad(path, "(file)", "cannot be read", "a readable sweep file (TOML)");
-  std::ostringstream os;
-  os << in.rdbuf();
+  const std::string text = read_toml_file(path, "a readable sweep file (TOML)");
   const fs::path dir = fs::absolute(fs::path(path)).parent_path();
-  return parse_spec(os.str(), path, dir.string());
+  return parse_spec(text, path, dir.string());
 }
 
 std::vector<Case> expand(const Spec& spec, std::vector<PourJob>* pours) {

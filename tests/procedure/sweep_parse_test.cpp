@@ -4,9 +4,13 @@
 // validation has another owner.)
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
+#include "io/scene_error.hpp"
 #include "procedure/sweep.hpp"
 
 namespace sievedem::sweep {
@@ -29,6 +33,31 @@ TEST(SweepParse, DeepNestingAndInvalidUtf8AreRefusedBeforeTomlParses) {
   EXPECT_NE(utf.find("s.toml:2: (file): byte 0xa1 at column 2 is not UTF-8"), std::string::npos) << utf;
   const std::string key = refusal("a" + std::string(1 << 20, 'a') + " = 1\n");
   EXPECT_NE(key.find("a key longer than 256 characters"), std::string::npos) << key.substr(0, 200);
+}
+
+}  // namespace
+}  // namespace sievedem::sweep
+
+namespace sievedem::sweep {
+namespace {
+
+TEST(SweepParse, AFifoOrAFolderAsTheSweepFileIsRefusedWithoutBlocking) {
+  // Issue 12 item 12: a FIFO as the scene blocked for ever; the sweep file is read the same way.
+  const std::string dir = ::testing::TempDir() + "sievedem-sweep-fifo";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string fifo = dir + "/sweep.toml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& path : {fifo, dir}) {
+    try {
+      load_spec(path);
+      ADD_FAILURE() << "accepted " << path;
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

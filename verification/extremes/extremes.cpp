@@ -59,6 +59,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -390,7 +391,13 @@ int main(int argc, char** argv) {
   const std::vector<double> NS = full ? std::vector<double>{0, 50, 1000} : std::vector<double>{0, 1000};  // 0: n_min
   const std::vector<double> RT = full ? std::vector<double>{1e-1, 1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}
                                       : std::vector<double>{1e-1, 1e-2, 1e-4, 1e-10};
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
   std::ofstream csv(out + "/extremes.csv");
+  if (ec || !csv) {
+    std::fprintf(stderr, "verify_extremes: cannot write %s/extremes.csv\n", out.c_str());
+    return 1;
+  }
   csv << "config,k1,e,mu,angle,integrator,knob,status,e_num,e_bound,dvt,dvt_bound,energy_ratio,energy_bound,end_gap,steps,wall_s,message\n";
   int counts[6] = {0, 0, 0, 0, 0, 0};
   const char* names[6] = {"pass", "refused", "stopped", "wrong", "hang", "crash"};
@@ -435,5 +442,10 @@ int main(int argc, char** argv) {
   for (int k = 0; k < 6; ++k) std::printf("%s %d%s", names[k], counts[k], k < 5 ? ", " : "");
   std::printf("; refusals/stops without a remedy: %d; slowest run %.2f s\n", unhelpful, worst_wall);
   const bool ok = counts[3] == 0 && counts[4] == 0 && counts[5] == 0 && unhelpful == 0;
+  csv.close();
+  if (!csv) {
+    std::fprintf(stderr, "verify_extremes: writing %s/extremes.csv failed\n", out.c_str());
+    return 1;
+  }
   return ok ? 0 : 1;
 }
