@@ -106,6 +106,15 @@ io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& mon) {
     pass.insert(pass.end(), f, f + 5);
   }
   c.real["passages"] = pass;
+  // The overlap statistics per contact kind: max, time above, histogram (counts exact below 2^53).
+  std::vector<double> overlaps;
+  for (int kind = 0; kind < 3; ++kind) {
+    const OverlapSummary& o = sim.overlap_summary(kind);
+    overlaps.push_back(o.max_ratio);
+    overlaps.push_back(o.time_above);
+    for (uint64_t h : o.histogram) overlaps.push_back(static_cast<double>(h));
+  }
+  c.real["overlap_summary"] = overlaps;
   // What the run file holds at this moment: a restart carries these rows over from it (item 5).
   c.scalar["run_file_profile_rows"] = static_cast<double>(mon.profile_rows_written());
   c.scalar["run_file_snapshots"] = static_cast<double>(mon.snapshots_written());
@@ -220,6 +229,20 @@ void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simula
     ic.steps = k[0];
     ic.force_evaluations = k[1];
     ic.neighbor_rebuilds = k[2];
+  }
+  const std::vector<double>& overlaps =
+      sized(need(c.real, "overlap_summary", path), 3 * (2 + OverlapKindStats::kBins), "overlap_summary");
+  for (int kind = 0; kind < 3; ++kind) {
+    const double* f = overlaps.data() + kind * (2 + OverlapKindStats::kBins);
+    OverlapSummary o;
+    o.max_ratio = f[0];
+    o.time_above = f[1];
+    for (int b = 0; b < OverlapKindStats::kBins; ++b) {
+      if (!(f[2 + b] >= 0 && f[2 + b] <= 0x1p53 && f[2 + b] == std::floor(f[2 + b])))
+        throw io::IoError(fmt::format("{}: checkpoint 'overlap_summary' holds a count that is no whole number", path));
+      o.histogram[b] = static_cast<uint64_t>(f[2 + b]);
+    }
+    sim.restore_overlap_summary(kind, o);
   }
   try {
     mon.unpack(need(c.real, "monitor", path));

@@ -65,7 +65,7 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
                       {"mass_holdup_start", json_number(holdup0)},
                       {"mass_holdup_end", json_number(holdup1)},
                       {"interrupted", json_string(interrupted ? "yes" : "no")}};
-  // Overlaps per contact kind over this process's steps (Simulation::overlap_summary): the largest,
+  // Overlaps per contact kind over the run's steps (Simulation::overlap_summary): the largest,
   // the 99th percentile over contact-steps (upper edge of its quarter-octave bin) and the time with
   // any contact deeper than 1 % of the sphere diameter.
   for (int kind = 0; kind < 3; ++kind) {

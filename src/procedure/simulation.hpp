@@ -64,8 +64,9 @@ struct WatchdogSettings {
   bool check_bounds = true;        // centres inside the box's bounded, non-periodic axes
 };
 
-// Overlap statistics of one contact kind over the steps run_until has made in this process (not
-// carried through a checkpoint): every contact at every step counts once in the histogram.
+// Overlap statistics of one contact kind over the steps of the run (carried through a checkpoint,
+// so a restarted run's equal an uninterrupted one's): every contact at every step counts once in
+// the histogram.
 struct OverlapSummary {
   static constexpr double kReportRatio = 0.01;  // time_above counts steps with any α > 0.01·d
   double max_ratio = 0.0;                       // largest α/d
@@ -115,6 +116,7 @@ class Simulation {
   void set_time(double t) { t_ = t; }
   WatchdogSettings& watchdog() { return watchdog_; }
   const OverlapSummary& overlap_summary(int kind) const { return overlap_[kind]; }
+  void restore_overlap_summary(int kind, const OverlapSummary& s) { overlap_[kind] = s; }
   // A flag (set by a signal handler) that makes run_until return after the current step.
   void set_stop_flag(const std::atomic<bool>* flag) { stop_ = flag; }
   bool stopped() const { return stop_ && stop_->load(); }

@@ -232,6 +232,17 @@ TEST(Sieve, RestartContinuesTheRunFileBitForBit) {
   mr.collect_passages(r);
   mr.close();
 
+  // summary.json's overlap statistics too: the restarted run's equal the uninterrupted one's.
+  for (int kind = 0; kind < 3; ++kind) {
+    const OverlapSummary &oa = a.overlap_summary(kind), &or_ = r.overlap_summary(kind);
+    EXPECT_EQ(oa.max_ratio, or_.max_ratio) << contact_kind_name(kind);
+    EXPECT_EQ(oa.time_above, or_.time_above) << contact_kind_name(kind);
+    EXPECT_EQ(oa.samples(), or_.samples()) << contact_kind_name(kind);
+    EXPECT_TRUE(std::equal(std::begin(oa.histogram), std::end(oa.histogram), std::begin(or_.histogram)))
+        << contact_kind_name(kind);
+  }
+  EXPECT_GT(a.overlap_summary(ContactEvent::pair).samples(), 0u) << "the packed bed's spheres touch";
+
   std::vector<double> times;
   for (const SeriesRow& row : ma.rows()) times.push_back(row.time);
   ASSERT_EQ(times.size(), 4u);
