@@ -30,6 +30,7 @@ add_executable(sievedem_cli ${SIEVEDEM_CLI_SOURCES})
 set_target_properties(sievedem_cli PROPERTIES OUTPUT_NAME sievedem RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(sievedem_cli PRIVATE sievedem CLI11::CLI11)
 target_compile_options(sievedem_cli PRIVATE -Wall -Wextra)
+target_compile_definitions(sievedem_cli PRIVATE SIEVEDEM_VERSION="${PROJECT_VERSION}")
 
 # Optional OpenMPI for `sievedem sweep` across ranks (mpirun -np K sievedem sweep ...).
 find_package(MPI COMPONENTS CXX)

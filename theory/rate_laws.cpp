@@ -126,14 +126,14 @@ bool skippable(const std::string& line) {
 Curve read_curve_csv(const std::string& path, const std::string& x_column,
                      const std::string& y_column) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open curve file", path));
+  if (!in) throw std::invalid_argument(fmt::format("{}: cannot open curve file", path));
   return parse_curve_csv(in, path, x_column, y_column);
 }
 
 Curve parse_curve_csv(std::istream& in, const std::string& source, const std::string& x_column,
                       const std::string& y_column) {
   auto fail = [&](std::size_t line, const std::string& what) {
-    return std::runtime_error(fmt::format("{}:{}: {}", source, line, what));
+    return std::invalid_argument(fmt::format("{}:{}: {}", source, line, what));
   };
   std::string line;
   std::size_t line_no = 0;

@@ -48,9 +48,10 @@ struct Curve {
 
 // CSV with a header line naming the columns; the two named columns are read, the others ignored.
 // Blank lines and lines starting with '#' are skipped; fields are trimmed of blanks and quotes.
-// Times must not decrease. Throws std::runtime_error "<file>:<line>: <what>" on bad input.
-Curve read_curve_csv(const std::string& path, const std::string& x_column = "time",
-                     const std::string& y_column = "m_t");
+// Times must not decrease. Throws std::invalid_argument "<file>:<line>: <what>" on bad input (the
+// command's exit 2). The default columns are those of a run's series.csv.
+Curve read_curve_csv(const std::string& path, const std::string& x_column = "time [s]",
+                     const std::string& y_column = "mass_holdup_remaining [1]");
 Curve parse_curve_csv(std::istream& in, const std::string& source, const std::string& x_column,
                       const std::string& y_column);
 

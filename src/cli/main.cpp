@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <exception>
+#include <string>
 
 #include "cli/commands.hpp"
 #include "io/scene_error.hpp"
@@ -14,6 +15,21 @@ int main(int argc, char** argv) {
   sievedem::cli::register_theory_command(app);
   sievedem::cli::register_compare_command(app);
   sievedem::cli::register_sweep_command(app);
+  app.set_version_flag("--version", fmt::format("sievedem {}", SIEVEDEM_VERSION));
+  // A first word that names no command: say so and list the commands (CLI11 alone answers "A
+  // subcommand is required", as if none had been given).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      fmt::print(stderr, "error: '{}' is not a sievedem command; the commands: {} (sievedem --help)\n", argv[1], names);
+      return sievedem::cli::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,7 +4,8 @@
 //   theory table-3.1 [--g 9.81]                                               all 12 rows
 //   theory flux --T T --nu NU (--r R --delta D | --s2 S2 [--pitch P]) [...]   Richman-Wang (1-3-4)
 //   theory tstar [--s2 S2 ...] [--sigma 0.01] [--pitch 0.01] [--g 9.81]       t*/t, Table 3.7
-//   theory fit CURVE.csv --law whitby|kaye|standish [--x time] [--y m_t]      rate-law fit
+//   theory fit CURVE.csv --law whitby|kaye|standish [--x COLUMN] [--y COLUMN]  rate-law fit
+//                                 (defaults: series.csv's "time [s]" and "mass_holdup_remaining [1]")
 //
 // Errors are thrown (std::invalid_argument, std::runtime_error); the caller prints them.
 #include <fmt/format.h>
@@ -178,7 +179,7 @@ void add_tstar(CLI::App& theory) {
 
 void add_fit(CLI::App& theory) {
   struct Opts {
-    std::string path, law, x = "time", y = "m_t";
+    std::string path, law, x = "time [s]", y = "mass_holdup_remaining [1]";  // a run's series.csv
     int classes = 1;
   };
   auto o = std::make_shared<Opts>();

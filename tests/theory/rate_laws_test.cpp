@@ -190,7 +190,7 @@ std::string error_of(const std::string& text, const std::string& x = "time",
                      const std::string& y = "m_t") {
   try {
     parse(text, x, y);
-  } catch (const std::runtime_error& e) {
+  } catch (const std::invalid_argument& e) {
     return e.what();
   }
   return "";
@@ -234,14 +234,14 @@ TEST(TheoryCurveCsv, ReadsFileAndReportsMissingFile) {
     std::ofstream out(path);
     out << "time,m_t\n0,10\n1,8\n2,6.5\n";
   }
-  const auto c = read_curve_csv(path);
+  const auto c = read_curve_csv(path, "time", "m_t");
   EXPECT_EQ(c.source, path);
   EXPECT_EQ(c.y.size(), 3u);
   std::remove(path.c_str());
   try {
-    read_curve_csv(path);
+    read_curve_csv(path, "time", "m_t");
     FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
+  } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()), path + ": cannot open curve file");
   }
 }

@@ -1,0 +1,40 @@
+// The command line's first contact (issue 17 items 2 and 6): `theory fit` reads a run's series.csv
+// with its defaults, a wrong column is bad input (exit 2); `--version`; a word that names no command.
+#include <gtest/gtest.h>
+
+#include "cli_test_util.hpp"
+
+namespace sievedem::testing_cli {
+namespace {
+
+TEST(CommandLine, TheoryFitReadsARunsSeriesWithItsDefaultColumns) {
+  TempDir tmp("fit-defaults");
+  const fs::path out = tmp.path / "o";
+  Result r = run_cli("run '" + source("scenes/thesis-sieve.toml") + "' -o '" + out.string() +
+                         "' --set run.duration=0.02 --set output.interval=0.002 --progress none --no-plot",
+                     tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  // The defaults were "time" and "m_t", which no file this program writes has.
+  r = run_cli("theory fit '" + (out / "series.csv").string() + "' --law standish", tmp.path);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("mass_holdup_remaining [1] vs time [s]"), std::string::npos) << r.out;
+  // A column the file lacks is bad input: exit 2 (it was 1), naming the file, line and columns.
+  r = run_cli("theory fit '" + (out / "series.csv").string() + "' --law standish --y m_t", tmp.path);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("series.csv:1: no column 'm_t'"), std::string::npos) << r.err;
+}
+
+TEST(CommandLine, VersionAndAnUnknownCommand) {
+  TempDir tmp("version");
+  Result r = run_cli("--version", tmp.path);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("sievedem ", 0), 0u) << r.out;
+  // "A subcommand is required" answered a misspelt command, as if none had been given.
+  r = run_cli("bogus", tmp.path);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("'bogus' is not a sievedem command"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("run, pour, shake, restart"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace sievedem::testing_cli
