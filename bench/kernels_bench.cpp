@@ -7,9 +7,9 @@
 #include <string>
 
 #include "contact/contact_law.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "procedure/packing.hpp"
-#include "procedure/simulation.hpp"
+#include "run/simulation.hpp"
 
 namespace sievedem {
 namespace {

@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "procedure/packing.hpp"
-#include "procedure/simulation.hpp"
+#include "run/simulation.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <typeinfo>
 #include <vector>
 
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string text(reinterpret_cast<const char*>(data), size);

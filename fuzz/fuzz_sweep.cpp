@@ -7,7 +7,7 @@
 #include <string>
 #include <typeinfo>
 
-#include "io/scene_error.hpp"
+#include "core/errors.hpp"
 #include "procedure/sweep.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -9,12 +9,12 @@
 #include <fstream>
 #include <iterator>
 
-#include "diagnose/sieve_monitor.hpp"
+#include "procedure/run_outputs.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_file.hpp"
 #include "procedure/checkpointing.hpp"
 #include "procedure/packing.hpp"
-#include "procedure/simulation.hpp"
+#include "run/simulation.hpp"
 
 using namespace sievedem;
 
@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   Scene sc = load_scene(std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/thesis-sieve.toml");
   install_packing(sc, read_packing(std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/thesis-sieve-packing.csv", sc, 0));
   Simulation sim(sc);
-  SieveMonitor mon(sim, 0.01, sc.model.sieve->area(), 1e-4);
+  SieveMonitor mon(sc, 0.01, sc.model.sieve->area(), 1e-4);
   sim.run_until(2e-4, 1e-4, &mon);
   seeds.emplace_back("thesis-bed", make_checkpoint(sim, mon));
 

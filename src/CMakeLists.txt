@@ -1,13 +1,12 @@
 # The simulator: library `sievedem` (every folder but cli/) and the `sievedem` command.
-file(GLOB SIEVEDEM_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/contact/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/motion/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/integrate/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/procedure/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/diagnose/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+# Folders bottom to top; a folder includes only folders before it in this list.
+set(SIEVEDEM_LAYERS core contact boundary neighbor model forces integrate run diagnose scene io procedure
+    study analysis)
+set(SIEVEDEM_SOURCES)
+foreach(layer ${SIEVEDEM_LAYERS})
+  file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  list(APPEND SIEVEDEM_SOURCES ${layer_sources})
+endforeach()
 add_library(sievedem ${SIEVEDEM_SOURCES})
 target_include_directories(sievedem PUBLIC ${PROJECT_SOURCE_DIR}/src ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(sievedem PUBLIC

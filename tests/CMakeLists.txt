@@ -7,3 +7,11 @@ target_compile_definitions(sievedem_tests PRIVATE
   SIEVEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SIEVEDEM_BINARY="$<TARGET_FILE:sievedem_cli>")
 add_dependencies(sievedem_tests sievedem_cli)
 gtest_discover_tests(sievedem_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# The layering of src/ (tests/layout/check_layers.py): no folder includes a folder above it.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layout.layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layers.py
+           ${PROJECT_SOURCE_DIR}/src)
+  set_tests_properties(layout.layers PROPERTIES LABELS unit)
+endif()

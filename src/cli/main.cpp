@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
-#include "io/scene_error.hpp"
+#include "core/errors.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"sievedem: soft-sphere DEM of spheres on a vibrating sieve mesh, and the theory it is compared with"};

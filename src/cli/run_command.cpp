@@ -8,7 +8,7 @@
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
 #include "io/folder_lock.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "procedure/run_scene.hpp"
 
 namespace sievedem::cli {

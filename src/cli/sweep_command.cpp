@@ -10,7 +10,7 @@
 
 #include "cli/commands.hpp"
 #include "io/folder_lock.hpp"
-#include "io/scene_error.hpp"
+#include "core/errors.hpp"
 #include "procedure/sweep.hpp"
 
 #ifdef SIEVEDEM_HAVE_MPI

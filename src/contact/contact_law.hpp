@@ -7,11 +7,11 @@
 #include <string>
 #include <type_traits>
 
-#include "contact/hertz_normal.hpp"
-#include "contact/hooke_normal.hpp"
-#include "contact/shear_history_tangential.hpp"
-#include "contact/walton_braun_tangential.hpp"
-#include "contact/walton_normal.hpp"
+#include "contact/normal_hertz.hpp"
+#include "contact/normal_hooke.hpp"
+#include "contact/tangential_shear_history.hpp"
+#include "contact/tangential_walton_braun.hpp"
+#include "contact/normal_walton.hpp"
 
 namespace sievedem {
 

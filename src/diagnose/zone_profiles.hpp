@@ -9,7 +9,7 @@
 #pragma once
 #include <vector>
 
-#include "model/particles.hpp"
+#include "core/state.hpp"
 
 namespace sievedem {
 

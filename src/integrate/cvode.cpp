@@ -20,7 +20,7 @@
 #include <unordered_map>
 
 #include "integrate/fixed_step.hpp"
-#include "procedure/simulation.hpp"  // NumericalFault
+#include "core/errors.hpp"
 
 namespace sievedem {
 
@@ -123,7 +123,7 @@ struct CvodeIntegrator::Impl {
   } raw;
 
   // The problem.
-  Dynamics* dyn = nullptr;
+  ForceField* dyn = nullptr;
   int n = 0;         // particles
   int capacity = 0;  // slots
   std::vector<double> z;   // the ODE state; y wraps its storage
@@ -582,7 +582,7 @@ struct CvodeIntegrator::Impl {
     } else if (kind == ContactEvent::bump) {
       c.law = &m.law(p.material[i], m.sieve->material);
       mstar = p.mass[i];
-      dmin = 2 * p.radius[i];  // the flowing sphere's diameter, not the bump's (dynamics.cpp)
+      dmin = 2 * p.radius[i];  // the flowing sphere's diameter, not the bump's (force_field.cpp)
     } else {
       c.law = &m.law(p.material[i], m.walls[j].material);
       mstar = p.mass[i];
@@ -595,8 +595,8 @@ struct CvodeIntegrator::Impl {
     return c;
   }
 
-  // New candidate list from Dynamics' lists, keeping the modes of contacts already known (by
-  // key); unknown ones take Dynamics' history (restart) and are classified from the state.
+  // New candidate list from ForceField' lists, keeping the modes of contacts already known (by
+  // key); unknown ones take ForceField' history (restart) and are classified from the state.
   void build_contacts(double t, const std::vector<double>& old_slots) {
     std::unordered_map<uint64_t, std::size_t> old_index;
     old_index.reserve(contacts.size());
@@ -651,7 +651,7 @@ struct CvodeIntegrator::Impl {
     }
   }
 
-  // Whether Dynamics' lists hold exactly the candidates of `contacts`, in order.
+  // Whether ForceField' lists hold exactly the candidates of `contacts`, in order.
   bool same_candidates() const {
     const auto& pr = dyn->pairs();
     const auto& bp = dyn->bumps();
@@ -691,7 +691,7 @@ struct CvodeIntegrator::Impl {
     if (logging) log.push_back({t, {c.kind, c.i, c.j}, root, from, c.branch, c.sliding, late});
   }
 
-  // ---- (re)building everything from Dynamics and the State ----
+  // ---- (re)building everything from ForceField and the State ----
   void setup(State& s, double t) {
     for (const ContactLaw& law : dyn->model().laws)
       if (!cvode_supports(law))
@@ -1077,7 +1077,7 @@ struct CvodeIntegrator::Impl {
     return false;
   }
 
-  // ---- histories back into Dynamics (same keys), for checkpoints and diagnostics ----
+  // ---- histories back into ForceField (same keys), for checkpoints and diagnostics ----
   void write_histories(double t) {
     const int nw = static_cast<int>(model().walls.size());
     std::vector<uint64_t> pk(n_pairs), bk(n_bumps);
@@ -1278,7 +1278,7 @@ struct CvodeIntegrator::Impl {
     if (again) restart(tret);
   }
 
-  void advance(Dynamics& d, State& s, double& t, double t_stop, EvaluationStats& stats) {
+  void advance(ForceField& d, State& s, double& t, double t_stop, EvaluationStats& stats) {
     const auto wall0 = std::chrono::steady_clock::now();
     dyn = &d;
     started.clear();
@@ -1334,7 +1334,7 @@ CvodeIntegrator::CvodeIntegrator(CvodeSettings settings) : impl_(std::make_uniqu
 }
 CvodeIntegrator::~CvodeIntegrator() = default;
 
-void CvodeIntegrator::advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) {
+void CvodeIntegrator::advance(ForceField& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) {
   impl_->advance(dyn, s, t, t_stop, stats);
 }
 const IntegratorCounters& CvodeIntegrator::counters() const { return impl_->ctr; }

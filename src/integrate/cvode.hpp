@@ -19,7 +19,7 @@
 //       the start of the current step (in one dimension: v_t passing through zero)
 // The right-hand side is a pure function of (t, z) and the frozen modes. At a root the modes and
 // histories change, the stored forces are edited (a new slot starts at zero, a released contact's
-// force is zero), the histories are written back into Dynamics (same keys), and CVodeReInit
+// force is zero), the histories are written back into ForceField (same keys), and CVodeReInit
 // restarts the method (at order 1).
 // Masks and noise (issue 14). Only the root that fired is masked (returns +1: it is at zero after
 // its switch and CVODE sees no crossing from zero), until it has moved away by its noise level ε;
@@ -59,8 +59,8 @@
 //    τ to close its gap at the current approach speed and acceleration (from CVodeGetDky); the step
 //    ends by t + max(τ/2, t_c/8), t_c that pair's Walton contact time;
 //  - the neighbour list must stay valid inside a step: no particle may use more than half of what
-//    is left of skin/2 since the last build; the list is rebuilt (Dynamics::rebuild_neighbors) once
-//    a particle has moved 0.8·skin/2, besides Dynamics::maintain_neighbors after every step. A
+//    is left of skin/2 since the last build; the list is rebuilt (ForceField::rebuild_neighbors) once
+//    a particle has moved 0.8·skin/2, besides ForceField::maintain_neighbors after every step. A
 //    rebuild that changes neither the candidates nor any position (no periodic wrap) does not
 //    restart CVODE.
 // BDF re-evaluates its difference-quotient Jacobian at least every 5 steps (CVODE's default 51
@@ -94,7 +94,7 @@ namespace sievedem {
 
 enum class Multistep { adams, bdf };
 
-// The tightest rtol and atol CVODE can deliver: 100·u (the scene reader's lower bound; scene.cpp).
+// The tightest rtol and atol CVODE can deliver: 100·u (the scene reader's lower bound; scene/scene.cpp).
 constexpr double kCvodeMinTolerance = 100 * DBL_EPSILON;
 // The loosest rtol: above it the error test admits a velocity error of a large part of the impact
 // speed per step and no contact is resolved (CvodeIntegrator's constructor, the scene reader).
@@ -149,10 +149,10 @@ class CvodeIntegrator : public TimeIntegrator {
   // One CVODE step (CV_ONE_STEP) toward t_stop, never beyond it; it takes further steps in the
   // same call only to land on t_stop when less than 0.6 of the last step would remain. A t_stop
   // not after t is no stop: the step is then at most the last step's length.
-  void advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override;
+  void advance(ForceField& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override;
   const IntegratorCounters& counters() const override;
   std::string name() const override;  // cvode_adams | cvode_bdf, "_noevents" without events
-  // The removal has already happened in Dynamics and State; the next advance() rebuilds the
+  // The removal has already happened in ForceField and State; the next advance() rebuilds the
   // CVODE problem (modes and tangential forces are carried by contact key).
   void on_particle_removed(std::size_t k) override;
   double step_size() const override;  // the last step's length (s); nominal_step before the first

@@ -35,7 +35,7 @@
 #include <cstdint>
 
 #include "contact/contact_law.hpp"
-#include "motion/boundary_motion.hpp"
+#include "boundary/motion.hpp"
 
 namespace sievedem {
 

@@ -12,7 +12,7 @@ const char* to_string(Scheme s) {
 // Element by element, so threads (large N only) change nothing in the result.
 constexpr long kParallelParticles = 20000;
 
-void FixedStep::kick(const Dynamics& dyn, State& s, double h) const {
+void FixedStep::kick(const ForceField& dyn, State& s, double h) const {
   const Particles& p = dyn.particles();
   const long n = static_cast<long>(s.size());
   double* v = s.vel_ptr();
@@ -51,7 +51,7 @@ void drift(State& s, double dt) {
 }
 }  // namespace
 
-void FixedStep::step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats) {
+void FixedStep::step(ForceField& dyn, State& s, double& t, EvaluationStats& stats) {
   const double dt = dt_;
   if (scheme_ == Scheme::symplectic_euler) {
     // Forces at (x_n, v_n); the springs advance by v_n·dt, the drift that brought x_{n−1} to x_n.

@@ -10,12 +10,10 @@
 #pragma once
 #include <string>
 
+#include "integrate/integrator_settings.hpp"
 #include "integrate/time_integrator.hpp"
 
 namespace sievedem {
-
-enum class Scheme { symplectic_euler, velocity_verlet };
-const char* to_string(Scheme s);
 
 class FixedStep : public TimeIntegrator {
  public:
@@ -24,8 +22,8 @@ class FixedStep : public TimeIntegrator {
   double dt() const { return dt_; }
 
   // One step from t to t + dt. Returns the stats of the force evaluation it made.
-  void step(Dynamics& dyn, State& s, double& t, EvaluationStats& stats);
-  void advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override {
+  void step(ForceField& dyn, State& s, double& t, EvaluationStats& stats);
+  void advance(ForceField& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override {
     (void)t_stop;  // output times are whole numbers of steps
     step(dyn, s, t, stats);
   }
@@ -41,7 +39,7 @@ class FixedStep : public TimeIntegrator {
   void restore(bool primed, Forces f) { primed_ = primed; forces_ = std::move(f); }
 
  private:
-  void kick(const Dynamics& dyn, State& s, double h) const;
+  void kick(const ForceField& dyn, State& s, double h) const;
   Scheme scheme_;
   double dt_;
   bool primed_ = false;

@@ -1,19 +1,18 @@
 #include "integrate/make_integrator.hpp"
 
+#include "core/errors.hpp"
 #include "integrate/cvode.hpp"
 #include "integrate/fixed_step.hpp"
 
 namespace sievedem {
 
-std::unique_ptr<TimeIntegrator> make_integrator(const Scene& scene, Dynamics& dyn, State& s) {
-  (void)dyn;  // both integrators take the force evaluation and the state at each advance()
-  (void)s;
-  const IntegratorSettings& ig = scene.integrator;
+std::unique_ptr<TimeIntegrator> make_integrator(const IntegratorSettings& ig, const Model& model,
+                                                const std::string& source) {
   if (ig.kind == IntegratorKind::fixed) return std::make_unique<FixedStep>(ig.scheme, ig.dt);
   // The roots of cvode.hpp are those of the Walton laws; the peers' laws have none written yet.
-  for (const ContactLaw& law : scene.model.laws)
+  for (const ContactLaw& law : model.laws)
     if (!cvode_supports(law))
-      throw SceneError(scene.path, 0, "integrator.kind", "\"cvode\" with a hooke/hertz normal or history/mindlin tangential law",
+      throw SceneError(source, 0, "integrator.kind", "\"cvode\" with a hooke/hertz normal or history/mindlin tangential law",
                        "normal_model walton or walton_thesis_reset, tangential walton_braun or none, or kind = \"fixed\"");
   CvodeSettings cs;
   cs.method = ig.method == CvodeMethod::bdf ? Multistep::bdf : Multistep::adams;

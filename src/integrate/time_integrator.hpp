@@ -1,9 +1,9 @@
 // The interface both integrators offer the simulation loop: the same state vector, the same
-// force evaluation (Dynamics), and the cost accounting that summary.json reports.
+// force evaluation (ForceField), and the cost accounting that summary.json reports.
 #pragma once
 #include <string>
 
-#include "integrate/dynamics.hpp"
+#include "forces/force_field.hpp"
 
 namespace sievedem {
 
@@ -24,7 +24,7 @@ class TimeIntegrator {
   virtual ~TimeIntegrator() = default;
   // Advances t by one step of the integrator, never beyond t_stop (which the loop sets to the
   // next output time). `stats` describes the last force evaluation with its history updates.
-  virtual void advance(Dynamics& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) = 0;
+  virtual void advance(ForceField& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) = 0;
   virtual const IntegratorCounters& counters() const = 0;
   virtual std::string name() const = 0;
   // Particle k has been removed from the state (it passed the sieve): drop what the integrator

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "model/particles.hpp"
+#include "core/state.hpp"
 
 namespace sievedem {
 

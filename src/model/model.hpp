@@ -5,10 +5,10 @@
 #include <vector>
 
 #include "contact/contact_law.hpp"
-#include "geometry/periodic_box.hpp"
-#include "geometry/plane_wall.hpp"
-#include "geometry/sieve_mesh.hpp"
-#include "model/material.hpp"
+#include "boundary/periodic_box.hpp"
+#include "boundary/plane_wall.hpp"
+#include "boundary/sieve_mesh.hpp"
+#include "contact/material.hpp"
 
 namespace sievedem {
 

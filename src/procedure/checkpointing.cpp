@@ -63,10 +63,10 @@ std::size_t count(const io::Checkpoint& c, const std::string& key, const std::st
 
 io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& mon) {
   io::Checkpoint c;
-  const Dynamics& dyn = sim.dynamics();
+  const ForceField& dyn = sim.dynamics();
   const Particles& p = dyn.particles();
-  c.text["scene"] = sim.scene().text;
-  c.text["scene_name"] = sim.scene().path;
+  c.text["scene"] = mon.scene_text();
+  c.text["scene_name"] = mon.scene_path();
   c.scalar["time"] = sim.time();
   c.real["state"] = sim.state().data();
   c.integer["id"] = p.id;
@@ -197,7 +197,7 @@ void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simula
   };
   sim.state().data() = sized(need(c.real, "state", path), sim.state().data().size(), "state");
   sim.set_time(need(c.scalar, "time", path));
-  Dynamics& dyn = sim.dynamics();
+  ForceField& dyn = sim.dynamics();
   const auto& xb = need(c.real, "x_at_build", path);
   if (xb.size() != 3 * sim.state().size()) throw io::IoError(path + ": x_at_build has the wrong size");
   dyn.restore_neighbors(sim.state(), xb, need(c.scalar, "last_build_time", path));

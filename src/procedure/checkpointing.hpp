@@ -4,10 +4,10 @@
 #pragma once
 #include <string>
 
-#include "diagnose/sieve_monitor.hpp"
+#include "procedure/run_outputs.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_file.hpp"
-#include "procedure/simulation.hpp"
+#include "run/simulation.hpp"
 
 namespace sievedem {
 

@@ -17,7 +17,7 @@
 
 #include "io/hdf5_util.hpp"
 #include "io/run_file.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 namespace sievedem {
 

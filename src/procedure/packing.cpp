@@ -20,7 +20,7 @@ namespace {
 const char* const kColumns[11] = {"id", "diameter", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
 const char* const kHeader = "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz";
 
-// The ranges of a scene's [[particle]] keys (scene.cpp): id, diameter, position, velocity, angular
+// The ranges of a scene's [[particle]] keys (scene/scene.cpp): id, diameter, position, velocity, angular
 // velocity.
 constexpr int64_t kMaxId = (int64_t(1) << 31) - 1;
 struct ColumnRange {

@@ -4,7 +4,7 @@
 #include <istream>
 #include <string>
 
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 namespace sievedem {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "procedure/simulation.hpp"
+#include "run/simulation.hpp"
 
 namespace sievedem {
 

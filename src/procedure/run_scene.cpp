@@ -9,13 +9,13 @@
 #include <fstream>
 #include <sstream>
 
-#include "diagnose/sieve_monitor.hpp"
+#include "procedure/run_outputs.hpp"
 #include "io/checkpoint.hpp"
 #include "io/text_output.hpp"
 #include "procedure/checkpointing.hpp"
 #include "procedure/compare.hpp"
 #include "procedure/pour.hpp"
-#include "procedure/simulation.hpp"
+#include "run/simulation.hpp"
 
 namespace sievedem {
 
@@ -45,7 +45,7 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
                    double holdup1, bool interrupted) {
   const auto& c = sim.integrator().counters();
   std::vector<std::pair<std::string, JsonValue>> fields = {{"procedure", json_string(procedure)},
-                      {"integrator", json_string(sim.scene().integrator.kind == IntegratorKind::fixed ? "fixed" : "cvode")},
+                      {"integrator", json_string(sim.setup().integrator.kind == IntegratorKind::fixed ? "fixed" : "cvode")},
                       {"scheme", json_string(sim.integrator().name())},
                       {"steps", json_number(c.steps)},
                       {"force_evaluations", json_number(c.force_evaluations)},
@@ -59,8 +59,8 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
                       {"wall_seconds", json_number(sim.wall_seconds())},
                       {"simulated_seconds", json_number(sim.time())},
                       {"dt", json_number(sim.dt())},
-                      {"steps_per_collision", json_number(sim.scene().integrator.steps_per_collision)},
-                      {"contact_time", json_number(sim.scene().integrator.contact_time)},
+                      {"steps_per_collision", json_number(sim.setup().integrator.steps_per_collision)},
+                      {"contact_time", json_number(sim.setup().integrator.contact_time)},
                       {"particles", json_number(sim.state().size())},
                       {"mass_holdup_start", json_number(holdup0)},
                       {"mass_holdup_end", json_number(holdup1)},
@@ -252,7 +252,7 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
   if (do_pour) install_packing(sc, packing);
 
   Simulation sim(sc);
-  SieveMonitor mon(sim, reference_diameter(sc), floor_area(sc),
+  SieveMonitor mon(sc, reference_diameter(sc), floor_area(sc),
                    sc.output.interval > 0 ? sc.output.interval : sc.duration / 100);
   mon.attach_output(dir + "/run.h5", dir + "/series.csv", sc.output.snapshot_interval);
   return shake(sim, mon, sc, opt, do_pour ? "pour_and_shake" : "shake", rep);
@@ -265,7 +265,7 @@ RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   const io::RunFileHistory history = run_file_history(c, path);
   if (opt.prepare_output) opt.prepare_output();
   Simulation sim(sc);
-  SieveMonitor mon(sim, reference_diameter(sc), floor_area(sc),
+  SieveMonitor mon(sc, reference_diameter(sc), floor_area(sc),
                    sc.output.interval > 0 ? sc.output.interval : sc.duration / 100);
   mon.attach_output(opt.output_dir + "/run.h5", opt.output_dir + "/series.csv", sc.output.snapshot_interval);
   restore_checkpoint(c, path, sim, mon, &history);

@@ -23,8 +23,8 @@
 
 #include "io/folder_lock.hpp"
 #include "io/hdf5_util.hpp"
-#include "io/scene.hpp"
-#include "io/scene_error.hpp"
+#include "scene/scene.hpp"
+#include "core/errors.hpp"
 #include "io/text_output.hpp"
 #include "procedure/compare.hpp"  // lsq_slope
 

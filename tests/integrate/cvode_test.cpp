@@ -2,7 +2,7 @@
 // the pieces agree with walton_normal()/walton_braun(); head-on and oblique impacts with events
 // switch exactly at the law's kinks and reach the exact restitution; without events the law is
 // integrated across the kinks; steps land on t_stop; costs are counted; contacts are not missed
-// in long free flights; histories reach Dynamics; every SUNDIALS failure names the call.
+// in long free flights; histories reach ForceField; every SUNDIALS failure names the call.
 #include "integrate/cvode.hpp"
 
 #include <fmt/format.h>
@@ -14,8 +14,8 @@
 
 #include "integrate/cvode_contact.hpp"
 #include "integrate/fixed_step.hpp"
-#include "io/scene.hpp"
-#include "procedure/simulation.hpp"
+#include "scene/scene.hpp"
+#include "run/simulation.hpp"
 
 namespace sievedem {
 namespace {

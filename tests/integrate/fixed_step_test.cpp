@@ -9,8 +9,8 @@
 #include <cmath>
 #include <string>
 
-#include "io/scene.hpp"
-#include "procedure/simulation.hpp"
+#include "scene/scene.hpp"
+#include "run/simulation.hpp"
 
 namespace sievedem {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "diagnose/sieve_monitor.hpp"
+#include "procedure/run_outputs.hpp"
 
 namespace sievedem {
 namespace {

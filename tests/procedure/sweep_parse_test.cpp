@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "io/scene_error.hpp"
+#include "core/errors.hpp"
 #include "procedure/sweep.hpp"
 
 namespace sievedem::sweep {

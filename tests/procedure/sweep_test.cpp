@@ -12,7 +12,7 @@
 
 #include "../cli/cli_test_util.hpp"
 #include "io/folder_lock.hpp"
-#include "io/scene_error.hpp"
+#include "core/errors.hpp"
 #include "procedure/sweep.hpp"
 
 namespace sievedem::sweep {

@@ -68,9 +68,9 @@
 
 #include "integrate/cvode.hpp"
 #include "integrate/fixed_step.hpp"
-#include "io/scene.hpp"
-#include "io/scene_error.hpp"
-#include "procedure/simulation.hpp"
+#include "scene/scene.hpp"
+#include "core/errors.hpp"
+#include "run/simulation.hpp"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "io/scene.hpp"
-#include "procedure/simulation.hpp"
+#include "scene/scene.hpp"
+#include "run/simulation.hpp"
 
 namespace {
 

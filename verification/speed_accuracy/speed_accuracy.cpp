@@ -36,8 +36,8 @@
 
 #include "integrate/cvode.hpp"
 #include "integrate/fixed_step.hpp"
-#include "io/scene.hpp"
-#include "procedure/simulation.hpp"
+#include "scene/scene.hpp"
+#include "run/simulation.hpp"
 
 namespace {
 

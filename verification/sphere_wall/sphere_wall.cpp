@@ -46,11 +46,11 @@
 #include <string>
 #include <vector>
 
-#include "integrate/dynamics.hpp"
+#include "forces/force_field.hpp"
 #include "integrate/fixed_step.hpp"
-#include "io/scene.hpp"
-#include "model/material.hpp"
-#include "procedure/simulation.hpp"
+#include "scene/scene.hpp"
+#include "contact/material.hpp"
+#include "run/simulation.hpp"
 
 namespace {
 

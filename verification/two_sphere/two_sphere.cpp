@@ -71,10 +71,10 @@
 #include <string>
 #include <vector>
 
-#include "integrate/dynamics.hpp"
+#include "forces/force_field.hpp"
 #include "integrate/fixed_step.hpp"
-#include "io/scene.hpp"
-#include "procedure/simulation.hpp"
+#include "scene/scene.hpp"
+#include "run/simulation.hpp"
 
 namespace {
 

@@ -1,0 +1,59 @@
+// Walton's partially latching spring (thesis 2.2.1, eq. 2-2-1; Walton & Braun 1986).
+//   loading    F1 = K1·α
+//   unloading  F2 = K2·(α − α0),  α0 = α_max·(1 − K1/K2)
+//   F = max(0, min(F1, F2)),  K2 = K1/e².
+// The only history is α_max, the largest overlap of the current contact.
+// Below α_max the contact runs elastically on the unloading line, so the law dissipates only when
+// the overlap passes its previous maximum. With the history cleared at separation (α ≤ 0) a
+// two-sphere impact rebounds with e = √(K1/K2) exactly and lasts t_c = (π/2)(1+e)√(m*/K1).
+#pragma once
+#include "contact/material.hpp"
+#include "core/state.hpp"
+
+namespace sievedem {
+
+struct WaltonNormalLaw {
+  double k1 = 0.0;  // N/m
+  double k2 = 0.0;  // N/m, ≥ k1
+  NormalModel model = NormalModel::walton;
+};
+
+struct NormalResult {
+  double force = 0.0;      // N, ≥ 0 (repulsive)
+  double alpha_max = 0.0;  // m, history after this evaluation
+  bool on_loading_line = false;
+  double elastic_energy = 0.0;  // J, recoverable energy stored in the spring now
+};
+
+// α: current overlap (m); alpha_max: history before this evaluation (m). Inline: the force loop's
+// innermost call.
+SIEVEDEM_INLINE NormalResult walton_normal(const WaltonNormalLaw& law, double alpha, double alpha_max) {
+  NormalResult r;
+  if (alpha <= 0.0) return r;  // separated: history cleared
+  if (alpha >= alpha_max) {
+    // Loading past the previous maximum: F1 = K1 α ≤ F2 (eq. 2-2-1, case a).
+    r.alpha_max = alpha;
+    r.force = law.k1 * alpha;
+    r.on_loading_line = true;
+    r.elastic_energy = 0.5 * law.k1 * alpha * alpha * (law.k1 / law.k2);
+    return r;
+  }
+  r.alpha_max = alpha_max;
+  const double alpha0 = alpha_max * (1.0 - law.k1 / law.k2);
+  const double f2 = law.k2 * (alpha - alpha0);
+  if (f2 > 0.0) {
+    r.force = f2;  // restoration or recompression below α_max (cases b, c)
+    r.elastic_energy = 0.5 * f2 * f2 / law.k2;
+    return r;
+  }
+  // The unloading force has reached zero while the spheres still overlap (α0 ≥ α > 0).
+  if (law.model == NormalModel::walton_thesis_reset) {
+    // Thesis 2.2.1: "α0 is initialized to zero automatically when F2 goes to zero". Taken
+    // literally the contact restarts on the loading line from the current overlap, which pushes
+    // the spheres apart again and returns energy that the default law keeps dissipated.
+    r.alpha_max = 0.0;
+  }
+  return r;
+}
+
+}  // namespace sievedem

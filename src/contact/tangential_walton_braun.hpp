@@ -1,0 +1,105 @@
+// Walton–Braun tangential law after Mindlin–Deresiewicz (thesis 2.2.2, eq. 2-2-2..2-2-5;
+// Walton & Braun 1986):
+//   K_t = K0·(1 − (T − T*)/(μN − T*))^(1/3)   while the slip keeps its direction,
+//   written in the frame of the current slip direction, where the thesis's "μN ± T*" is the sign
+//   of T* (T* < 0 after a reversal, giving the μN + |T*| branch);
+//   T* = the tangential force component at the last slip reversal (0 initially), scaled with the
+//   normal force while the contact lasts: T* := T*·N_new/N_old, kept within ±μN (Walton & Braun
+//   1986; Walton 1993, Mech. Mater. 16:239 — the treatment of a changing normal force the thesis's
+//   2.2.2 does not spell out). Stored as the ratio τ* = T*/(μN), |τ*| ≤ 1, which is that scaling
+//   exactly (T* = τ*·μN at every N) and needs no record of the previous N;
+//   f_t(t) = project(f_t(t − dt)) − K_t·ΔS_t, then |f_t| ≤ μN (Coulomb).
+// The previous force is projected onto the current tangent plane (figure 2.2). The thesis's
+// eq. 2-2-2 also adds K0·ΔS_n, a component of the displacement along the contact normal; that
+// would put a tangential force out of the tangent plane, so the increment used here is the
+// in-plane part ΔS_t only (the normal part is the normal law's business).
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "core/state.hpp"
+
+namespace sievedem {
+
+struct WaltonBraunLaw {
+  double k0 = 0.0;  // initial tangential stiffness, N/m
+  double mu = 0.0;  // friction coefficient, 1
+};
+
+struct TangentialHistory {
+  Vec3 force = Vec3::Zero();     // tangential force on particle i, N
+  Vec3 slip_dir = Vec3::Zero();  // unit direction of the last slip increment
+  // walton_braun: τ* = T*/(μN) (1, |τ*| ≤ 1), signed in the frame of slip_dir, so that T* = τ*·μN
+  // follows the normal force; mindlin_history: the k_t the force was made with (N/m).
+  double t_star = 0.0;
+};
+
+struct TangentialResult {
+  Vec3 force = Vec3::Zero();
+  bool sliding = false;  // Coulomb cap active
+  double elastic_energy = 0.0;  // J, ½|f|²/K0: the energy an unloading at K0 would return
+};
+
+namespace detail {
+// ∛x for 0 < x ≤ 1, within 3 ulp of std::cbrt at a third of its cost (glibc's goes through
+// frexp/ldexp calls): Kahan's exponent-thirds bit trick (≈ 3 % off), two Halley steps
+// y ← y(y³ + 2x)/(2y³ + x) (cubic: 3e-2 → 1e-5 → 1e-15) and a Newton step to round.
+SIEVEDEM_INLINE double cbrt_unit(double x) {
+  if (!(x > 1e-150)) return std::cbrt(x);  // the bit trick needs a normal number well above 0
+  uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  bits = bits / 3 + 0x2a9f7893782da1ceULL;
+  double y;
+  std::memcpy(&y, &bits, sizeof y);
+  for (int k = 0; k < 2; ++k) {
+    const double y3 = y * y * y;
+    y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
+  }
+  const double y2 = y * y;
+  return y - (y2 * y - x) / (3.0 * y2);
+}
+}  // namespace detail
+
+// n: unit contact normal (from i towards j); ds: relative tangential displacement of i's contact
+// point with respect to j's over the step (m; only its in-plane part is used); normal_force ≥ 0.
+// Inline: it is the innermost call of the force loop.
+SIEVEDEM_INLINE TangentialResult walton_braun(const WaltonBraunLaw& law, double normal_force, const Vec3& n,
+                                     const Vec3& ds, TangentialHistory& h) {
+  TangentialResult r;
+  const double mu_n = law.mu * normal_force;
+  // Figure 2.2: the previous force projected onto the current tangent plane.
+  Vec3 f = h.force - h.force.dot(n) * n;
+  const Vec3 ds_t = ds - ds.dot(n) * n;
+  const double step2 = ds_t.squaredNorm();
+  if (step2 > 0.0) {
+    const Vec3 s = ds_t * (1.0 / std::sqrt(step2));
+    const double g = -f.dot(s);  // resistance along the slip: > 0 when f opposes the motion
+    // Slip reversal, eq. 2-2-5: T* := T, as τ* = T/(μN) kept within ±1 (the previous force was
+    // capped at the previous μN, which may exceed the present one); μN = 0 leaves T = 0.
+    if (h.slip_dir.dot(s) < 0.0) h.t_star = mu_n > 0.0 ? std::clamp(g / mu_n, -1.0, 1.0) : 0.0;
+    // T* scaled with N (Walton & Braun 1986): T* = τ*·μN ≤ μN, so a falling N can no longer leave
+    // T* above μN and the stiffness at exactly 0 below the cap.
+    const double t_star = h.t_star * mu_n;
+    const double span = mu_n - t_star;
+    // span = 0 (τ* = 1, or μN = 0): the τ* → 1⁻ limit, K0 below T* and 0 at or above it.
+    const double ratio = span > 0.0 ? std::clamp((g - t_star) / span, 0.0, 1.0) : (g < t_star ? 0.0 : 1.0);
+    // eq. 2-2-4, 2-2-5. The cube root is skipped where it is exact: ratio 0 (first increment,
+    // right after a reversal) and 1 (at the Coulomb limit).
+    const double kt = ratio == 0.0 ? law.k0 : ratio == 1.0 ? 0.0 : law.k0 * detail::cbrt_unit(1.0 - ratio);
+    f -= kt * ds_t;
+    h.slip_dir = s;
+  }
+  const double mag2 = f.squaredNorm();
+  if (mag2 > mu_n * mu_n) {
+    f *= mu_n / std::sqrt(mag2);
+    r.sliding = true;
+  }
+  h.force = f;
+  r.force = f;
+  r.elastic_energy = law.k0 > 0.0 ? 0.5 * f.squaredNorm() / law.k0 : 0.0;
+  return r;
+}
+
+}  // namespace sievedem

@@ -1,0 +1,46 @@
+#include "core/state.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sievedem {
+
+void Particles::add(int64_t pid, int mat, double diameter, double density) {
+  const double r = 0.5 * diameter;
+  const double m = density * M_PI * diameter * diameter * diameter / 6.0;
+  id.push_back(pid);
+  material.push_back(mat);
+  radius.push_back(r);
+  mass.push_back(m);
+  inv_mass.push_back(1.0 / m);
+  inv_inertia.push_back(1.0 / (0.1 * m * diameter * diameter));
+}
+
+void Particles::remove(std::size_t k) {
+  id.erase(id.begin() + k);
+  material.erase(material.begin() + k);
+  radius.erase(radius.begin() + k);
+  mass.erase(mass.begin() + k);
+  inv_mass.erase(inv_mass.begin() + k);
+  inv_inertia.erase(inv_inertia.begin() + k);
+}
+
+double Particles::min_radius() const {
+  return radius.empty() ? 0.0 : *std::min_element(radius.begin(), radius.end());
+}
+double Particles::max_radius() const {
+  return radius.empty() ? 0.0 : *std::max_element(radius.begin(), radius.end());
+}
+
+void State::remove(std::size_t k) {
+  std::vector<double> y;
+  y.reserve(9 * (n_ - 1));
+  for (int block = 0; block < 3; ++block)
+    for (std::size_t i = 0; i < n_; ++i)
+      if (i != k)
+        for (int c = 0; c < 3; ++c) y.push_back(y_[3 * n_ * block + 3 * i + c]);
+  y_.swap(y);
+  --n_;
+}
+
+}  // namespace sievedem

@@ -1,0 +1,596 @@
+#include "forces/force_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#if defined(SIEVEDEM_HAVE_OPENMP)
+#include <omp.h>
+#endif
+
+namespace sievedem {
+
+namespace {
+
+// Carries histories from an old sorted list into a new sorted list (linear merge by key).
+template <class KeyOf>
+std::vector<ContactHistory> carry_histories(std::size_t n_new, KeyOf new_key, std::size_t n_old,
+                                            const std::vector<uint64_t>& old_keys,
+                                            const std::vector<ContactHistory>& old_hist) {
+  std::vector<ContactHistory> out(n_new);
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < n_new; ++k) {
+    const uint64_t key = new_key(k);
+    while (o < n_old && old_keys[o] < key) ++o;
+    if (o < n_old && old_keys[o] == key) out[k] = old_hist[o];
+  }
+  return out;
+}
+
+// The same merge from one IndexPair list to another, into `out` (capacity kept between builds).
+void carry_histories(const std::vector<IndexPair>& fresh, const std::vector<IndexPair>& old,
+                     const std::vector<ContactHistory>& old_hist, std::vector<ContactHistory>& out) {
+  out.assign(fresh.size(), ContactHistory{});
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < fresh.size(); ++k) {
+    const uint64_t key = fresh[k].key;
+    while (o < old.size() && old[o].key < key) ++o;
+    if (o < old.size() && old[o].key == key) out[k] = old_hist[o];
+  }
+}
+
+SIEVEDEM_INLINE Vec3 load3(const double* a, int i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
+SIEVEDEM_INLINE Vec3 cross(const Vec3& a, const Vec3& b) {
+  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+}
+SIEVEDEM_INLINE void add3(double* a, int i, const Vec3& v) {
+  a[3 * i] += v[0];
+  a[3 * i + 1] += v[1];
+  a[3 * i + 2] += v[2];
+}
+
+int thread_id() {
+#if defined(SIEVEDEM_HAVE_OPENMP)
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+void barrier() {
+#if defined(SIEVEDEM_HAVE_OPENMP)
+#pragma omp barrier
+#endif
+}
+
+// The contact law as the force loop sees it. FixedLaw: every contact has the families NM, TM
+// (every scene: it allows one contact model), so the loop is compiled for them; with one
+// material the parameters are a local copy. AnyLaw: families looked up per contact (models built
+// in code that mix families).
+template <NormalModel NM, TangentialModel TM, bool kOneMaterial>
+struct FixedLaw {
+  static constexpr bool kTangential = TM != TangentialModel::none;
+  static constexpr bool kVelocity = NM != NormalModel::walton || kTangential;
+  static constexpr bool kMass = NM != NormalModel::walton || TM == TangentialModel::history;
+  static constexpr bool kRadius = NM == NormalModel::hertz;
+  const ContactLaw one;
+  const std::vector<ContactLaw>& table;
+  const std::size_t nm;
+  SIEVEDEM_INLINE const ContactLaw& get(int a, int b) const {
+    if constexpr (kOneMaterial) return one;
+    else return table[a * nm + b];
+  }
+  SIEVEDEM_INLINE ContactResult eval(const ContactLaw& law, const ContactGeometry& g, ContactHistory& h) const {
+    return evaluate_contact_as<NM, TM>(law, g, h);
+  }
+};
+
+struct AnyLaw {
+  static constexpr bool kTangential = true, kVelocity = true, kMass = true, kRadius = true;
+  const std::vector<ContactLaw>& table;
+  const std::size_t nm;
+  const ContactLaw& get(int a, int b) const { return table[a * nm + b]; }
+  ContactResult eval(const ContactLaw& law, const ContactGeometry& g, ContactHistory& h) const {
+    return evaluate_contact(law, g, h);
+  }
+};
+
+}  // namespace
+
+ForceField::ForceField(Model model, Particles particles, NeighborSettings neighbors)
+    : model_(std::move(model)), particles_(std::move(particles)), settings_(neighbors) {
+  if (model_.laws.empty()) model_.build_laws();
+  rotation_ = model_.needs_rotation();
+  skin_ = settings_.skin > 0 ? settings_.skin : 0.2 * particles_.min_radius();
+  if (model_.sieve) {
+    bump_centre_ = model_.sieve->centres();
+    bump_radius_ = 0.5 * model_.sieve->bump_diameter;
+    bump_margin_ = model_.sieve->motion.max_excursion();
+  }
+  wall_hist_.assign(particles_.size() * model_.walls.size(), ContactHistory{});
+  wall_point_.resize(model_.walls.size());
+  wall_velocity_.resize(model_.walls.size());
+  shifts_ = ImageShifts(model_.box);
+}
+
+void ForceField::build_lists(const State& s) {
+  int build_threads = 1;
+#if defined(SIEVEDEM_HAVE_OPENMP)
+  // As many threads as the force loop will use (an idle OpenMP thread spins for a while after a
+  // parallel region: a small scene keeps to one).
+  const int n_now = static_cast<int>(s.size());
+  build_threads = requested_threads_ > 0 ? requested_threads_ : std::min(omp_get_max_threads(), std::max(1, n_now / 2000));
+#endif
+  if (settings_.brute_force) {
+    fresh_pairs_ = brute_force_pairs(s, particles_, model_.box, skin_);
+    fresh_image_.resize(fresh_pairs_.size());
+    const double* x = s.pos_ptr();
+    for (std::size_t k = 0; k < fresh_pairs_.size(); ++k)
+      fresh_image_[k] = image_code(model_.box, load3(x, fresh_pairs_[k].j) - load3(x, fresh_pairs_[k].i));
+  } else {
+    cell_list_pairs(s, particles_, model_.box, skin_, fresh_pairs_, fresh_image_, cell_work_, build_threads);
+  }
+  carry_histories(fresh_pairs_, pairs_, pair_hist_, carried_);
+  pair_hist_.swap(carried_);
+  pairs_.swap(fresh_pairs_);
+  pair_image_.swap(fresh_image_);
+  if (!bump_centre_.empty()) {
+    const double bump_skin = skin_ + bump_margin_;
+    const double reach = particles_.max_radius() + bump_radius_ + bump_skin;
+    if (bump_grid_.reach < reach) bump_grid_ = make_bump_grid(model_.box, bump_centre_, reach);
+    bump_pairs(s, particles_, model_.box, bump_centre_, bump_radius_, bump_skin, bump_grid_, fresh_pairs_,
+               fresh_image_);
+    carry_histories(fresh_pairs_, bump_pairs_, bump_hist_, carried_);
+    bump_hist_.swap(carried_);
+    bump_pairs_.swap(fresh_pairs_);
+    bump_image_.swap(fresh_image_);
+  }
+  plan_threads(static_cast<int>(s.size()));
+}
+
+// The threads' shares: contiguous runs of the pair list (cut where the first particle changes,
+// so that a particle's pairs stay with one thread), and of the bump list (cut likewise: a
+// particle's bumps never straddle two threads). A particle belongs to the thread whose run first
+// holds it as a pair's first member (else to the thread of its index range); a thread leaves the
+// force on a particle it does not own in a slot, and the owner adds its slots after a barrier in
+// slot order. Nothing here depends on timing: the same thread count gives the same sums.
+void ForceField::plan_threads(int n) {
+  int T = 1;
+#if defined(SIEVEDEM_HAVE_OPENMP)
+  T = requested_threads_ > 0 ? requested_threads_ : std::min(omp_get_max_threads(), std::max(1, n / 2000));
+#endif
+  T = std::max(1, std::min(T, std::max(1, n)));
+  threads_ = T;
+  thread_stats_.resize(T);
+  auto cut = [&](const std::vector<IndexPair>& list, std::vector<std::size_t>& chunk) {
+    chunk.assign(T + 1, list.size());
+    chunk[0] = 0;
+    for (int t = 1; t < T; ++t) {
+      std::size_t b = std::max(chunk[t - 1], list.size() * t / T);
+      while (b > chunk[t - 1] && b < list.size() && list[b].i == list[b - 1].i) ++b;
+      chunk[t] = b;
+    }
+  };
+  cut(pairs_, pair_chunk_);
+  cut(bump_pairs_, bump_chunk_);
+  ContactSlots& sl = slots_;
+  sl.incoming_slot.resize(T);
+  sl.incoming_particle.resize(T);
+  for (int t = 0; t < T; ++t) sl.incoming_slot[t].clear(), sl.incoming_particle[t].clear();
+  if (T == 1) {
+    sl.slot_j.clear(), sl.value.clear();
+    return;
+  }
+  std::vector<int> owner(n, -1);
+  for (int t = 0; t < T; ++t)
+    for (std::size_t k = pair_chunk_[t]; k < pair_chunk_[t + 1]; ++k)
+      if (owner[pairs_[k].i] < 0) owner[pairs_[k].i] = t;
+  for (int p = 0; p < n; ++p)
+    if (owner[p] < 0) owner[p] = static_cast<int>(int64_t(p) * T / n);
+  sl.slot_j.assign(pairs_.size(), -1);
+  int32_t slots = 0;
+  for (int t = 0; t < T; ++t)
+    for (std::size_t k = pair_chunk_[t]; k < pair_chunk_[t + 1]; ++k) {
+      // The first particle's run never straddles two threads, so it is always the thread's own.
+      const int p = pairs_[k].j;
+      if (owner[p] == t) continue;
+      sl.slot_j[k] = slots;
+      sl.incoming_slot[owner[p]].push_back(slots);
+      sl.incoming_particle[owner[p]].push_back(p);
+      ++slots;
+    }
+  sl.value.assign(6 * static_cast<std::size_t>(slots), 0.0);
+}
+
+void ForceField::rebuild_neighbors(State& s, double t) {
+  const int n = static_cast<int>(s.size());
+  for (int i = 0; i < n; ++i) model_.box.wrap(s.pos_ptr() + 3 * i);
+  build_lists(s);
+  x_at_build_.assign(s.pos_ptr(), s.pos_ptr() + 3 * n);
+  last_build_t_ = t;
+  ++rebuilds_;
+}
+
+void ForceField::restore_neighbors(const State& s, const std::vector<double>& x_at_build, double t_build) {
+  State at_build = s;
+  std::copy(x_at_build.begin(), x_at_build.end(), at_build.pos_ptr());
+  build_lists(at_build);
+  x_at_build_ = x_at_build;
+  last_build_t_ = t_build;
+}
+
+void ForceField::set_radii(State& s, const std::vector<double>& radius, double t) {
+  particles_.radius = radius;
+  rebuild_neighbors(s, t);
+}
+
+bool ForceField::maintain_neighbors(State& s, double t, double dt) {
+  const int n = static_cast<int>(s.size());
+  if (x_at_build_.size() != static_cast<std::size_t>(3 * n)) {
+    rebuild_neighbors(s, t);
+    return true;
+  }
+  bool rebuild = false;
+  if (settings_.rule == NeighborRule::safe) {
+    // Two particles approach by at most twice the largest displacement; a bump moves with the
+    // mesh, whose whole excursion is already in the bump list's margin.
+    const double limit = 0.25 * skin_ * skin_;
+    const double* x = s.pos_ptr();
+    const double* x0 = x_at_build_.data();
+    if (threads_ > 1) {
+      int moved = 0;  // every particle is looked at: the answer does not depend on the threads
+#if defined(SIEVEDEM_HAVE_OPENMP)
+#pragma omp parallel for schedule(static) reduction(| : moved) num_threads(threads_)
+#endif
+      for (int k = 0; k < 3 * n; k += 3) {
+        const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
+        moved |= dx * dx + dy * dy + dz * dz > limit;
+      }
+      rebuild = moved != 0;
+    }
+    for (int k = 0; k < 3 * n && !rebuild && threads_ == 1; k += 3) {
+      const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
+      rebuild = dx * dx + dy * dy + dz * dz > limit;
+    }
+  } else {
+    // Thesis eq. 2-6-4: dtup = search/(2·vmax), vmax the rms deviatoric speed, at most 200·dt.
+    // Not safe: the fastest particle outruns the rms one; kept to measure what it costs.
+    const auto v = s.vel();
+    double vmax = 0.0;
+    if (n > 0) {
+      const Vec3 mean = v.rowwise().mean();
+      vmax = std::sqrt((v.colwise() - mean).squaredNorm() / n);
+    }
+    const double dtup = std::min(vmax > 0 ? skin_ / (2.0 * vmax) : HUGE_VAL, 200.0 * dt);
+    rebuild = t - last_build_t_ >= dtup * (1.0 - 1e-12);
+  }
+  if (rebuild) rebuild_neighbors(s, t);
+  return rebuild;
+}
+
+// r's sign, exponent and top two mantissa bits, as one integer: monotone in r ≥ 0 (IEEE 754),
+// one step per quarter of an octave.
+namespace {
+constexpr uint64_t kQuarterShift = 50;                                  // 52 mantissa bits − 2
+constexpr uint64_t kLowestQuarter = uint64_t(1023 - 26) << 2;           // 2^-26
+}  // namespace
+
+int OverlapKindStats::bin(double r) {
+  if (!(r >= 0x1p-26)) return 0;
+  uint64_t bits;
+  std::memcpy(&bits, &r, sizeof bits);
+  const uint64_t q = (bits >> kQuarterShift) - kLowestQuarter;
+  return static_cast<int>(std::min<uint64_t>(q + 1, kBins - 1));
+}
+
+double OverlapKindStats::upper_edge(int b) {
+  if (b <= 0) return 0x1p-26;
+  if (b >= kBins - 1) return HUGE_VAL;
+  const uint64_t bits = (kLowestQuarter + static_cast<uint64_t>(b)) << kQuarterShift;
+  double r;
+  std::memcpy(&r, &bits, sizeof r);
+  return r;
+}
+
+void ForceField::evaluate(double t, double t_mid, double dt_inc, const State& s, Forces& out,
+                        EvaluationStats* stats) {
+  const std::vector<ContactLaw>& laws = model_.laws;
+  const std::size_t nm = model_.materials.size();
+  bool uniform = true;
+  for (const ContactLaw& l : laws)
+    uniform = uniform && l.walton() == laws[0].walton() && l.normal_model == laws[0].normal_model &&
+              l.tangential_model == laws[0].tangential_model;
+  if (laws.empty() || !uniform) {
+    evaluate_with(AnyLaw{laws, nm}, t, t_mid, dt_inc, s, out, stats);
+    return;
+  }
+  dispatch_contact_law(laws[0], [&](auto n_tag, auto t_tag) {
+    constexpr NormalModel NM = decltype(n_tag)::value;
+    constexpr TangentialModel TM = decltype(t_tag)::value;
+    if (laws.size() == 1) evaluate_with(FixedLaw<NM, TM, true>{laws[0], laws, nm}, t, t_mid, dt_inc, s, out, stats);
+    else evaluate_with(FixedLaw<NM, TM, false>{laws[0], laws, nm}, t, t_mid, dt_inc, s, out, stats);
+  });
+}
+
+// One evaluation: sphere–sphere pairs (half list: each pair once, equal and opposite forces),
+// then the slots other threads left, sphere–bump contacts (the sieve mesh: fixed spheres moving
+// with the floor), sphere–plane contacts and gravity. A thread's work is fixed by the plan of the
+// last build; with one thread the loop adds in exactly this order.
+template <class Law>
+void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_inc, const State& s, Forces& out,
+                             EvaluationStats* stats) {
+  const int n = static_cast<int>(s.size());
+  if (static_cast<int>(thread_stats_.size()) != threads_ || (threads_ > 1 && slots_.slot_j.size() != pairs_.size()))
+    plan_threads(n);
+  const int T = threads_;
+  out.force.resize(3 * static_cast<std::size_t>(n));
+  out.torque.resize(3 * static_cast<std::size_t>(n));
+  double* F = out.force.data();
+  double* Tq = out.torque.data();
+  const double* x = s.pos_ptr();
+  const double* v = s.vel_ptr();
+  const double* w = s.omega_ptr();
+  const double* R = particles_.radius.data();
+  const double* mass = particles_.mass.data();
+  const int* mat = particles_.material.data();
+  const bool rot = Law::kTangential && rotation_;
+  const bool want = stats != nullptr;
+  const int nw = static_cast<int>(model_.walls.size());
+  const bool bumps = !bump_pairs_.empty();
+  Vec3 bump_u = Vec3::Zero(), bump_v = Vec3::Zero();
+  int bump_material = 0;
+  if (bumps) {
+    bump_u = model_.sieve->motion.displacement(t);
+    bump_v = model_.sieve->motion.velocity(t_mid);
+    bump_material = model_.sieve->material;
+  }
+
+  for (int wi = 0; wi < nw; ++wi) {
+    wall_point_[wi] = model_.walls[wi].point + model_.walls[wi].motion.displacement(t);
+    wall_velocity_[wi] = model_.walls[wi].motion.velocity(t_mid);
+  }
+
+  auto note = [&](ThreadStats& st, int phase, const ContactResult& r, double alpha, double d, ContactEvent ev) {
+    if (r.started) st.started[phase].push_back(ev);
+    ++st.contacts;
+    st.elastic_energy += r.elastic_energy;
+    st.overlap[phase].add(alpha / d, ev.i, ev.j);
+  };
+
+  auto body = [&](int tid) {
+    ThreadStats& st = thread_stats_[tid];
+    for (auto& e : st.started) e.clear();
+    st.elastic_energy = 0.0, st.contacts = 0;
+    if (want)
+      for (auto& o : st.overlap) o.clear();
+    const int i0 = static_cast<int>(int64_t(n) * tid / T), i1 = static_cast<int>(int64_t(n) * (tid + 1) / T);
+    std::fill(F + 3 * i0, F + 3 * i1, 0.0);
+    std::fill(Tq + 3 * i0, Tq + 3 * i1, 0.0);
+    if (T > 1) barrier();
+
+    // Sphere–sphere, by runs of pairs with the same first particle i (the list is sorted by key,
+    // so each particle's run is contiguous and, the plan never cutting a run, one thread's): i's
+    // state is loaded once and its force and torque summed in registers. The partner j may belong
+    // to another thread: then its share goes to the pair's slot.
+    const int32_t* slot_j = T > 1 ? slots_.slot_j.data() : nullptr;
+    double* slot_value = T > 1 ? slots_.value.data() : nullptr;
+    const IndexPair* pr = pairs_.data();
+    const uint8_t* img = pair_image_.data();
+    ContactHistory* hist = pair_hist_.data();
+    std::size_t k = pair_chunk_[tid];
+    const std::size_t k_end = pair_chunk_[tid + 1];
+    while (k < k_end) {
+      const int i = pr[k].i;
+      const Vec3 xi = load3(x, i);
+      const double Ri = R[i];
+      Vec3 vi = Vec3::Zero(), wi = Vec3::Zero();
+      if constexpr (Law::kVelocity) {
+        vi = load3(v, i);
+        if (rot) wi = Ri * load3(w, i);
+      }
+      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      for (; k < k_end && pr[k].i == i; ++k) {
+        const int j = pr[k].j;
+        const Vec3& sh = shifts_[img[k]];
+        const Vec3 d(x[3 * j] - xi[0] + sh[0], x[3 * j + 1] - xi[1] + sh[1], x[3 * j + 2] - xi[2] + sh[2]);
+        const double dist2 = d.squaredNorm();
+        const double rsum = Ri + R[j];
+        ContactHistory& h = hist[k];
+        if (dist2 >= rsum * rsum) {
+          if (h.touching) h = ContactHistory{};
+          if (slot_j != nullptr && slot_j[k] >= 0) std::fill_n(slot_value + 6 * static_cast<std::size_t>(slot_j[k]), 6, 0.0);
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        ContactGeometry g;
+        g.n = d * (1.0 / dist);
+        g.overlap = rsum - dist;
+        g.dt = dt_inc;
+        const ContactLaw& law = L.get(mat[i], mat[j]);
+        if constexpr (Law::kVelocity) {
+          g.v = vi - load3(v, j);
+          if (rot) g.v += cross(wi + R[j] * load3(w, j), g.n);
+        }
+        if constexpr (Law::kMass) g.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+        if constexpr (Law::kRadius) g.r_eff = Ri * R[j] / rsum;
+        const ContactResult r = L.eval(law, g, h);
+        fi += r.force;
+        Vec3 tq = Vec3::Zero();
+        if (rot) {
+          tq = cross(g.n, r.tangential);
+          ti += tq;
+        }
+        if (slot_j == nullptr || slot_j[k] < 0) {
+          add3(F, j, -r.force);
+          if (rot) add3(Tq, j, R[j] * tq);
+        } else {
+          double* sv = slot_value + 6 * static_cast<std::size_t>(slot_j[k]);
+          const Vec3 tj = R[j] * tq;
+          sv[0] = -r.force[0], sv[1] = -r.force[1], sv[2] = -r.force[2];
+          sv[3] = tj[0], sv[4] = tj[1], sv[5] = tj[2];
+        }
+        if (want) note(st, 0, r, g.overlap, 2 * std::min(Ri, R[j]), {ContactEvent::pair, i, j});
+      }
+      add3(F, i, fi);
+      if (rot) add3(Tq, i, Ri * ti);
+    }
+    if (T > 1) {
+      barrier();
+      const auto& in_slot = slots_.incoming_slot[tid];
+      const auto& in_particle = slots_.incoming_particle[tid];
+      for (std::size_t q = 0; q < in_slot.size(); ++q) {
+        const double* d = slot_value + 6 * static_cast<std::size_t>(in_slot[q]);
+        const int p = in_particle[q];
+        F[3 * p] += d[0], F[3 * p + 1] += d[1], F[3 * p + 2] += d[2];
+        if (rot) Tq[3 * p] += d[3], Tq[3 * p + 1] += d[4], Tq[3 * p + 2] += d[5];
+      }
+      if (bumps || nw > 0 || model_.gravity) barrier();
+    }
+
+    // Sphere–bump.
+    if (bumps) {
+      const IndexPair* bp = bump_pairs_.data();
+      const uint8_t* bimg = bump_image_.data();
+      ContactHistory* bh = bump_hist_.data();
+      const double rb = bump_radius_;
+      for (std::size_t k = bump_chunk_[tid]; k < bump_chunk_[tid + 1]; ++k) {
+        const int i = bp[k].i, b = bp[k].j;
+        const Vec3& sh = shifts_[bimg[k]];
+        const Vec3 c = bump_centre_[b] + bump_u;
+        const Vec3 d(c[0] - x[3 * i] + sh[0], c[1] - x[3 * i + 1] + sh[1], c[2] - x[3 * i + 2] + sh[2]);
+        const double rsum = R[i] + rb;
+        const double dist2 = d.squaredNorm();
+        ContactHistory& h = bh[k];
+        if (dist2 >= rsum * rsum) {
+          if (h.touching) h = ContactHistory{};
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        ContactGeometry g;
+        g.n = d * (1.0 / dist);
+        g.overlap = rsum - dist;
+        g.dt = dt_inc;
+        const ContactLaw& law = L.get(mat[i], bump_material);
+        if constexpr (Law::kVelocity) {
+          g.v = load3(v, i) - bump_v;
+          if (rot) g.v += R[i] * cross(load3(w, i), g.n);
+        }
+        if constexpr (Law::kMass) g.m_eff = mass[i];
+        if constexpr (Law::kRadius) g.r_eff = R[i] * rb / rsum;
+        const ContactResult r = L.eval(law, g, h);
+        add3(F, i, r.force);
+        if (rot) add3(Tq, i, R[i] * cross(g.n, r.tangential));
+        // The flowing sphere's diameter: the watchdog's limit is a fraction of the bed's spheres,
+        // not of the 3.34 mm bumps (issue 14).
+        if (want) note(st, 1, r, g.overlap, 2 * R[i], {ContactEvent::bump, i, b});
+      }
+      if (T > 1 && (nw > 0 || model_.gravity)) barrier();
+    }
+
+    // Sphere–plane contacts, then gravity, particle by particle.
+    if (nw > 0 || model_.gravity) {
+      const Vec3 g0 = model_.gravity ? *model_.gravity : Vec3::Zero();
+      for (int i = i0; i < i1; ++i) {
+        for (int wi = 0; wi < nw; ++wi) {
+          const PlaneWall& wall = model_.walls[wi];
+          const Vec3& p0 = wall_point_[wi];
+          ContactHistory& h = wall_hist_[static_cast<std::size_t>(i) * nw + wi];
+          const double alpha = R[i] - (load3(x, i) - p0).dot(wall.normal);
+          if (alpha <= 0) {
+            if (h.touching) h = ContactHistory{};
+            continue;
+          }
+          ContactGeometry g;
+          g.n = -wall.normal;  // from the particle towards the wall
+          g.overlap = alpha;
+          g.dt = dt_inc;
+          const ContactLaw& law = L.get(mat[i], wall.material);
+          if constexpr (Law::kVelocity) {
+            g.v = load3(v, i) - wall_velocity_[wi];
+            if (rot) g.v += R[i] * cross(load3(w, i), g.n);
+          }
+          if constexpr (Law::kMass) g.m_eff = mass[i];
+          if constexpr (Law::kRadius) g.r_eff = R[i];
+          const ContactResult r = L.eval(law, g, h);
+          add3(F, i, r.force);
+          if (rot) add3(Tq, i, R[i] * cross(g.n, r.tangential));
+          if (want) note(st, 2, r, alpha, 2 * R[i], {ContactEvent::wall, i, wi});
+        }
+        if (model_.gravity) add3(F, i, mass[i] * g0);
+      }
+    }
+  };
+
+  if (T == 1) {
+    body(0);
+  } else {
+#if defined(SIEVEDEM_HAVE_OPENMP)
+#pragma omp parallel num_threads(T)
+    body(thread_id());
+#else
+    body(0);
+#endif
+  }
+
+  if (stats) {
+    stats->started.clear();
+    for (int phase = 0; phase < 3; ++phase)
+      for (int tid = 0; tid < T; ++tid)
+        stats->started.insert(stats->started.end(), thread_stats_[tid].started[phase].begin(),
+                              thread_stats_[tid].started[phase].end());
+    stats->elastic_energy = 0.0;
+    stats->contacts = 0;
+    stats->max_overlap_ratio = 0.0;
+    stats->max_overlap_particle = -1;
+    for (auto& o : stats->overlap) o.clear();
+    for (int tid = 0; tid < T; ++tid) {
+      const ThreadStats& st = thread_stats_[tid];
+      stats->elastic_energy += st.elastic_energy;
+      stats->contacts += st.contacts;
+      for (int kind = 0; kind < 3; ++kind) {
+        const OverlapKindStats& a = st.overlap[kind];
+        OverlapKindStats& o = stats->overlap[kind];
+        if (a.max_ratio > o.max_ratio) o.max_ratio = a.max_ratio, o.particle = a.particle, o.partner = a.partner;
+        for (int b = 0; b < OverlapKindStats::kBins; ++b) o.histogram[b] += a.histogram[b];
+      }
+    }
+    for (const auto& o : stats->overlap)
+      if (o.max_ratio > stats->max_overlap_ratio) stats->max_overlap_ratio = o.max_ratio, stats->max_overlap_particle = o.particle;
+  }
+}
+
+void ForceField::remove_particle(State& s, std::size_t k) {
+  const std::size_t nw = model_.walls.size();
+  if (nw > 0) wall_hist_.erase(wall_hist_.begin() + k * nw, wall_hist_.begin() + (k + 1) * nw);
+  s.remove(k);
+  particles_.remove(k);
+  // Indices above k shift down; keys (ids) do not, so a rebuild carries every history over.
+  rebuild_neighbors(s, last_build_t_);
+}
+
+void ForceField::restore_histories(const std::vector<uint64_t>& pk, const std::vector<ContactHistory>& ph,
+                                 const std::vector<uint64_t>& bk, const std::vector<ContactHistory>& bh,
+                                 const std::vector<ContactHistory>& wh) {
+  pair_hist_ = carry_histories(
+      pairs_.size(), [&](std::size_t k) { return pairs_[k].key; }, pk.size(), pk, ph);
+  bump_hist_ = carry_histories(
+      bump_pairs_.size(), [&](std::size_t k) { return bump_pairs_[k].key; }, bk.size(), bk, bh);
+  if (wh.size() == wall_hist_.size()) wall_hist_ = wh;
+}
+
+double kinetic_energy(const State& s, const Particles& p) {
+  double e = 0;
+  const auto v = s.vel();
+  for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * p.mass[i] * v.col(i).squaredNorm();
+  return e;
+}
+
+double rotational_energy(const State& s, const Particles& p) {
+  double e = 0;
+  const auto w = s.omega();
+  for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 / p.inv_inertia[i] * w.col(i).squaredNorm();
+  return e;
+}
+
+}  // namespace sievedem

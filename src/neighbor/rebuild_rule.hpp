@@ -1,0 +1,18 @@
+// When the contact lists are rebuilt: the settings the force field's neighbour upkeep consumes.
+//   safe:   rebuild once any sphere has moved more than half the skin since the last build (no
+//           contact can then be missed);
+//   thesis: eq. 2-6-4, every dtup = skin/(2·v_rms) (at most 200 steps), v_rms the rms deviation
+//           of the speeds from their mean: cheaper, not safe (the fastest sphere outruns v_rms).
+#pragma once
+
+namespace sievedem {
+
+enum class NeighborRule { safe, thesis };
+
+struct NeighborSettings {
+  double skin = 0.0;              // m; 0 = one tenth of the smallest diameter
+  NeighborRule rule = NeighborRule::safe;
+  bool brute_force = false;       // all-pairs build (small N, and the reference in tests)
+};
+
+}  // namespace sievedem

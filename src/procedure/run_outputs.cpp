@@ -1,0 +1,243 @@
+#include "procedure/run_outputs.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "io/csv_series.hpp"
+#include "io/run_file.hpp"
+
+namespace sievedem {
+
+namespace {
+
+const std::vector<io::Column> kSeries = {
+    {"time", "s"},
+    {"particles_on_sieve", "1"},
+    {"mass_holdup", "1"},
+    {"mass_on_sieve", "kg"},
+    {"mass_flow_rate", "kg/s"},
+    {"weight_passing", "1"},
+    {"floor_collision_frequency", "1/s"},
+    {"kinetic_energy", "J"},
+    {"rotational_energy", "J"},
+    {"elastic_energy", "J"},
+    {"floor_y", "m"},
+    {"particles_remaining", "1"},
+    {"mass_holdup_remaining", "1"},
+};
+
+const std::vector<io::Column> kProfiles = {
+    {"solid_fraction", "1"},        {"velocity_x", "m/s"},          {"velocity_y", "m/s"},
+    {"velocity_z", "m/s"},          {"granular_temperature", "m^2/s^2"}, {"W", "1"},
+    {"kinetic_stress_yy", "Pa"},    {"collision_frequency", "1/s"},
+};
+
+}  // namespace
+
+SieveMonitor::SieveMonitor(const Scene& scene, double sigma, double area, double interval)
+    : sigma_(sigma), area_(area), interval_(interval), scene_text_(scene.text), scene_path_(scene.path) {
+  for (const auto& m : scene.model.materials) density_.push_back(m.density);
+  const OutputSettings& o = scene.output;
+  if (o.zones > 0) {
+    const double h = o.zone_height > 0 ? o.zone_height : sigma;
+    const double y0 = scene.model.sieve ? scene.model.sieve->floor_y
+                                        : (scene.model.walls.empty() ? 0.0 : scene.model.walls[0].point.y());
+    profiles_ = ZoneProfiles(y0, h, o.zones, area);
+  }
+  zone_collisions_.assign(profiles_.zones(), 0.0);
+  // Velocities decorrelate over many steps; sampling every step costs as much as the forces.
+  sample_dt_ = interval / std::max(1, o.samples_per_interval);
+}
+
+SieveMonitor::~SieveMonitor() = default;
+
+double SieveMonitor::floor_y(const Simulation& sim) const {
+  const Model& m = sim.setup().model;
+  if (m.sieve) return m.sieve->floor_y + m.sieve->motion.displacement(sim.time()).y();
+  if (!m.walls.empty()) return m.walls[0].point.y() + m.walls[0].motion.displacement(sim.time()).y();
+  return 0.0;
+}
+
+void SieveMonitor::attach_output(const std::string& h5_path, const std::string& csv_path, double snapshot_interval) {
+  h5_ = std::make_unique<io::RunFile>(h5_path, scene_text_, kSeries);
+  csv_ = std::make_unique<io::CsvSeries>(csv_path, kSeries);
+  if (profiles_.zones() > 0) h5_->define_profiles(profiles_.lower(), profiles_.upper(), kProfiles);
+  snapshot_interval_ = snapshot_interval;
+}
+
+double SieveMonitor::holdup(const Simulation& sim) const {
+  const auto& p = sim.dynamics().particles();
+  const auto x = sim.state().pos();
+  const double fy = floor_y(sim);
+  double vol = 0;
+  for (std::size_t i = 0; i < sim.state().size(); ++i)
+    if (x(1, i) - fy > p.radius[i]) vol += 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
+  return vol / (area_ * sigma_);
+}
+
+void SieveMonitor::on_step(const Simulation& sim, const EvaluationStats& stats) {
+  const auto x = sim.state().pos();
+  for (const ContactEvent& e : stats.started) {
+    if (e.kind != ContactEvent::pair) {
+      floor_collisions_ += 1;
+    } else if (profiles_.zones() > 0) {
+      const int k = profiles_.zone_of(0.5 * (x(1, e.i) + x(1, e.j)));
+      if (k >= 0) zone_collisions_[k] += 1;
+    }
+  }
+  last_elastic_ = stats.elastic_energy;
+  if (profiles_.zones() > 0) {
+    const double k = std::floor(sim.time() / sample_dt_);
+    if (k != last_sample_) {
+      last_sample_ = k;
+      profiles_.sample(sim.state(), sim.dynamics().particles(), density_);
+    }
+  }
+}
+
+void SieveMonitor::on_output(const Simulation& sim) {
+  const auto& p = sim.dynamics().particles();
+  const auto x = sim.state().pos();
+  const double fy = floor_y(sim);
+  double n_on = 0, tmass = 0;
+  for (std::size_t i = 0; i < sim.state().size(); ++i)
+    if (x(1, i) - fy > p.radius[i]) n_on += 1, tmass += p.mass[i];
+  if (tmass0_ < 0) tmass0_ = tmass_prev_ = tmass;
+  SeriesRow r;
+  r.time = sim.time();
+  r.particles_on_sieve = n_on;
+  r.mass_holdup = holdup(sim);
+  r.mass_on_sieve = tmass;
+  r.mass_flow_rate = (tmass_prev_ - tmass) / interval_;
+  r.weight_passing = tmass0_ > 0 ? (tmass0_ - tmass) / tmass0_ : 0;
+  r.floor_collision_frequency = floor_collisions_ / interval_;
+  r.kinetic_energy = kinetic_energy(sim.state(), p);
+  r.rotational_energy = rotational_energy(sim.state(), p);
+  r.elastic_energy = last_elastic_;
+  r.floor_y = fy;
+  r.particles_remaining = static_cast<double>(sim.state().size());
+  double vol = 0;
+  for (std::size_t i = 0; i < sim.state().size(); ++i) vol += 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
+  r.mass_holdup_remaining = vol / (area_ * sigma_);
+  tmass_prev_ = tmass;
+  rows_.push_back(r);
+  const std::vector<double> row = {r.time, r.particles_on_sieve, r.mass_holdup, r.mass_on_sieve, r.mass_flow_rate,
+                                   r.weight_passing, r.floor_collision_frequency, r.kinetic_energy,
+                                   r.rotational_energy, r.elastic_energy, r.floor_y, r.particles_remaining,
+                                   r.mass_holdup_remaining};
+  collect_passages(sim);
+  if (h5_) {
+    h5_->append_series(row);
+    if (profiles_.zones() > 0) {
+      const auto a = profiles_.short_term();
+      std::vector<double> w, cf;
+      for (std::size_t k = 0; k < a.granular_temperature.size(); ++k) {
+        w.push_back(std::sqrt(a.granular_temperature[k] / (sigma_ * 9.81)));
+        cf.push_back(zone_collisions_[k] / interval_);
+      }
+      h5_->append_profiles(sim.time(), {a.solid_fraction, a.velocity_x, a.velocity_y, a.velocity_z,
+                                        a.granular_temperature, w, a.kinetic_stress_yy, cf});
+    }
+    // Outputs fall on the step nearest each multiple of the output interval (within half a step,
+    // Simulation::run_until); snapshots take the same rule on their own grid.
+    if (snapshot_interval_ > 0 && sim.time() >= next_snapshot_ - 0.5 * sim.dt()) write_snapshot(sim);
+    h5_->flush();
+  }
+  if (csv_) csv_->append(row);
+  floor_collisions_ = 0;
+  std::fill(zone_collisions_.begin(), zone_collisions_.end(), 0.0);
+  profiles_.reset_short_term();
+}
+
+void SieveMonitor::collect_passages(const Simulation& sim) {
+  for (const auto& ps : sim.take_passages()) {
+    passages_.push_back(ps);
+    if (h5_) {
+      const double v[3] = {ps.velocity.x(), ps.velocity.y(), ps.velocity.z()};
+      h5_->append_passage(ps.id, ps.time, v);
+    }
+  }
+}
+
+const std::vector<io::Column>& SieveMonitor::profile_fields() { return kProfiles; }
+
+std::size_t SieveMonitor::profile_rows_written() const { return h5_ ? h5_->profile_rows() : 0; }
+
+std::size_t SieveMonitor::snapshots_written() const { return h5_ ? h5_->snapshots() : 0; }
+
+void SieveMonitor::restore_run_file(const io::RunFileHistory& history) {
+  if (!h5_) return;
+  h5_->append_history(history);
+  if (h5_->snapshots() > 0) last_snapshot_time_ = h5_->last_snapshot_time();
+}
+
+void SieveMonitor::write_snapshot(const Simulation& sim) {
+  // The procedures ask for the first and last states, which the interval may have written already.
+  if (!h5_ || sim.time() == last_snapshot_time_) return;
+  last_snapshot_time_ = sim.time();
+  const auto& p = sim.dynamics().particles();
+  h5_->write_snapshot(sim.time(), p.id, sim.state().pos_ptr(), sim.state().vel_ptr(), sim.state().omega_ptr(), p.radius);
+  // The next multiple of snapshot_interval after the one this output stands for (t = time + interval
+  // would drift by the output's offset from its grid point and skip snapshots).
+  if (snapshot_interval_ > 0)
+    next_snapshot_ = snapshot_interval_ * (std::floor((sim.time() + 0.5 * sim.dt()) / snapshot_interval_) + 1);
+}
+
+void SieveMonitor::close() {
+  if (h5_) h5_->close();
+  if (csv_) csv_->close();
+}
+
+std::vector<double> SieveMonitor::pack() const {
+  std::vector<double> v = {tmass0_, tmass_prev_, floor_collisions_, last_elastic_, next_snapshot_, last_sample_};
+  v.insert(v.end(), zone_collisions_.begin(), zone_collisions_.end());
+  const auto prof = profiles_.pack();
+  v.insert(v.end(), prof.begin(), prof.end());
+  return v;
+}
+
+std::size_t SieveMonitor::packed_size() const { return 6 + zone_collisions_.size() + profiles_.packed_size(); }
+
+void SieveMonitor::unpack(const std::vector<double>& v) {
+  if (v.size() != packed_size())
+    throw std::length_error(fmt::format("the monitor's state has {} values, but {} zones need {}", v.size(),
+                                        profiles_.zones(), packed_size()));
+  tmass0_ = v[0];
+  tmass_prev_ = v[1];
+  floor_collisions_ = v[2];
+  last_elastic_ = v[3];
+  next_snapshot_ = v[4];
+  last_sample_ = v[5];
+  std::size_t o = 6;
+  zone_collisions_.assign(v.begin() + o, v.begin() + o + zone_collisions_.size());
+  o += zone_collisions_.size();
+  profiles_.unpack(std::vector<double>(v.begin() + o, v.end()));
+}
+
+void SieveMonitor::restore_history(const std::vector<double>& rows, const std::vector<double>& pass) {
+  constexpr std::size_t w = sizeof(SeriesRow) / sizeof(double);
+  if (rows.size() % w != 0)
+    throw std::length_error(fmt::format("the series holds {} values, not whole rows of {}", rows.size(), w));
+  if (pass.size() % 5 != 0)
+    throw std::length_error(fmt::format("the passages hold {} values, not whole rows of 5", pass.size()));
+  for (std::size_t k = 0; k + w <= rows.size(); k += w) {
+    SeriesRow r;
+    std::copy(rows.begin() + k, rows.begin() + k + w, &r.time);
+    rows_.push_back(r);
+    const std::vector<double> row(rows.begin() + k, rows.begin() + k + w);
+    if (h5_) h5_->append_series(row);
+    if (csv_) csv_->append(row);
+  }
+  for (std::size_t k = 0; k + 5 <= pass.size(); k += 5) {
+    Simulation::Passed ps{static_cast<int64_t>(pass[k]), pass[k + 1], Vec3(pass[k + 2], pass[k + 3], pass[k + 4])};
+    passages_.push_back(ps);
+    if (h5_) {
+      const double v[3] = {pass[k + 2], pass[k + 3], pass[k + 4]};
+      h5_->append_passage(ps.id, ps.time, v);
+    }
+  }
+}
+
+}  // namespace sievedem

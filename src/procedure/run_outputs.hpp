@@ -1,0 +1,99 @@
+// Diagnostics of a sieving run, every output interval dtout (thesis 2.7, 2.8, 3.2):
+//   mass hold-up m_t = Σ_on V_i/(A σ)  (= N π σ²/(6A) for equal spheres, eq. 2-8-1/2-8-2), where a
+//   particle is on the sieve while its centre is above the floor by more than its radius (2-8-2);
+//   mass on the sieve (kg); mass flow rate = (mass at the previous output − mass now)/dtout (kg/s,
+//   > 0 while draining; eq. 2-8-3 as printed, (tmass1 − tmass0)/dtout, mixes the last output with
+//   the initial mass and has the sign of a loss: read here as the rate over the last interval);
+//   weight-passing fraction p_w = (tmass0 − tmass)/tmass0 (2-8-4);
+//   collision frequencies at the floor and per zone: a collision counted once, when a contact
+//   starts (2.7), divided by dtout; a sphere–sphere collision goes to the zone of the midpoint of
+//   the centres (2-7-3);
+//   depth profiles (ZoneProfiles), kinetic, rotational and elastic energy.
+// The thesis's hold-up counts a sphere sitting in an aperture as off the sieve while the floor is
+// up and on it while the floor is down, so it flickers; mass_holdup_remaining counts every sphere
+// that has not yet passed (fallen a diameter below the floor), which only falls.
+#pragma once
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "diagnose/zone_profiles.hpp"
+#include "run/simulation.hpp"
+#include "scene/scene.hpp"
+
+namespace sievedem {
+
+namespace io {
+class RunFile;
+class CsvSeries;
+struct RunFileHistory;
+struct Column;
+}  // namespace io
+
+struct SeriesRow {
+  double time, particles_on_sieve, mass_holdup, mass_on_sieve, mass_flow_rate, weight_passing,
+      floor_collision_frequency, kinetic_energy, rotational_energy, elastic_energy, floor_y,
+      particles_remaining, mass_holdup_remaining;
+};
+
+class SieveMonitor : public Observer {
+ public:
+  // sigma: reference diameter for m_t (m); area: sieve plane area A (m²). The scene gives the
+  // outputs' settings and the text and path the run file and checkpoints record.
+  SieveMonitor(const Scene& scene, double sigma, double area, double interval);
+  ~SieveMonitor() override;
+
+  void attach_output(const std::string& h5_path, const std::string& csv_path, double snapshot_interval);
+  void on_step(const Simulation& sim, const EvaluationStats& stats) override;
+  void on_output(const Simulation& sim) override;
+  void write_snapshot(const Simulation& sim);  // also called by the run for the first/last states
+  // Takes the spheres that passed since the last call from sim into the passage log (and the run
+  // file). on_output calls it; the run calls it before a checkpoint and at the end, so that a sphere
+  // that falls between two output rows is neither lost nor logged twice.
+  void collect_passages(const Simulation& sim);
+  void close();
+
+  const std::vector<SeriesRow>& rows() const { return rows_; }
+  const ZoneProfiles& profiles() const { return profiles_; }
+  const std::vector<Simulation::Passed>& passages() const { return passages_; }
+  double holdup(const Simulation& sim) const;
+  const std::string& scene_text() const { return scene_text_; }
+  const std::string& scene_path() const { return scene_path_; }
+
+  // Accumulators and last-output values, for checkpoints. unpack throws std::length_error when v is not
+  // the size pack gives for this monitor's zones (a checkpoint of another zone count).
+  std::vector<double> pack() const;
+  std::size_t packed_size() const;
+  void unpack(const std::vector<double>& v);
+  // Series rows and passages of the run before a restart; written to the attached outputs. Throws
+  // std::length_error when they are not whole rows.
+  void restore_history(const std::vector<double>& rows, const std::vector<double>& passages);
+  // The profile rows and snapshots the run before a restart wrote to its run file.
+  void restore_run_file(const io::RunFileHistory& history);
+  // What the attached run file holds so far (0 without one), for checkpoints.
+  std::size_t profile_rows_written() const;
+  std::size_t snapshots_written() const;
+  static const std::vector<io::Column>& profile_fields();
+
+ private:
+  double floor_y(const Simulation& sim) const;
+  double sigma_, area_, interval_;
+  std::string scene_text_, scene_path_;
+  std::vector<Simulation::Passed> passages_;
+  std::vector<double> density_;
+  ZoneProfiles profiles_;
+  double tmass0_ = -1, tmass_prev_ = -1;
+  double floor_collisions_ = 0;
+  std::vector<double> zone_collisions_;
+  double last_elastic_ = 0;
+  std::vector<SeriesRow> rows_;
+  std::unique_ptr<io::RunFile> h5_;
+  std::unique_ptr<io::CsvSeries> csv_;
+  double snapshot_interval_ = 0, next_snapshot_ = 0;
+  double last_snapshot_time_ = std::nan("");  // s; no snapshot twice of one state
+  double sample_dt_ = 0;      // profiles are sampled once per sample_dt (s), not every step
+  double last_sample_ = -1;   // index of the last sample period, floor(t / sample_dt)
+};
+
+}  // namespace sievedem

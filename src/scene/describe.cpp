@@ -1,0 +1,99 @@
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "scene/scene.hpp"
+
+namespace sievedem {
+
+std::string describe(const Scene& sc) {
+  const Model& m = sc.model;
+  std::string o;
+  o += fmt::format("scene {}\n", sc.path);
+  o += fmt::format("particles: {} explicit", sc.particles.size());
+  if (sc.particles.size() > 0)
+    o += fmt::format(", diameters {:.6g} .. {:.6g} m", 2 * sc.particles.min_radius(), 2 * sc.particles.max_radius());
+  o += "\n";
+  if (sc.pour)
+    o += fmt::format("pour: {} spheres of {:.6g} m, seed {}, pouring aperture {:.6g} m\n", sc.pour->count,
+                     sc.pour->diameter, sc.pour->seed, sc.pour->aperture);
+  if (!sc.packing.empty()) o += fmt::format("packing: {}\n", sc.packing);
+  for (const auto& mat : m.materials)
+    if (mat.normal_model == NormalModel::walton || mat.normal_model == NormalModel::walton_thesis_reset)
+    o += fmt::format("material {}: density {} kg/m^3, K1 {} N/m, K2 {:.6g} N/m (e = {}), mu {}, K0 {:.6g} N/m (ratk {:.4g}), normal model {}\n",
+                     mat.name, mat.density, mat.stiffness, mat.unloading_stiffness(), mat.restitution, mat.friction,
+                     mat.tangential_stiffness(), mat.tangential_stiffness_ratio, to_string(mat.normal_model));
+  const bool rot = m.needs_rotation();
+  const ContactLaw& law0 = m.laws.empty() ? ContactLaw{} : m.laws[0];
+  const char* normal_text = law0.normal_model == NormalModel::hooke   ? "hooke (linear spring-dashpot, LAMMPS gran/hooke/history)"
+                            : law0.normal_model == NormalModel::hertz ? "hertz (Tsuji dashpot, LAMMPS granular hertz/material + tsuji)"
+                                                                      : "walton (partially latching spring)";
+  o += fmt::format("contact model: normal {}; tangential {}\n", normal_text,
+                   rot ? fmt::format("{} (with rotation)", to_string(law0.tangential_model))
+                       : std::string("none (mu = 0: no tangential history, no rotation)"));
+  for (const auto& mat : m.materials) {
+    if (mat.normal_model == NormalModel::hooke)
+      o += fmt::format("material {}: hooke kn {} N/m, gamma_n {} 1/s{}\n", mat.name, mat.stiffness, mat.gamma_n,
+                       mat.tangential_model == TangentialModel::history && mat.friction > 0
+                           ? fmt::format(", history kt {:.6g} N/m, gamma_t {} 1/s, dampflag {}", mat.tangential_stiffness(),
+                                         mat.gamma_t, mat.tangential_damping ? 1 : 0)
+                           : std::string());
+    if (mat.normal_model == NormalModel::hertz)
+      o += fmt::format("material {}: hertz E {} Pa, nu {}, e {} (Tsuji alpha {:.5g}){}\n", mat.name, mat.youngs_modulus,
+                       mat.poisson_ratio, mat.restitution, tsuji_alpha(mat.restitution),
+                       mat.tangential_model == TangentialModel::mindlin && mat.friction > 0
+                           ? fmt::format(", mindlin kt = 8 G* a, damping ratio {}", mat.tangential_damping_ratio)
+                           : std::string());
+  }
+  o += fmt::format("gravity: {}\n", m.gravity ? fmt::format("[{}, {}, {}] m/s^2", m.gravity->x(), m.gravity->y(), m.gravity->z())
+                                              : std::string("none"));
+  std::string per;
+  for (int k = 0; k < 3; ++k)
+    if (m.box.periodic[k]) per += fmt::format("{}{} [{:.6g}, {:.6g}) m", per.empty() ? "" : ", ", char('x' + k), m.box.lo[k], m.box.hi[k]);
+  o += fmt::format("periodic axes: {}\n", per.empty() ? "none" : per);
+  if (m.walls.empty() && !m.sieve) o += "boundaries: none (no wall search)\n";
+  for (std::size_t i = 0; i < m.walls.size(); ++i) {
+    const auto& w = m.walls[i];
+    o += fmt::format("wall {}: plane through [{}, {}, {}] m, normal [{:.6g}, {:.6g}, {:.6g}]{}\n", i, w.point.x(), w.point.y(),
+                     w.point.z(), w.normal.x(), w.normal.y(), w.normal.z(), w.motion.moving() ? ", moving" : "");
+  }
+  if (m.sieve) {
+    const auto& s = *m.sieve;
+    o += fmt::format("sieve: {} lattice, pitch S = {:.6g} m, {} apertures per side, cell {:.6g} x {:.6g} m, bump diameter db2 = {:.6g} m, aperture S2 = {:.6g} m\n",
+                     s.lattice == Lattice::rectangular ? "rectangular" : "triangular", s.pitch, s.apertures, s.cell_x(),
+                     s.cell_z(), s.bump_diameter, s.aperture());
+    if (s.motion.moving())
+      o += fmt::format("sieve motion: vamp [{:.10g}, {:.10g}, {:.10g}] m/s, frequency [{:.10g}, {:.10g}, {:.10g}] Hz\n",
+                       s.motion.velocity_amplitude[0], s.motion.velocity_amplitude[1], s.motion.velocity_amplitude[2],
+                       s.motion.frequency[0], s.motion.frequency[1], s.motion.frequency[2]);
+  }
+  const auto& ig = sc.integrator;
+  if (ig.kind == IntegratorKind::fixed) {
+    o += fmt::format("integrator: fixed step, {}\n", to_string(ig.scheme));
+    if (ig.dt > 0) {
+      o += fmt::format("time step: dt = {:.6g} s, n = {:.4g} steps per collision (exact Walton t_c = {:.6g} s)\n", ig.dt,
+                       ig.steps_per_collision, ig.contact_time);
+      const Material& mat = m.materials[sc.particles.size() ? sc.particles.material[0] : 0];
+      const double d = 2 * sc.particles.min_radius();
+      o += fmt::format("thesis eq. 2-3-1 would call this dt n = {:.4g} (d the diameter) or {:.4g} (d the radius)\n",
+                       thesis_steps_per_collision(ig.dt, mat.restitution, d, mat.density, mat.stiffness),
+                       thesis_steps_per_collision(ig.dt, mat.restitution, d / 2, mat.density, mat.stiffness));
+      const StabilityBound b = stability_bound(m, sc.particles);
+      o += fmt::format("stability bound: dt < {:.6g} s (2/omega of the {})\n", b.dt_max, b.which);
+    } else {
+      o += fmt::format("time step: n = {:.4g} steps per collision (dt fixed once the pour has made the particles)\n",
+                       ig.steps_per_collision);
+    }
+  } else {
+    o += fmt::format("integrator: CVODE {}, rtol {:.3g}, atol {:.3g}, max_step {}, events {}\n",
+                     ig.method == CvodeMethod::adams ? "adams" : "bdf", ig.rtol, ig.atol, ig.max_step, ig.events ? "on" : "off");
+  }
+  o += fmt::format("neighbour search: {}, rule {}\n", sc.neighbor.brute_force ? "all pairs" : "cell list + Verlet skin",
+                   sc.neighbor.rule == NeighborRule::safe ? "safe (half the skin)" : "thesis (dtup = search/(2 vmax), <= 200 dt)");
+  o += fmt::format("procedure: {}{}, duration {} s\n", sc.pour ? "pour" : "", sc.shake ? (sc.pour ? " then shake" : "run") : "",
+                   sc.duration);
+  for (const auto& n : sc.notes) o += n + "\n";
+  return o;
+}
+
+}  // namespace sievedem
