@@ -35,7 +35,6 @@ class ZoneProfiles {
   Averages short_term() const { return average(short_); }
   Averages long_term() const { return average(long_); }
   void reset_short_term() { short_ = Sums(zones()); }
-  long samples_long() const { return long_.samples; }
 
   // Raw sums, for checkpoints: packed_size() = 2 (7 zones() + 1) values. unpack throws
   // std::length_error for any other size (sums of another zone count).

@@ -46,19 +46,12 @@ SieveMonitor::SieveMonitor(const Scene& scene, double sigma, double area, double
                                         : (scene.model.walls.empty() ? 0.0 : scene.model.walls[0].point.y());
     profiles_ = ZoneProfiles(y0, h, o.zones, area);
   }
-  zone_collisions_.assign(profiles_.zones(), 0.0);
+  collisions_ = CollisionCounter(profiles_.zones());
   // Velocities decorrelate over many steps; sampling every step costs as much as the forces.
   sample_dt_ = interval / std::max(1, o.samples_per_interval);
 }
 
 SieveMonitor::~SieveMonitor() = default;
-
-double SieveMonitor::floor_y(const Simulation& sim) const {
-  const Model& m = sim.setup().model;
-  if (m.sieve) return m.sieve->floor_y + m.sieve->motion.displacement(sim.time()).y();
-  if (!m.walls.empty()) return m.walls[0].point.y() + m.walls[0].motion.displacement(sim.time()).y();
-  return 0.0;
-}
 
 void SieveMonitor::attach_output(const std::string& h5_path, const std::string& csv_path, double snapshot_interval) {
   h5_ = std::make_unique<io::RunFile>(h5_path, scene_text_, kSeries);
@@ -68,25 +61,12 @@ void SieveMonitor::attach_output(const std::string& h5_path, const std::string& 
 }
 
 double SieveMonitor::holdup(const Simulation& sim) const {
-  const auto& p = sim.dynamics().particles();
-  const auto x = sim.state().pos();
-  const double fy = floor_y(sim);
-  double vol = 0;
-  for (std::size_t i = 0; i < sim.state().size(); ++i)
-    if (x(1, i) - fy > p.radius[i]) vol += 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
-  return vol / (area_ * sigma_);
+  const double fy = floor_height(sim.setup().model, sim.time());
+  return count_holdup(sim.state(), sim.dynamics().particles(), fy).volume_on / (area_ * sigma_);
 }
 
 void SieveMonitor::on_step(const Simulation& sim, const EvaluationStats& stats) {
-  const auto x = sim.state().pos();
-  for (const ContactEvent& e : stats.started) {
-    if (e.kind != ContactEvent::pair) {
-      floor_collisions_ += 1;
-    } else if (profiles_.zones() > 0) {
-      const int k = profiles_.zone_of(0.5 * (x(1, e.i) + x(1, e.j)));
-      if (k >= 0) zone_collisions_[k] += 1;
-    }
-  }
+  collisions_.add(stats.started, sim.state(), profiles_);
   last_elastic_ = stats.elastic_energy;
   if (profiles_.zones() > 0) {
     const double k = std::floor(sim.time() / sample_dt_);
@@ -99,28 +79,24 @@ void SieveMonitor::on_step(const Simulation& sim, const EvaluationStats& stats) 
 
 void SieveMonitor::on_output(const Simulation& sim) {
   const auto& p = sim.dynamics().particles();
-  const auto x = sim.state().pos();
-  const double fy = floor_y(sim);
-  double n_on = 0, tmass = 0;
-  for (std::size_t i = 0; i < sim.state().size(); ++i)
-    if (x(1, i) - fy > p.radius[i]) n_on += 1, tmass += p.mass[i];
+  const double fy = floor_height(sim.setup().model, sim.time());
+  const Holdup h = count_holdup(sim.state(), p, fy);
+  const double tmass = h.mass_on;
   if (tmass0_ < 0) tmass0_ = tmass_prev_ = tmass;
   SeriesRow r;
   r.time = sim.time();
-  r.particles_on_sieve = n_on;
-  r.mass_holdup = holdup(sim);
+  r.particles_on_sieve = static_cast<double>(h.on_sieve);
+  r.mass_holdup = h.volume_on / (area_ * sigma_);
   r.mass_on_sieve = tmass;
   r.mass_flow_rate = (tmass_prev_ - tmass) / interval_;
   r.weight_passing = tmass0_ > 0 ? (tmass0_ - tmass) / tmass0_ : 0;
-  r.floor_collision_frequency = floor_collisions_ / interval_;
+  r.floor_collision_frequency = collisions_.floor() / interval_;
   r.kinetic_energy = kinetic_energy(sim.state(), p);
   r.rotational_energy = rotational_energy(sim.state(), p);
   r.elastic_energy = last_elastic_;
   r.floor_y = fy;
   r.particles_remaining = static_cast<double>(sim.state().size());
-  double vol = 0;
-  for (std::size_t i = 0; i < sim.state().size(); ++i) vol += 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
-  r.mass_holdup_remaining = vol / (area_ * sigma_);
+  r.mass_holdup_remaining = h.volume_all / (area_ * sigma_);
   tmass_prev_ = tmass;
   rows_.push_back(r);
   const std::vector<double> row = {r.time, r.particles_on_sieve, r.mass_holdup, r.mass_on_sieve, r.mass_flow_rate,
@@ -135,7 +111,7 @@ void SieveMonitor::on_output(const Simulation& sim) {
       std::vector<double> w, cf;
       for (std::size_t k = 0; k < a.granular_temperature.size(); ++k) {
         w.push_back(std::sqrt(a.granular_temperature[k] / (sigma_ * 9.81)));
-        cf.push_back(zone_collisions_[k] / interval_);
+        cf.push_back(collisions_.zones()[k] / interval_);
       }
       h5_->append_profiles(sim.time(), {a.solid_fraction, a.velocity_x, a.velocity_y, a.velocity_z,
                                         a.granular_temperature, w, a.kinetic_stress_yy, cf});
@@ -146,8 +122,7 @@ void SieveMonitor::on_output(const Simulation& sim) {
     h5_->flush();
   }
   if (csv_) csv_->append(row);
-  floor_collisions_ = 0;
-  std::fill(zone_collisions_.begin(), zone_collisions_.end(), 0.0);
+  collisions_.reset();
   profiles_.reset_short_term();
 }
 
@@ -191,14 +166,14 @@ void SieveMonitor::close() {
 }
 
 std::vector<double> SieveMonitor::pack() const {
-  std::vector<double> v = {tmass0_, tmass_prev_, floor_collisions_, last_elastic_, next_snapshot_, last_sample_};
-  v.insert(v.end(), zone_collisions_.begin(), zone_collisions_.end());
+  std::vector<double> v = {tmass0_, tmass_prev_, collisions_.floor(), last_elastic_, next_snapshot_, last_sample_};
+  v.insert(v.end(), collisions_.zones().begin(), collisions_.zones().end());
   const auto prof = profiles_.pack();
   v.insert(v.end(), prof.begin(), prof.end());
   return v;
 }
 
-std::size_t SieveMonitor::packed_size() const { return 6 + zone_collisions_.size() + profiles_.packed_size(); }
+std::size_t SieveMonitor::packed_size() const { return 6 + collisions_.zones().size() + profiles_.packed_size(); }
 
 void SieveMonitor::unpack(const std::vector<double>& v) {
   if (v.size() != packed_size())
@@ -206,13 +181,11 @@ void SieveMonitor::unpack(const std::vector<double>& v) {
                                         profiles_.zones(), packed_size()));
   tmass0_ = v[0];
   tmass_prev_ = v[1];
-  floor_collisions_ = v[2];
   last_elastic_ = v[3];
   next_snapshot_ = v[4];
   last_sample_ = v[5];
-  std::size_t o = 6;
-  zone_collisions_.assign(v.begin() + o, v.begin() + o + zone_collisions_.size());
-  o += zone_collisions_.size();
+  collisions_.restore(v[2], v.data() + 6);
+  const std::size_t o = 6 + collisions_.zones().size();
   profiles_.unpack(std::vector<double>(v.begin() + o, v.end()));
 }
 

@@ -1,4 +1,5 @@
-// Diagnostics of a sieving run, every output interval dtout (thesis 2.7, 2.8, 3.2):
+// The outputs of a sieving run, written every output interval dtout from what diagnose/ computes
+// (thesis 2.7, 2.8, 3.2): the series rows, depth profiles, passages and snapshots.
 //   mass hold-up m_t = Σ_on V_i/(A σ)  (= N π σ²/(6A) for equal spheres, eq. 2-8-1/2-8-2), where a
 //   particle is on the sieve while its centre is above the floor by more than its radius (2-8-2);
 //   mass on the sieve (kg); mass flow rate = (mass at the previous output − mass now)/dtout (kg/s,
@@ -18,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "diagnose/collisions.hpp"
+#include "diagnose/holdup.hpp"
 #include "diagnose/zone_profiles.hpp"
 #include "run/simulation.hpp"
 #include "scene/scene.hpp"
@@ -77,15 +80,13 @@ class SieveMonitor : public Observer {
   static const std::vector<io::Column>& profile_fields();
 
  private:
-  double floor_y(const Simulation& sim) const;
   double sigma_, area_, interval_;
   std::string scene_text_, scene_path_;
   std::vector<Simulation::Passed> passages_;
   std::vector<double> density_;
   ZoneProfiles profiles_;
   double tmass0_ = -1, tmass_prev_ = -1;
-  double floor_collisions_ = 0;
-  std::vector<double> zone_collisions_;
+  CollisionCounter collisions_;
   double last_elastic_ = 0;
   std::vector<SeriesRow> rows_;
   std::unique_ptr<io::RunFile> h5_;
