@@ -1,8 +1,9 @@
 # Unit tests (label `unit`): one *_test.cpp per source file, mirroring src/ and theory/.
 include(GoogleTest)
 file(GLOB_RECURSE SIEVEDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(sievedem_tests ${SIEVEDEM_TEST_SOURCES})
-target_link_libraries(sievedem_tests PRIVATE sievedem sievedem_theory GTest::gtest_main)
+# The progress display is the command's own (src/cli), compiled in for its unit test.
+add_executable(sievedem_tests ${SIEVEDEM_TEST_SOURCES} ${PROJECT_SOURCE_DIR}/src/cli/progress.cpp)
+target_link_libraries(sievedem_tests PRIVATE sievedem sievedem_theory GTest::gtest_main fmt::fmt)
 target_compile_definitions(sievedem_tests PRIVATE
   SIEVEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SIEVEDEM_BINARY="$<TARGET_FILE:sievedem_cli>")
 add_dependencies(sievedem_tests sievedem_cli)

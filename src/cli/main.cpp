@@ -11,6 +11,8 @@
 int main(int argc, char** argv) {
   CLI::App app{"sievedem: soft-sphere DEM of spheres on a vibrating sieve mesh, and the theory it is compared with"};
   app.require_subcommand(1);
+  // Every option's help shows its default (-j, --progress, ...); set before the commands add them.
+  app.option_defaults()->always_capture_default();
   sievedem::cli::register_run_commands(app);
   sievedem::cli::register_theory_command(app);
   sievedem::cli::register_compare_command(app);

@@ -28,12 +28,13 @@ struct RunArgs {
 };
 
 void add_common(CLI::App* c, RunArgs& a, bool with_scene = true) {
+  const std::string out_default = with_scene ? "out/<scene name>" : "the checkpoint's folder";
   if (with_scene) {
     c->add_option("scene", a.scene, "scene file (TOML)")->required();
     c->add_option("--set", a.sets, "override a scene key: key.path=TOML value (repeatable)");
   }
   c->add_option("-o,--output", a.out,
-                 "output folder (default: out/<scene name>); locked while this command writes it. A new run "
+                 "output folder (default: " + out_default + "); locked while this command writes it. A new run "
                  "first removes an earlier run's results there (checkpoint.h5, run.h5, run.xdmf, series.csv, "
                  "final.csv, summary.json, profiles_long_term.csv, fault-snapshot.csv, the plots, packing.csv "
                  "when it pours, and *.tmp.<pid> of these), nothing else and no file it reads; a restart "
@@ -102,7 +103,7 @@ void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "
   Scene scene;
   std::string progress_mode = a.progress.empty() ? "auto" : a.progress;
   if (!a.progress.empty() && a.progress != "auto" && a.progress != "bar" && a.progress != "lines" && a.progress != "none")
-    throw SceneError("--progress", 0, "--progress", a.progress, "auto | bar | lines | none");
+    throw SceneError("command line", 0, "--progress", a.progress, "auto | bar | lines | none");
   std::string out = a.out;
   if (checkpoint.empty()) {
     scene = load_scene(a.scene, a.sets);
@@ -116,7 +117,9 @@ void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "
       throw SceneError(checkpoint, 0, "(checkpoint)", "cannot be opened (no such file)", "a checkpoint.h5 written by a run");
     if (!std::filesystem::is_regular_file(st))
       throw SceneError(checkpoint, 0, "(checkpoint)", "is not a regular file", "a checkpoint.h5 written by a run");
-    if (out.empty()) throw SceneError("restart", 0, "-o", "missing", "an output folder for the continued run");
+    // The run continues where it was written.
+    if (out.empty()) out = std::filesystem::path(checkpoint).parent_path().string();
+    if (out.empty()) out = ".";
   }
   opt.output_dir = out;
   io::FolderLock lock;  // held until the run is over (and released by the kernel however it ends)

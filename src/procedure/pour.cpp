@@ -125,8 +125,9 @@ Packing pour(const Scene& scene_in, PourReport& rep,
     ke = (kinetic_energy(sim.state(), sim.dynamics().particles()) +
           rotational_energy(sim.state(), sim.dynamics().particles())) / ps.count;
     if (progress)
-      progress("pour: settling", sim.time() / t_max,
-               fmt::format("t = {:.3f} s, KE/particle = {:.3g} J (stop below {:.3g} J)", sim.time(), ke, threshold));
+      progress("pour: settling", std::nan(""),  // it ends when settled: no fraction to show
+               fmt::format("t = {:.3f} of at most {:g} s, KE/particle {:.2g} J (settled below {:.2g} J)", sim.time(),
+                           t_max, ke, threshold));
     if (ke < threshold) {
       rep.settled = true;
       break;

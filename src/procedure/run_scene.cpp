@@ -176,8 +176,9 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
     sim.run_until(t_next, interval, &mon, [&](double) {
       if (opt.progress)
         opt.progress("shake", (sim.time() - t0) / (sc.duration - t0),
-                     fmt::format("t = {:.4f} s, m_t = {:.2f}, {} on the sieve", sim.time(),
-                                 mon.rows().empty() ? 0.0 : mon.rows().back().mass_holdup, sim.state().size()));
+                     fmt::format("t = {:.4f} s, m_t = {:.2f}, N_on = {:.0f}", sim.time(),
+                                 mon.rows().empty() ? 0.0 : mon.rows().back().mass_holdup,
+                                 mon.rows().empty() ? 0.0 : mon.rows().back().particles_on_sieve));
     });
     // Spheres that fell since the last output row go into the log the checkpoint saves.
     mon.collect_passages(sim);
@@ -274,6 +275,11 @@ RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   if (sc.integrator.kind == IntegratorKind::cvode)
     rep.text += "restart: CVODE starts again at order 1 from the checkpointed state: the run continues to its "
                 "tolerances, not bit for bit with an uninterrupted one\n";
+  if (sim.time() >= sc.duration - 0.5 * sim.dt())
+    rep.text += fmt::format("restart: the checkpoint is at the end of the run (t = {:.6g} s = run.duration): no step "
+                            "to run, the outputs are written again from it; to extend the run pass --set "
+                            "run.duration=<longer, s>\n",
+                            sim.time());
   if (!history.path.empty())
     rep.text += fmt::format("restart: {} profile rows and {} snapshots copied from {}{}\n", history.profile_time.size(),
                             history.snapshots.size(), history.path,

@@ -15,7 +15,7 @@ namespace sievedem {
 struct RunOptions {
   std::string output_dir;
   std::function<void()> prepare_output;  // creates the folder; called only once input is valid
-  // phase label, fraction done (negative: a new phase starts), detail text
+  // phase label, fraction done (negative: a new phase starts; NaN: a phase of unknown length), detail
   std::function<void(const std::string&, double, const std::string&)> progress;
   std::string packing;             // start the shake from this packing (overrides the scene)
   bool pour_only = false;          // `sievedem pour`

@@ -196,5 +196,28 @@ TEST(RunCommandOutputFolder, InputsInTheFolderAreKeptAndARestartIntoItsOwnFolder
   EXPECT_FALSE(fs::exists(out / "checkpoint.h5"));  // the earlier run's; this one writes none
 }
 
+// Issue 17 item 6: restart's -o defaults to the checkpoint's folder (its help said so and the
+// command refused it), and a checkpoint at the end of its run says that no step is left to run.
+TEST(RunCommandRestart, ContinuesInTheCheckpointsFolderAndSaysWhenTheRunIsComplete) {
+  TempDir tmp("restart-default");
+  const fs::path out = tmp.path / "o";
+  Result r = run_cli("run '" + kTwo + "' -o '" + out.string() +
+                         "' --set output.checkpoint_interval=0.0001 --set output.interval=0.00001" + kQuiet,
+                     tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = run_cli("restart '" + (out / "checkpoint.h5").string() + "' --set run.duration=0.0004" + kQuiet, tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string json = slurp(out / "summary.json");
+  const std::size_t at = json.find("\"simulated_seconds\":");
+  ASSERT_NE(at, std::string::npos) << json;
+  // The run reached the new duration, to within a step (dt = t_c/100 = 1.34e-6 s).
+  EXPECT_NEAR(std::stod(json.substr(at + 20)), 0.0004, 1.4e-6) << json;
+  EXPECT_EQ(r.out.find("end of the run"), std::string::npos) << r.out;
+  r = run_cli("restart '" + (out / "checkpoint.h5").string() + "'" + kQuiet, tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("the checkpoint is at the end of the run"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--set run.duration="), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace sievedem
