@@ -20,6 +20,7 @@
 #include "geometry/neighbor_list.hpp"
 #include "integrate/cvode.hpp"
 #include "io/scene_keys.hpp"
+#include "io/toml_text.hpp"
 #include "theory/vibration.hpp"
 
 namespace sievedem {
@@ -685,15 +686,7 @@ std::string nearest_name(const std::string& key, const std::vector<std::string>&
 }
 
 Scene parse_scene(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
-  toml::value root;
-  check_toml_text(text, name, "(file)");
-  check_toml_limits(text, name, "(file)");
-  try {
-    std::istringstream in(text);
-    root = toml::parse(in, name);
-  } catch (const toml::syntax_error& e) {
-    throw SceneError(name, static_cast<int>(e.location().line()), "(file)", std::string("TOML syntax error: ") + e.what(), "TOML 1.0");
-  }
+  toml::value root = parse_toml_text(text, name);
   const toml::value as_written = sets.empty() ? toml::value() : root;
   for (const auto& s : sets) apply_set(root, s);
 
