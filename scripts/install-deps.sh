@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(cmake g++ make pkg-config ccache
   libsundials-dev libeigen3-dev libgsl-dev libhdf5-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libtoml11-dev libcli11-dev libfmt-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libtoml11-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   openmpi-bin libopenmpi-dev
   python3 python3-numpy python3-matplotlib python3-h5py)
 missing=()

@@ -6,6 +6,8 @@ file(GLOB SIEVEDEM_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/motion/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/integrate/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/procedure/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/study/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/diagnose/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(sievedem ${SIEVEDEM_SOURCES})
@@ -14,7 +16,7 @@ target_link_libraries(sievedem PUBLIC
   Eigen3::Eigen sievedem_theory
   SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
-  ${HDF5_C_LIBRARIES} toml11::toml11 fmt::fmt)
+  ${HDF5_C_LIBRARIES} toml11::toml11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(sievedem PRIVATE -Wall -Wextra)
 # 3-vectors (contacts, positions) as plain scalar code: Eigen's packets of 2 + 1 for them spend
 # more instructions on shuffles than they save (measured on the force loop with callgrind).

@@ -11,7 +11,10 @@
 #include "cli/commands.hpp"
 #include "io/folder_lock.hpp"
 #include "io/scene_error.hpp"
-#include "procedure/sweep.hpp"
+#include "study/case_result.hpp"
+#include "study/sweep_index.hpp"
+#include "study/sweep_runner.hpp"
+#include "study/sweep_spec.hpp"
 
 #ifdef SIEVEDEM_HAVE_MPI
 #define OMPI_SKIP_MPICXX 1   // the C API only: no deprecated C++ bindings (and their warnings)

@@ -220,6 +220,10 @@ std::vector<std::string> link_names(hid_t group, const std::string& path) {
   return names;
 }
 
+bool attribute_exists(hid_t obj, const std::string& name, const std::string& path) {
+  return check(H5Aexists(obj, name.c_str()), "H5Aexists", path) > 0;
+}
+
 void write_string_attribute(hid_t obj, const std::string& name, const std::string& value,
                             const std::string& path) {
   check_no_nul(value, fmt::format("attribute '{}'", name), path);
@@ -307,6 +311,14 @@ Dataset write_double_array(hid_t loc, const std::string& name, const std::vector
 Dataset write_int64_array(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims,
                           const int64_t* data, const std::string& path) {
   return write_array(loc, name, dims, H5T_STD_I64LE, H5T_NATIVE_INT64, data, path);
+}
+
+Dataset write_string_array(hid_t loc, const std::string& name, const std::vector<std::string>& values,
+                           const std::string& path) {
+  Datatype type = make_string_type(H5T_VARIABLE, path);
+  std::vector<const char*> text;
+  for (const std::string& v : values) text.push_back(v.c_str());
+  return write_array(loc, name, {static_cast<hsize_t>(values.size())}, type.get(), type.get(), text.data(), path);
 }
 
 std::vector<double> read_double_array(hid_t loc, const std::string& name, const std::string& path,

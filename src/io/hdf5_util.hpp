@@ -104,6 +104,8 @@ bool link_exists(hid_t loc, const std::string& name, const std::string& path);
 // Names of the links directly in a group, in byte order.
 std::vector<std::string> link_names(hid_t group, const std::string& path);
 
+// Whether obj has an attribute of that name.
+bool attribute_exists(hid_t obj, const std::string& name, const std::string& path);
 // Attributes on any object. Strings are written variable-length UTF-8 (h5py reads them as str) and read
 // in either form.
 void write_string_attribute(hid_t obj, const std::string& name, const std::string& value,
@@ -129,6 +131,11 @@ Dataset write_double_array(hid_t loc, const std::string& name, const std::vector
                            const double* data, const std::string& path);
 Dataset write_int64_array(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims,
                           const int64_t* data, const std::string& path);
+
+// A 1-D dataset of variable-length UTF-8 strings, one element per value (h5py reads them as str;
+// each is stored up to its first NUL, as C strings are).
+Dataset write_string_array(hid_t loc, const std::string& name, const std::vector<std::string>& values,
+                           const std::string& path);
 
 // Whole-dataset reads that first check the stored type (64-bit IEEE float, 64-bit signed integer) and
 // return the dimensions (empty for a scalar). Any other type throws IoError.

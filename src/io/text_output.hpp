@@ -23,5 +23,7 @@ JsonValue json_string(std::string s);
 
 // Writes `content` to path atomically (temporary file in the same folder, fsync, rename).
 void write_file_atomically(const std::string& path, const std::string& content);
+// The whole content of the file at path, byte for byte; empty when it cannot be opened (absent).
+std::string read_file_text(const std::string& path);
 
 }  // namespace sievedem

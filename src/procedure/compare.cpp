@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <toml.hpp>
 
+#include "core/least_squares.hpp"
 #include "io/hdf5_util.hpp"
 #include "io/run_file.hpp"
 #include "io/scene.hpp"
@@ -143,19 +144,6 @@ auto with_context(const std::string& path, const std::string& what, F&& f) -> de
 std::string num(double x) { return std::isfinite(x) ? fmt::format("{:.10g}", x) : "nan"; }
 
 }  // namespace
-
-double lsq_slope(const std::vector<double>& t, const std::vector<double>& y, std::size_t first, std::size_t last) {
-  const double n = static_cast<double>(last - first + 1);
-  double tm = 0, ym = 0;
-  for (std::size_t j = first; j <= last; ++j) tm += t[j], ym += y[j];
-  tm /= n, ym /= n;
-  double sty = 0, stt = 0;
-  for (std::size_t j = first; j <= last; ++j) {
-    sty += (t[j] - tm) * (y[j] - ym);
-    stt += (t[j] - tm) * (t[j] - tm);
-  }
-  return sty / stt;
-}
 
 // ---- Reading --------------------------------------------------------------------------------
 

@@ -102,9 +102,6 @@ struct RunMeasurements {
   double mass_per_holdup() const { return particle_density * sigma * area; }  // kg per unit m_t
 };
 
-// Least-squares slope dy/dt of the points first..last (inclusive, at least two distinct t).
-double lsq_slope(const std::vector<double>& t, const std::vector<double>& y, std::size_t first, std::size_t last);
-
 // Reads a run file. zone: a 0-based zone index (zone 0 lowest), or none for the floor rule.
 // Throws io::IoError (a std::runtime_error) naming the file and the dataset when the file is not
 // a sievedem run file or lacks what compare needs; std::invalid_argument for a zone out of range.

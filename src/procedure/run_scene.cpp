@@ -9,11 +9,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/least_squares.hpp"
 #include "diagnose/sieve_monitor.hpp"
 #include "io/checkpoint.hpp"
 #include "io/text_output.hpp"
 #include "procedure/checkpointing.hpp"
-#include "procedure/compare.hpp"
 #include "procedure/pour.hpp"
 #include "procedure/simulation.hpp"
 
@@ -87,7 +87,7 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
 // Flow of a printed row: the remaining hold-up mass ρ_p·σ·A·m_t,remaining (kg; it only falls, one
 // sphere at a time, unlike the flickering m_t) fitted by least squares over the rows from the
 // previous printed row to this one, negated: kg/s leaving, over the whole printed interval rather
-// than the last output interval (compare.cpp's measured rate, same slope helper).
+// than the last output interval (core/least_squares.hpp, the slope compare's measured rate uses).
 std::string holdup_table(const std::vector<SeriesRow>& rows, double kg_per_holdup) {
   std::string t = fmt::format("{:>10} {:>9} {:>9} {:>12} {:>14} {:>9}\n", "t [s]", "m_t [1]", "N_on [1]", "m_t left [1]",
                               "flow [kg/s]", "p_w [1]");
