@@ -16,7 +16,7 @@
 #include <typeinfo>
 
 #include "io/hdf5_util.hpp"
-#include "procedure/compare.hpp"
+#include "analysis/run_measurements.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path = "/tmp/sievedem-fuzz-run-" + std::to_string(::getpid()) + ".h5";

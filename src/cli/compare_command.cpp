@@ -1,5 +1,5 @@
 // `sievedem compare RUN.h5 [-o DIR] [--zone K] [--window W] [--no-plot]`: a sieving run beside the
-// Richman–Wang flux computed from its own measured state next to the floor (procedure/compare.hpp
+// Richman–Wang flux computed from its own measured state next to the floor (analysis/compare.hpp
 // has the formula chain). Prints the rate table, the overall ratio measured/predicted and the
 // rate-law fits; writes DIR/compare.csv and DIR/compare.png (DIR defaults to the run file's folder).
 //
@@ -22,7 +22,8 @@
 #include <string>
 #include <system_error>
 
-#include "procedure/compare.hpp"
+#include "analysis/compare.hpp"
+#include "analysis/compare_report.hpp"
 
 namespace sievedem::cli {
 
