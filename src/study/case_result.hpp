@@ -27,7 +27,8 @@ struct CaseResult {
 // True when dir/summary.json is a JSON object (the run writes it last, atomically) that does not
 // report an interrupted run.
 bool case_complete(const std::string& dir);
-// The status and numbers of the case in dir; "missing" or "failed" when it has no summary.json.
+// The status and numbers of the case in dir; "failed" (a recorded exit code) or "missing" (none) when
+// it has no summary.json that parses.
 CaseResult analyse_case(const std::string& dir);
 
 }  // namespace sievedem::sweep

@@ -22,5 +22,13 @@ TEST(TextOutputDiskFull, AFileTooLargeForTheDiskThrowsAndLeavesTheOldOne) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left " << e.path();
 }
 
+TEST(TextOutput, ReadFileTextIsTheWholeFileOrEmpty) {
+  TempDir tmp("read-text");
+  const std::string bytes("a\0b\r\n\xff", 6);  // NUL, CR and a non-UTF-8 byte kept as they are
+  write_file_atomically((tmp.path / "f").string(), bytes);
+  EXPECT_EQ(read_file_text((tmp.path / "f").string()), bytes);
+  EXPECT_EQ(read_file_text((tmp.path / "absent").string()), "");
+}
+
 }  // namespace
 }  // namespace sievedem

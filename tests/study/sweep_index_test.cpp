@@ -28,9 +28,10 @@ std::vector<std::string> read_strings(hid_t group, const char* name, H5T_cset_t*
   EXPECT_GT(H5Tis_variable_str(stored), 0) << name;
   const hid_t memory = H5Tcopy(H5T_C_S1);
   H5Tset_size(memory, H5T_VARIABLE);
+  H5Tset_cset(memory, H5T_CSET_UTF8);
   const hid_t space = H5Dget_space(d);
   std::vector<char*> text(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
-  H5Dread(d, memory, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data());
+  EXPECT_GE(H5Dread(d, memory, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()), 0) << name;
   std::vector<std::string> out(text.begin(), text.end());
   H5Dvlen_reclaim(memory, space, H5P_DEFAULT, text.data());
   H5Sclose(space);
