@@ -13,8 +13,9 @@ namespace sievedem::cli {
 
 namespace {
 
-// Columns of the terminal on stderr (else $COLUMNS, else 80): a redrawn line longer than this
-// wraps, and every redraw then starts a new line.
+// Columns of the terminal on stderr, else $COLUMNS, else 80 on a terminal that does not say, and
+// no limit (0) when stderr is a file: a redrawn line longer than the terminal wraps, and every
+// redraw then starts a new line; a file keeps the whole line.
 int terminal_columns() {
   winsize ws{};
   if (::ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) return ws.ws_col;
@@ -22,11 +23,12 @@ int terminal_columns() {
     const int n = std::atoi(c);
     if (n > 0) return n;
   }
-  return 80;
+  return ::isatty(STDERR_FILENO) ? 80 : 0;
 }
 
-// Cut to at most `columns` characters (UTF-8 aware: a continuation byte does not count).
+// Cut to at most `columns` characters (UTF-8 aware: a continuation byte does not count); < 1: whole.
 std::string fit(const std::string& s, int columns) {
+  if (columns < 1) return s;
   int seen = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
     if ((static_cast<unsigned char>(s[k]) & 0xC0) == 0x80) continue;

@@ -131,7 +131,7 @@ check_signal_exit TERM "$dir" "$rc"
 restart_and_compare "SIGTERM" "$dir" "$dir"
 
 # SIGINT between two output rows, once a sphere has passed since the last row (issue 12 item 1). The
-# progress bar shows t and the spheres left about every 0.1 s of wall time; the reference's series.csv
+# progress bar shows t and the spheres left ("N left") about every 0.1 s of wall time; the reference's series.csv
 # has the spheres left at each row (column 12, particles_remaining).
 dir=$work/sigINT
 "$bin" shake "$scene" --from "$packing" -o "$dir" --set run.duration=$duration --set output.checkpoint_interval=0.01 \
@@ -140,8 +140,8 @@ pid=$!
 sent=""
 while kill -0 "$pid" 2> /dev/null; do
   sleep 0.02
-  read -r t left < <(tr '\r' '\n' < "$dir.progress" | grep -o 't = [0-9.]* s, m_t = [0-9.]*, [0-9]* on' | tail -1 |
-    awk '{print $3, $8}') || continue
+  read -r t left < <(tr '\r' '\n' < "$dir.progress" | grep -o 't = [0-9.]* s, m_t = [0-9.]*, N_on [0-9]*, [0-9]* left' | tail -1 |
+    awk '{print $3, $10}') || continue
   [ -n "${left:-}" ] || continue
   at_row=$(awk -F, -v t="$t" -v dt=$interval 'NR > 1 && $1 <= t + 1e-9 { n = $12 } END { print n }' "$work/ref/series.csv")
   next_row=$(awk -v t="$t" -v dt=$interval 'BEGIN { printf "%.6f", (int(t / dt + 1e-9) + 1) * dt }')
