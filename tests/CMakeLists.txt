@@ -15,3 +15,10 @@ if(Python3_Interpreter_FOUND)
            ${PROJECT_SOURCE_DIR}/src)
   set_tests_properties(layout.layers PROPERTIES LABELS unit)
 endif()
+
+# The Python package python/sievedem (load_run, load_sweep) on outputs its test makes with sievedem.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME python.load COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python.load PROPERTIES LABELS unit
+    ENVIRONMENT "SIEVEDEM_BINARY=$<TARGET_FILE:sievedem_cli>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
+endif()
