@@ -7,7 +7,9 @@ Reads compare.csv (lines starting with '#' carry the parameters; the header name
 "name [unit]") and draws three panels: the measured and the predicted hold-up m_t against time t,
 the same against the Richman-Wang time t* = [1 - (1+r)^2/(1+Delta)^2] t sqrt(g/sigma) (thesis
 eq. 3-4-1, t from the first output), and the measured and predicted mass flow rates per output
-interval. Exits with status 2 and one line on stderr when the file or a column it needs is
+interval. The title names the case (the run folder's name and its scene's sieve parameters, read
+from the run file the table names with python/sievedem when it is there), never its full path.
+Exits with status 2 and one line on stderr when the file or a column it needs is
 missing. Needs Debian's python3-matplotlib and python3-numpy.
 """
 import argparse
@@ -20,6 +22,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "python"))
+import sievedem  # noqa: E402
+
+TALK = {"font.size": 13, "axes.titlesize": 14, "axes.labelsize": 13, "xtick.labelsize": 12,
+        "ytick.labelsize": 12, "legend.fontsize": 12, "figure.titlesize": 15}
 
 NEEDED = ("time", "tstar", "m_t_measured", "m_t_predicted", "t_mid", "measured_rate",
           "predicted_rate_window", "measured_rate_interval")
@@ -71,6 +79,21 @@ def comment_value(comments, key):
     return None
 
 
+def case_title(comments, table_path):
+    """The case, not its path: "<run folder>: S2 = ... σ, α = ..., Vn² = ..., Γ = ..." from the run
+    file named in the first comment line (its scene), else that folder's name, else the table's."""
+    run_path = None
+    if comments and comments[0].startswith("sievedem compare: "):
+        run_path = comments[0][len("sievedem compare: "):].split(" vs the ")[0].strip()
+    if run_path:
+        try:
+            return sievedem.load_run(run_path, allow_incomplete=True).case_title()
+        except sievedem.LoadError:
+            folder = run_path if not run_path.endswith(".h5") else os.path.dirname(run_path)
+            return os.path.basename(os.path.normpath(folder)) or run_path
+    return os.path.basename(os.path.dirname(os.path.abspath(table_path)))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("table", help="compare.csv written by `sievedem compare`")
@@ -88,22 +111,23 @@ def main():
     ratio = comment_value(comments, "ratio")
     zone = comment_value(comments, "zone")
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
+    plt.rcParams.update(TALK)
+    fig, axes = plt.subplots(1, 3, figsize=(19, 6.2), constrained_layout=True)
     ax = axes[0]
     ax.plot(time, measured, "k.-", label="measured (DEM), mass_holdup_remaining")
     ax.plot(time, predicted, "C3--", label="Richman-Wang from the measured T, ν, v")
     ax.set_xlabel("time $t$ [s]")
     ax.set_ylabel("mass hold-up $m_t$ (dimensionless)")
-    ax.legend(fontsize="small")
-    ax.set_title("hold-up vs t")
+    ax.legend()
+    ax.set_title("hold-up against time")
 
     ax = axes[1]
     ax.plot(tstar, measured, "k.-", label="measured (DEM)")
     ax.plot(tstar, predicted, "C3--", label="Richman-Wang")
     ax.set_xlabel(r"$t^* = [1-(1+r)^2/(1+\Delta)^2]\,t\,\sqrt{g/\sigma}$ (dimensionless)")
     ax.set_ylabel("mass hold-up $m_t$ (dimensionless)")
-    ax.legend(fontsize="small")
-    ax.set_title("hold-up vs t* (thesis eq. 3-4-1)")
+    ax.legend()
+    ax.set_title("hold-up against t* (thesis eq. 3-4-1)")
 
     ax = axes[2]
     mid = t["t_mid"][1][1:]
@@ -113,17 +137,16 @@ def main():
     unit = t["measured_rate"][0]
     ax.set_xlabel("time $t$ (interval midpoint) [s]")
     ax.set_ylabel(f"mass flow rate through the sieve [{unit}]")
-    ax.legend(fontsize="small")
+    ax.legend()
     title = "mass flow rate"
     if ratio is not None and not math.isnan(float(ratio)):
         title += f": measured/predicted = {float(ratio):.3g}"
     ax.set_title(title)
 
-    if comments:
-        subtitle = comments[0].replace("sievedem compare: ", "")
-        if zone is not None:
-            subtitle += f"; T, ν, v of zone {zone}"
-        fig.suptitle(subtitle, fontsize="medium")
+    title = f"{case_title(comments, args.table)}: measured hold-up against Richman-Wang"
+    if zone is not None:
+        title += f" (T, ν, v of zone {zone})"
+    fig.suptitle(title)
     fig.savefig(out, dpi=110)
     print(f"wrote {out}")
     return 0

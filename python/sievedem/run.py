@@ -11,6 +11,7 @@ being written, or whose writer was killed, has a user block of NUL bytes.
 """
 import json
 import os
+import tomllib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -70,6 +71,35 @@ class Run:
     summary: dict
     sealed: bool
     units: dict = field(default_factory=dict)
+
+    def case_title(self):
+        """A plot title naming the case: the run folder's name and the scene's sieve parameters
+        from /scene, as far as it gives them: "thesis-sieve: S2 = 1.08 σ, α = 0.5, Vn² = 3, Γ = 30"
+        (S2 in diameters σ of [pour]; "(no sieve)" or "(plane floor)" for scenes without one)."""
+        name = os.path.basename(os.path.normpath(os.path.abspath(self.folder)))
+        try:
+            scene = tomllib.loads(self.scene or "")
+        except tomllib.TOMLDecodeError:
+            return name
+        sieve = scene.get("sieve")
+        shaker = sieve if isinstance(sieve, dict) else next(
+            (w for w in scene.get("wall", []) if isinstance(w, dict) and "motion" in w), None)
+        if shaker is None:
+            return f"{name} (no sieve)"
+        parts = []
+        diameter = scene.get("pour", {}).get("diameter")
+        if diameter is None and self.snapshots and len(self.snapshots[0]["radius"]):
+            diameter = 2 * float(np.mean(self.snapshots[0]["radius"]))
+        if isinstance(sieve, dict) and "aperture" in sieve:
+            parts.append(f"S2 = {sieve['aperture'] / diameter:.3g} σ" if diameter else
+                         f"S2 = {sieve['aperture']:g} m")
+        motion = shaker.get("motion", {})
+        for key, symbol in (("alpha", "α"), ("vn2", "Vn²"), ("gamma", "Γ")):
+            if isinstance(motion.get(key), (int, float)):
+                parts.append(f"{symbol} = {motion[key]:g}")
+        if isinstance(sieve, dict):
+            return f"{name}: " + ", ".join(parts) if parts else name
+        return f"{name} (plane floor): " + ", ".join(parts) if parts else name
 
     def csv(self, name):
         """Another table the run wrote beside run.h5 (e.g. "series", "final",
@@ -206,7 +236,7 @@ def load_run(path, allow_incomplete=False):
 
     folder, run_file = resolve(path)
     if not os.path.exists(run_file):
-        raise LoadError(f"{run_file}: no such file (is {folder} a sievedem run folder?)")
+        raise LoadError(f"{run_file}: no such file" + (f" ({path} is not a sievedem run folder)" if run_file != path else ""))
     state = seal_state(run_file)
     if state != "sealed" and not allow_incomplete:
         raise LoadError(f"{run_file}: the run file is not sealed: the run is still being written or was "

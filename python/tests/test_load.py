@@ -95,6 +95,7 @@ def test_series_equals_series_csv(scene, request):
 def test_two_sphere(two_sphere):
     run = sievedem.load_run(two_sphere)
     assert run.profiles is None  # the scene has no zones
+    assert run.case_title() == "two (no sieve)"
     assert len(run.passages) == 0 and run.passages["velocity"].shape == (0, 3)
     assert len(run.snapshots) >= 1
     first = run.snapshots[0]
@@ -116,6 +117,8 @@ def test_default_scene(default_scene):
     run = sievedem.load_run(default_scene)
     info = summary(default_scene)
     assert run.summary == info
+    # the scene file's own comment: "S2 = 1.08 σ, α = 0.5, Vn² = 3, Γ = 30"
+    assert run.case_title() == "default: S2 = 1.08 σ, α = 0.5, Vn² = 3, Γ = 30"
     # profiles: zones tile the height, one row per output, field shape (outputs, zones)
     p = run.profiles
     zones = len(p["zone_lower"])
