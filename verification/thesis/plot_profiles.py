@@ -5,7 +5,7 @@ granular temperature W = sqrt(T/(sigma g)) and of the solid fraction on a vibrat
     plot_profiles.py RUN_DIR [-o FIG_DIR] [--skip SECONDS] [--blocks B]
 
 RUN_DIR is the output of `sievedem run scenes/thesis-case1-profiles.toml`. The long-term profile is
-the thesis's (3-2-1): T(Y) = sum_t sum_i m_i (v_i - u)^2 / (3 sum_t sum_i m_i), i.e. the short-term rows
+the thesis's (3-2-1) (run.h5 read with python/sievedem): T(Y) = sum_t sum_i m_i (v_i - u)^2 / (3 sum_t sum_i m_i), i.e. the short-term rows
 of run.h5 /profiles (one per output interval) averaged with the zone's mass (solid fraction) as
 weight, after an initial transient of --skip seconds. Error bars: the rows are cut into B consecutive
 blocks, each block gives its own weighted profile, and the bar is the standard error of the B block
@@ -18,11 +18,13 @@ import os
 import sys
 import warnings
 
-import h5py
 import numpy as np
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "python"))
+import sievedem  # noqa: E402
 
 SIGMA, G = 0.01, 9.81
 warnings.filterwarnings("ignore", category=RuntimeWarning)
@@ -44,13 +46,16 @@ def main():
     ap.add_argument("--blocks", type=int, default=8)
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    with h5py.File(os.path.join(a.run_dir, "run.h5"), "r") as f:
-        p = f["profiles"]
-        t = p["time"][:]
-        lo, up = p["zone_lower"][:], p["zone_upper"][:]
-        n = len(t)
-        nu = p["solid_fraction"][:n]
-        T = p["granular_temperature"][:n]
+    try:
+        p = sievedem.load_run(a.run_dir, allow_incomplete=True).profiles  # complete rows of a running run too
+    except sievedem.LoadError as error:
+        sys.exit(f"plot_profiles.py: {error}")
+    if p is None:
+        sys.exit(f"plot_profiles.py: {a.run_dir}/run.h5 has no /profiles (the scene sets no output.zones)")
+    t = p["time"]
+    lo, up = p["zone_lower"], p["zone_upper"]
+    nu = p["solid_fraction"]
+    T = p["granular_temperature"]
     T = np.nan_to_num(T, nan=0.0)
     rows = np.where(t >= a.skip)[0]
     if len(rows) < a.blocks:

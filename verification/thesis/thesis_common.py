@@ -1,7 +1,14 @@
-"""Shared helpers of the thesis study scripts: read a sweep's index.csv and its cases' series.csv."""
+"""Shared helpers of the thesis study scripts: read a sweep's index and its cases' series.csv, with
+the package python/sievedem (load_sweep, read_csv_table)."""
 import csv
 import math
 import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "python"))
+import sievedem  # noqa: E402
+
+TEXT_COLUMNS = ("name", "status", "packing")
 
 
 def read_csv(path):
@@ -20,12 +27,23 @@ def num(x):
 
 
 def read_index(sweep_dir):
-    rows = read_csv(os.path.join(sweep_dir, "index.csv"))
-    for r in rows:
-        for k, v in list(r.items()):
-            if k not in ("name", "status", "packing"):
+    """The sweep's cases (sievedem.load_sweep: index.h5, else index.csv) as dicts keyed by column name:
+    name, status and packing as text, axis values "safe"/"thesis" as text, everything else a float
+    (nan where not a number)."""
+    sweep = sievedem.load_sweep(sweep_dir)
+    rows = []
+    for k in range(len(sweep.table["name"])):
+        r = {}
+        for name, values in sweep.table.items():
+            v = values[k]
+            if name in TEXT_COLUMNS:
+                r[name] = str(v)
+            elif isinstance(v, str):
                 v2 = v.strip('"')
-                r[k] = num(v2) if v2 not in ("safe", "thesis") else v2
+                r[name] = num(v2) if v2 not in ("safe", "thesis") else v2
+            else:
+                r[name] = float(v)
+        rows.append(r)
     return rows
 
 
@@ -34,9 +52,9 @@ def read_series(case_dir):
     p = os.path.join(case_dir, "series.csv")
     if not os.path.exists(p):
         return [], [], []
-    rows = read_csv(p)
-    return ([num(r["time"]) for r in rows], [num(r["mass_holdup"]) for r in rows],
-            [num(r["mass_holdup_remaining"]) for r in rows])
+    s = sievedem.read_csv_table(p)
+    return ([float(x) for x in s["time"]], [float(x) for x in s["mass_holdup"]],
+            [float(x) for x in s["mass_holdup_remaining"]])
 
 
 def mean_sd(xs):
