@@ -17,8 +17,16 @@ if(Python3_Interpreter_FOUND)
 endif()
 
 # The Python package python/sievedem (load_run, load_sweep) on outputs its test makes with sievedem.
+# It needs h5py, numpy and pytest: when the python3 found above lacks them (a pyenv shim, say), Debian's
+# /usr/bin/python3 (scripts/install-deps.sh), which the plot calls of run and compare use as well.
 if(Python3_Interpreter_FOUND)
-  add_test(NAME python.load COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set(SIEVEDEM_PYTEST_PYTHON ${Python3_EXECUTABLE})
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import h5py, numpy, pytest"
+                  RESULT_VARIABLE SIEVEDEM_PYTHON_MODULES OUTPUT_QUIET ERROR_QUIET)
+  if(NOT SIEVEDEM_PYTHON_MODULES EQUAL 0 AND EXISTS /usr/bin/python3)
+    set(SIEVEDEM_PYTEST_PYTHON /usr/bin/python3)
+  endif()
+  add_test(NAME python.load COMMAND ${SIEVEDEM_PYTEST_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
   set_tests_properties(python.load PROPERTIES LABELS unit
     ENVIRONMENT "SIEVEDEM_BINARY=$<TARGET_FILE:sievedem_cli>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
 endif()

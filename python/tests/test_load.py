@@ -131,6 +131,13 @@ def test_default_scene(default_scene):
             assert p[name].shape == (len(p["time"]), zones), name
             assert p.units[name] is not None, name
     assert np.all((p["solid_fraction"] >= 0) & (p["solid_fraction"] < 0.75))
+    # the long-term profiles the C++ code wrote name the same fields with their units
+    long_term = csv_columns(os.path.join(default_scene, "profiles_long_term.csv"))
+    shared = [name for name in long_term if name in p]
+    assert {"zone_lower", "solid_fraction", "granular_temperature"} <= set(shared)
+    for name in shared:
+        assert p.units[name] == long_term[name][0], name
+    np.testing.assert_array_equal(p["zone_lower"], long_term["zone_lower"][1])
     # snapshots: in time order, ids unique, radius the scene's 0.005 m
     times = [s.time for s in run.snapshots]
     assert len(times) >= 2 and times == sorted(times) and times[0] == 0.0
