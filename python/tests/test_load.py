@@ -218,3 +218,27 @@ def test_errors(two_sphere, tmp_path):
         del f["passage"]
     with pytest.raises(sievedem.LoadError, match="/passage is missing"):
         sievedem.load_run(str(copy), allow_incomplete=True)
+
+
+def test_plot_scripts(default_scene, tmp_path):
+    """The project's plotting scripts run on the package: plot_run.py and plot_compare.py draw their
+    PNGs from this run, and plot_run.py names a missing file on one line with exit status 2."""
+    import sys
+    plot_run = os.path.join(SOURCE, "scripts", "plot_run.py")
+    done = subprocess.run([sys.executable, plot_run, os.path.join(default_scene, "run.h5"), "-o", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    for png in ("holdup.png", "profiles.png"):
+        with open(tmp_path / png, "rb") as f:
+            assert f.read(8) == b"\x89PNG\r\n\x1a\n", png
+    missing = tmp_path / "nowhere" / "run.h5"
+    done = subprocess.run([sys.executable, plot_run, str(missing), "-o", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and str(missing) in done.stderr and len(done.stderr.splitlines()) == 1
+    sievedem_cli("compare", os.path.join(default_scene, "run.h5"), "-o", str(tmp_path / "compare"), "--no-plot")
+    table = str(tmp_path / "compare" / "compare.csv")
+    done = subprocess.run([sys.executable, os.path.join(SOURCE, "scripts", "plot_compare.py"), table],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    with open(tmp_path / "compare" / "compare.png", "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
