@@ -229,8 +229,10 @@ def load_run(path, allow_incomplete=False):
     """Load a run: `path` is its folder (holding run.h5, summary.json) or its .h5 file.
 
     Raises LoadError naming the path and what is missing or wrong: no run.h5, not a sievedem run
-    file, a group or dataset the writer always writes, an unsealed file (a run still going or
-    killed; pass allow_incomplete=True to read its complete rows, as the writer lets one).
+    file, a seal whose stated size is not the file's (truncated), a group or dataset the writer
+    always writes, an unsealed file (a run still going or killed; pass allow_incomplete=True to read
+    its complete rows, as the writer lets one). The seal's FNV-1a checksum is not recomputed here
+    (sievedem compare and restart do).
     """
     import h5py
 

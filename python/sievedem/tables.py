@@ -21,12 +21,14 @@ class Table(dict):
         self[name] = values
         self.units[name] = unit
 
-    def __len__(self):  # the number of rows, like a table; the names are in keys()
+    @property
+    def rows(self):
+        """The number of rows (the shortest column's length; len() counts the columns, as for a dict)."""
         return min((len(v) for v in self.values()), default=0)
 
     def __repr__(self):
         cols = ", ".join(f"{k} [{self.units.get(k)}]" for k in self)
-        return f"Table({len(self)} rows: {cols})"
+        return f"Table({self.rows} rows: {cols})"
 
 
 def split_header(field):

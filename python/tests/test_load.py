@@ -96,7 +96,7 @@ def test_two_sphere(two_sphere):
     run = sievedem.load_run(two_sphere)
     assert run.profiles is None  # the scene has no zones
     assert run.case_title() == "two (no sieve)"
-    assert len(run.passages) == 0 and run.passages["velocity"].shape == (0, 3)
+    assert run.passages.rows == 0 and run.passages["velocity"].shape == (0, 3)
     assert len(run.snapshots) >= 1
     first = run.snapshots[0]
     assert first.time == 0.0 and first.time_unit == "s"
@@ -151,7 +151,7 @@ def test_default_scene(default_scene):
     # passages: one record per particle that passed; the run removes them, so the count is the
     # first snapshot's particles less the summary's
     passed = len(first_ids) - info["particles"]
-    assert len(run.passages) == passed
+    assert run.passages.rows == passed
     assert run.passages["velocity"].shape == (passed, 3)
     assert len(np.unique(run.passages["id"])) == passed
     assert set(run.passages["id"]) <= set(first_ids)
