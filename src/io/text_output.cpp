@@ -60,29 +60,4 @@ void write_final_csv(const std::string& path, const Particles& p, const State& s
   write_file_atomically(path, out);
 }
 
-JsonValue json_number(double v) { return JsonValue{false, v, {}}; }
-JsonValue json_string(std::string s) { return JsonValue{true, 0, std::move(s)}; }
-
-void write_summary_json(const std::string& path, const std::vector<std::pair<std::string, JsonValue>>& fields) {
-  std::string out = "{\n";
-  for (std::size_t i = 0; i < fields.size(); ++i) {
-    const auto& [k, v] = fields[i];
-    std::string val;
-    if (v.is_string) {
-      val = "\"";
-      for (char c : v.text) {
-        if (c == '"' || c == '\\') val += '\\';
-        if (c == '\n') { val += "\\n"; continue; }
-        val += c;
-      }
-      val += "\"";
-    } else {
-      val = std::isfinite(v.number) ? fmt::format("{}", v.number) : "null";
-    }
-    out += fmt::format("  \"{}\": {}{}\n", k, val, i + 1 < fields.size() ? "," : "");
-  }
-  out += "}\n";
-  write_file_atomically(path, out);
-}
-
 }  // namespace sievedem

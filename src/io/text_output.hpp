@@ -1,4 +1,4 @@
-// Small text outputs of a run: the final state as CSV and the cost summary as JSON. Each is
+// Small text outputs of a run: the final state as CSV (summary.json: io/summary_json.hpp). Each is
 // written to a temporary file and renamed, so a reader never sees half a file.
 #pragma once
 #include <map>
@@ -11,15 +11,6 @@
 namespace sievedem {
 
 void write_final_csv(const std::string& path, const Particles& p, const State& s);
-// A flat JSON object; values are numbers (finite) or strings.
-struct JsonValue {
-  bool is_string = false;
-  double number = 0;
-  std::string text;
-};
-void write_summary_json(const std::string& path, const std::vector<std::pair<std::string, JsonValue>>& fields);
-JsonValue json_number(double v);
-JsonValue json_string(std::string s);
 
 // Writes `content` to path atomically (temporary file in the same folder, fsync, rename).
 void write_file_atomically(const std::string& path, const std::string& content);

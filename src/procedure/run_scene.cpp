@@ -12,6 +12,7 @@
 #include "core/least_squares.hpp"
 #include "procedure/run_outputs.hpp"
 #include "io/checkpoint.hpp"
+#include "io/summary_json.hpp"
 #include "io/text_output.hpp"
 #include "procedure/checkpointing.hpp"
 #include "procedure/pour.hpp"
@@ -44,27 +45,28 @@ double floor_area(const Scene& sc) {
 void write_summary(const std::string& dir, const Simulation& sim, const std::string& procedure, double holdup0,
                    double holdup1, bool interrupted) {
   const auto& c = sim.integrator().counters();
-  std::vector<std::pair<std::string, JsonValue>> fields = {{"procedure", json_string(procedure)},
-                      {"integrator", json_string(sim.setup().integrator.kind == IntegratorKind::fixed ? "fixed" : "cvode")},
-                      {"scheme", json_string(sim.integrator().name())},
-                      {"steps", json_number(c.steps)},
-                      {"force_evaluations", json_number(c.force_evaluations)},
-                      {"neighbor_rebuilds", json_number(c.neighbor_rebuilds)},
-                      {"jacobian_evaluations", json_number(c.jacobian_evaluations)},
-                      {"linear_solves", json_number(c.linear_solves)},
-                      {"root_events", json_number(c.root_events)},
-                      {"reinitialisations", json_number(c.reinitialisations)},
-                      {"error_test_failures", json_number(c.error_test_failures)},
-                      {"convergence_failures", json_number(c.convergence_failures)},
-                      {"wall_seconds", json_number(sim.wall_seconds())},
-                      {"simulated_seconds", json_number(sim.time())},
-                      {"dt", json_number(sim.dt())},
-                      {"steps_per_collision", json_number(sim.setup().integrator.steps_per_collision)},
-                      {"contact_time", json_number(sim.setup().integrator.contact_time)},
-                      {"particles", json_number(sim.state().size())},
-                      {"mass_holdup_start", json_number(holdup0)},
-                      {"mass_holdup_end", json_number(holdup1)},
-                      {"interrupted", json_string(interrupted ? "yes" : "no")}};
+  nlohmann::ordered_json fields = {
+                      {"procedure", procedure},
+                      {"integrator", sim.setup().integrator.kind == IntegratorKind::fixed ? "fixed" : "cvode"},
+                      {"scheme", sim.integrator().name()},
+                      {"steps", io::summary_number(c.steps)},
+                      {"force_evaluations", io::summary_number(c.force_evaluations)},
+                      {"neighbor_rebuilds", io::summary_number(c.neighbor_rebuilds)},
+                      {"jacobian_evaluations", io::summary_number(c.jacobian_evaluations)},
+                      {"linear_solves", io::summary_number(c.linear_solves)},
+                      {"root_events", io::summary_number(c.root_events)},
+                      {"reinitialisations", io::summary_number(c.reinitialisations)},
+                      {"error_test_failures", io::summary_number(c.error_test_failures)},
+                      {"convergence_failures", io::summary_number(c.convergence_failures)},
+                      {"wall_seconds", io::summary_number(sim.wall_seconds())},
+                      {"simulated_seconds", io::summary_number(sim.time())},
+                      {"dt", io::summary_number(sim.dt())},
+                      {"steps_per_collision", io::summary_number(sim.setup().integrator.steps_per_collision)},
+                      {"contact_time", io::summary_number(sim.setup().integrator.contact_time)},
+                      {"particles", io::summary_number(sim.state().size())},
+                      {"mass_holdup_start", io::summary_number(holdup0)},
+                      {"mass_holdup_end", io::summary_number(holdup1)},
+                      {"interrupted", interrupted ? "yes" : "no"}};
   // Overlaps per contact kind over the run's steps (Simulation::overlap_summary): the largest,
   // the 99th percentile over contact-steps (upper edge of its quarter-octave bin) and the time with
   // any contact deeper than 1 % of the sphere diameter.
@@ -72,14 +74,13 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
     std::string name = contact_kind_name(kind);
     std::replace(name.begin(), name.end(), '-', '_');
     const OverlapSummary& o = sim.overlap_summary(kind);
-    fields.push_back({"overlap_max_" + name, json_number(o.max_ratio)});
-    fields.push_back({"overlap_p99_" + name, json_number(o.quantile(0.99))});
-    fields.push_back({"overlap_time_above_1pct_" + name, json_number(o.time_above)});
+    fields["overlap_max_" + name] = io::summary_number(o.max_ratio);
+    fields["overlap_p99_" + name] = io::summary_number(o.quantile(0.99));
+    fields["overlap_time_above_1pct_" + name] = io::summary_number(o.time_above);
   }
-  fields.push_back({"units", json_string("seconds s, dt s, contact_time s; mass hold-up dimensionless; overlap_max_*, "
-                                         "overlap_p99_* fractions of the sphere diameter (sphere_sphere: the smaller "
-                                         "of the pair), overlap_time_above_1pct_* s")});
-  write_summary_json(dir + "/summary.json", fields);
+  fields["units"] = "seconds s, dt s, contact_time s; mass hold-up dimensionless; overlap_max_*, overlap_p99_* "
+                    "fractions of the sphere diameter (sphere_sphere: the smaller of the pair), overlap_time_above_1pct_* s";
+  io::write_summary_json(dir + "/summary.json", fields);
 }
 
 }  // namespace
