@@ -19,11 +19,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "theory/constants.hpp"
+
 namespace sievedem::theory {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 const double kSqrtPi = std::sqrt(kPi);
 const double kSqrt2Pi = std::sqrt(2.0 * kPi);
 

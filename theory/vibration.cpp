@@ -16,11 +16,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "theory/constants.hpp"
+
 namespace sievedem::theory {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
