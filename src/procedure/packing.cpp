@@ -20,7 +20,7 @@ namespace {
 const char* const kColumns[11] = {"id", "diameter", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
 const char* const kHeader = "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz";
 
-// The ranges of a scene's [[particle]] keys (scene/scene.cpp): id, diameter, position, velocity, angular
+// The ranges of a scene's [[particle]] keys (scene/read_particles.cpp): id, diameter, position, velocity, angular
 // velocity.
 constexpr int64_t kMaxId = (int64_t(1) << 31) - 1;
 struct ColumnRange {
@@ -153,9 +153,7 @@ Packing read_packing(const std::string& path, const Scene& scene, int material) 
 void write_packing(const std::string& path, const Particles& p, const State& s) { write_final_csv(path, p, s); }
 
 void install_packing(Scene& scene, const Packing& packing) {
-  scene.particles = packing.particles;
-  scene.state = packing.state;
-  resolve_time_step(scene);
+  install_particles(scene, packing.particles, packing.state);
 }
 
 }  // namespace sievedem

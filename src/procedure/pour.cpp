@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/constants.hpp"
 #include "run/simulation.hpp"
 
 namespace sievedem {
@@ -65,9 +66,7 @@ Packing pour(const Scene& scene_in, PourReport& rep,
   // Growth (Findrad) without gravity.
   Scene grow = sc;
   grow.model.gravity.reset();
-  grow.particles = p;
-  grow.state = s;
-  resolve_time_step(grow);
+  install_particles(grow, p, s);
   const double t_grow = ps.growth_time > 0 ? ps.growth_time : 0.02;
   {
     Particles start = p;
@@ -104,13 +103,11 @@ Packing pour(const Scene& scene_in, PourReport& rep,
 
   // Settle under gravity.
   Scene settle = sc;
-  settle.particles = p;
-  settle.state = s;
-  resolve_time_step(settle);
+  install_particles(settle, p, s);
   Simulation sim(settle);
   sim.set_stop_flag(stop);
   const double m = p.mass[0];
-  const double g = settle.model.gravity ? settle.model.gravity->norm() : 9.81;
+  const double g = settle.model.gravity ? settle.model.gravity->norm() : kDefaultGravity;
   const double threshold = ps.kinetic_energy_threshold > 0 ? ps.kinetic_energy_threshold : 1e-6 * m * g * ps.diameter;
   const double t_max = ps.max_time > 0 ? ps.max_time : 2.0;
   const double chunk = 0.005;

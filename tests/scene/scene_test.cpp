@@ -5,33 +5,13 @@
 #include <gtest/gtest.h>
 
 #include "forces/force_field.hpp"
+#include "scene_test_util.hpp"
 
 namespace sievedem {
 namespace {
 
-const char* kTwoSpheres = R"(
-[[material]]
-name = "a"
-density = 1200.0
-stiffness = 1.55e5
-restitution = 0.9
-friction = 0.0
+using namespace scene_test;
 
-[[particle]]
-diameter = 0.01
-position = [-0.00499, 0.0, 0.0]
-velocity = [0.5, 0.0, 0.0]
-
-[[particle]]
-diameter = 0.01
-position = [0.00499, 0.0, 0.0]
-
-[integrator]
-steps_per_collision = 50
-
-[run]
-duration = 1e-4
-)";
 
 TEST(Scene, FrictionlessFreeSpaceBuildsOnlyTheNormalLaw) {
   const Scene sc = parse_scene(kTwoSpheres, "two.toml");
@@ -60,13 +40,6 @@ TEST(Scene, FrictionlessFreeSpaceBuildsOnlyTheNormalLaw) {
   for (double t : f.torque) EXPECT_EQ(t, 0.0);
 }
 
-TEST(Scene, TimeStepFromStepsPerCollisionUsesTheExactWaltonDuration) {
-  const Scene sc = parse_scene(kTwoSpheres, "two.toml");
-  const double m = 1200 * M_PI * 1e-6 / 6;
-  const double tc = 0.5 * M_PI * (1 + 0.9) * std::sqrt(0.5 * m / 1.55e5);
-  EXPECT_NEAR(sc.integrator.contact_time, tc, 1e-15);
-  EXPECT_NEAR(sc.integrator.dt, tc / 50, 1e-17);
-}
 
 TEST(Scene, SetOverridesAKeyWithATomlValue) {
   const Scene sc = parse_scene(kTwoSpheres, "two.toml", {"material.0.friction=0.5", "gravity=[0.0,-9.81,0.0]"});
@@ -75,41 +48,8 @@ TEST(Scene, SetOverridesAKeyWithATomlValue) {
   EXPECT_EQ(sc.model.gravity->y(), -9.81);
 }
 
-TEST(Scene, UnknownKeyNamesLineAndNearestValidKey) {
-  std::string text = kTwoSpheres;
-  text.replace(text.find("friction"), 8, "frction");
-  try {
-    parse_scene(text, "two.toml");
-    FAIL() << "accepted an unknown key";
-  } catch (const SceneError& e) {
-    const std::string m = e.what();
-    EXPECT_EQ(e.file(), "two.toml");
-    EXPECT_EQ(e.line(), 7);
-    EXPECT_NE(m.find("material[0].frction"), std::string::npos) << m;
-    EXPECT_NE(m.find("did you mean 'friction'"), std::string::npos) << m;
-  }
-}
 
-TEST(Scene, OutOfRangeValueStatesTheAllowedRange) {
-  try {
-    parse_scene(kTwoSpheres, "two.toml", {"material.0.restitution=1.5"});
-    FAIL();
-  } catch (const SceneError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("material[0].restitution"), std::string::npos) << m;
-    EXPECT_NE(m.find("1.5"), std::string::npos) << m;
-    EXPECT_NE(m.find("0 < value <= 1"), std::string::npos) << m;
-  }
-}
 
-TEST(Scene, UnstableTimeStepIsRefusedWithTheBound) {
-  try {
-    parse_scene(kTwoSpheres, "two.toml", {"integrator.steps_per_collision=1.5"});
-    FAIL();
-  } catch (const SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("stability bound"), std::string::npos) << e.what();
-  }
-}
 
 }  // namespace
 }  // namespace sievedem

@@ -21,9 +21,12 @@
 
 #include "scene/scene.hpp"
 #include "scene/keys.hpp"
+#include "scene_test_util.hpp"
 
 namespace sievedem {
 namespace {
+
+using namespace scene_test;
 
 namespace fs = std::filesystem;
 
@@ -564,59 +567,8 @@ TEST(SceneValidation, TheTableCoversEveryKeyOfSceneKeys) {
 // ---------------------------------------------------------------------------------------------------
 // Rules across several entries, and the TOML and --set layers.
 
-const char* kTwo = R"(
-[[material]]
-name = "a"
-density = 1200.0
-stiffness = 1.55e5
-restitution = 0.9
 
-[[particle]]
-diameter = 0.01
-position = [0.0, 0.0, 0.0]
 
-[[particle]]
-diameter = 0.01
-position = [0.0098, 0.0, 0.0]
-
-[run]
-duration = 0.001
-)";
-
-SceneError refusal(const std::string& text, const std::vector<std::string>& sets = {}) {
-  try {
-    parse_scene(text, "test.toml", sets);
-  } catch (const SceneError& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not a SceneError: " << e.what();
-    return SceneError("", 0, "", "", "");
-  }
-  ADD_FAILURE() << "accepted:\n" << text;
-  return SceneError("", 0, "", "", "");
-}
-
-TEST(SceneValidation, OverlappingSpheresAtTheStartAreRefusedBeyondOnePercent) {
-  const SceneError e = refusal(kTwo);
-  const std::string m = e.what();
-  EXPECT_EQ(e.key(), "particle[0].position") << m;
-  EXPECT_EQ(e.line(), 10) << m;
-  EXPECT_NE(m.find("sphere id 0 overlaps sphere id 1 by 0.0002 m (2% of the smaller diameter)"), std::string::npos) << m;
-  EXPECT_NE(m.find("allowed: overlap <= 1% of the smaller diameter"), std::string::npos) << m;
-  // 0.5% is a resting contact: accepted.
-  std::string ok = kTwo;
-  ok.replace(ok.find("0.0098"), 6, "0.0099");
-  ok.replace(ok.find("0.0099"), 6, "0.00995");
-  EXPECT_NO_THROW(parse_scene(ok, "test.toml"));
-}
-
-TEST(SceneValidation, OverlapsAcrossAPeriodicBoundaryCount) {
-  std::string text = kTwo;
-  text.replace(text.find("[0.0098, 0.0, 0.0]"), 18, "[0.0392, 0.0, 0.0]");  // 0.0008 from the first's image
-  text += "[box]\nperiodic = [\"x\"]\nlo = [0.0, 0.0, 0.0]\nhi = [0.04, 0.0, 0.0]\n";
-  const std::string m = refusal(text).what();
-  EXPECT_NE(m.find("overlaps sphere id"), std::string::npos) << m;
-}
 
 TEST(SceneValidation, ASphereInsideASieveBumpIsRefused) {
   const std::string text = render(sieve_base()).text +
@@ -891,52 +843,7 @@ TEST(SceneValidation, SetOverridesAreOneLineOfBareKeysAndNameThemselves) {
   EXPECT_NE(std::string(big.what()).find("1e400 is out of the range of a double"), std::string::npos) << big.what();
 }
 
-TEST(SceneValidation, AScenePathThatIsNotARegularFileIsRefusedBeforeOpening) {
-  const fs::path dir = fs::temp_directory_path() / ("sievedem-notfile-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string fifo = (dir / "fifo.toml").string();
-  ASSERT_EQ(std::system(("mkfifo '" + fifo + "'").c_str()), 0);
-  const std::vector<std::pair<std::string, std::string>> bad = {
-      {dir.string(), "is a directory"},
-      {fifo, "is not a regular file"},
-      {"/proc/self/mem", "cannot be read"},
-      {(dir / "missing.toml").string(), "cannot be opened (No such file or directory)"},
-  };
-  for (const auto& [path, fragment] : bad) {
-    try {
-      load_scene(path);
-      ADD_FAILURE() << path;
-    } catch (const SceneError& e) {
-      EXPECT_EQ(e.key(), "(file)") << e.what();
-      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-    }
-  }
-  fs::remove_all(dir);
-}
 
-// Issue 12 item 12: output and snapshot intervals of dt wrote 22 GB for the default scene's 2 s
-// unannounced. The estimate, and the warning naming the key to change.
-TEST(SceneValidation, LargeOutputsAreEstimatedAndWarnedOf) {
-  const std::string thesis = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/thesis-sieve.toml";
-  Scene sc = load_scene(thesis, {"run.procedure=\"shake\""});
-  Particles p;
-  for (int i = 0; i < 611; ++i) p.add(i, 0, 0.01, 1200.0);
-  sc.particles = p;
-  sc.state = State(611);
-  sc.integrator.dt = 5.4e-6;
-  EXPECT_LT(estimate_output_bytes(sc, 611), 1e8);  // the scene as shipped: ~3 MB of snapshots
-  EXPECT_EQ(output_size_warning(sc, 611), "");
-  sc.output.interval = sc.output.snapshot_interval = sc.integrator.dt;
-  const double bytes = estimate_output_bytes(sc, 611);
-  EXPECT_GT(bytes, 18e9);
-  EXPECT_LT(bytes, 26e9);
-  const std::string w = output_size_warning(sc, 611);
-  EXPECT_NE(w.find("output.snapshot_interval"), std::string::npos) << w;
-  EXPECT_NE(w.find(" GB"), std::string::npos) << w;
-  sc.output.snapshot_interval = 0.1;
-  sc.output.zones = 4000;
-  EXPECT_NE(output_size_warning(sc, 611).find("raise output.interval"), std::string::npos) << output_size_warning(sc, 611);
-}
 
 // ---------------------------------------------------------------------------------------------------
 // The command: exit code 2, one line naming file:line, key, value, allowed; the output folder untouched.

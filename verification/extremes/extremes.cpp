@@ -100,7 +100,7 @@ double mass(double d) { return kRho * M_PI * d * d * d / 6.0; }
 double n_min_of(const Case& c, double tc) {
   // The loosest step the scene reader accepts, 2 % inside it. Stability (stability_bound()): the
   // lightest sphere against its own kind, normal K2·2/m and (with friction) tangential K0·7/m, the
-  // stiffest of which sets dt_max = 2/ω. Accuracy (resolve_time_step()): the predicted restitution
+  // stiffest of which sets dt_max = 2/ω. Accuracy (scene/build.cpp): the predicted restitution
   // error of the sphere–sphere contact of the lightest sphere (m* = m/2, the shortest t_c) at most
   // kMaxRestitutionError, n ≥ walton_min_steps(e) steps of that contact.
   const double m = mass(kD);

@@ -1,0 +1,71 @@
+// A scene's validated parameters: what a simulation is made of and the procedure and outputs that
+// run it, as the readers (scene/read_*.hpp) leave them and scene/build.hpp completes them.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/errors.hpp"
+#include "integrate/integrator_settings.hpp"
+#include "model/model.hpp"
+#include "neighbor/rebuild_rule.hpp"
+#include "run/simulation.hpp"
+
+namespace sievedem {
+
+struct OutputSettings {
+  double interval = 0;             // s, diagnostics and series (dtout); 0 = duration/100
+  double checkpoint_interval = 0;  // s (dtdump); 0 = none
+  double snapshot_interval = 0;    // s; 0 = first and last only
+  int zones = 0;                   // y-zones for depth profiles; 0 = none
+  double zone_height = 0;          // m; 0 = one diameter
+  int samples_per_interval = 50;   // profile samples per output interval
+  std::string progress = "auto";   // auto | bar | lines | none
+};
+
+struct PourSettings {
+  int count = 0;
+  double diameter = 0;     // m
+  int material = 0;
+  uint64_t seed = 1;
+  double aperture = 0;     // S2 while pouring, m (< diameter)
+  double height = 0;       // m, top of the insertion region; 0 = from the count and a loose fraction
+  double kinetic_energy_threshold = 0;  // J per particle; 0 = 1e-6·m g d
+  double max_time = 0;     // s; 0 = 2 s
+  double growth_time = 0;  // s, radius growth (Findrad); 0 = 0.02 s
+};
+
+// A scene: what a simulation is made of (SimulationSetup: path, model, particles, state, integrator,
+// neighbour and watchdog settings; [watchdog] max_overlap and max_energy_rise fill the last) and
+// the procedure and outputs that run it.
+struct Scene : SimulationSetup {
+  std::string text;        // scene TOML as run (after --set), for the output files
+  OutputSettings output;
+  double duration = 0;     // s
+  std::optional<PourSettings> pour;
+  bool shake = false;      // [run] procedure includes shaking
+  std::string packing;     // [run] packing: a packing file to start the shake from
+  std::optional<double> shake_aperture;  // S2 for shaking when the pour used another
+  std::vector<std::string> notes;  // derived values worth printing (db2 from S2, dt and n, ...)
+  // Where each key was given, for checks made after reading (the time step, the output intervals,
+  // the periodic box, the floor motion): key path -> (file, or "--set key" for an override; line, 0
+  // for none). Every key but those of [[particle]] entries.
+  std::map<std::string, std::pair<std::string, int>> key_lines;
+  std::map<std::string, double> motion_parameters;  // "sieve.motion.alpha", ".gamma" as given, for messages
+};
+
+// Where the first of the keys given was given: (file or "--set key", line); (scene path, 0) if none.
+std::pair<std::string, int> key_place(const Scene& sc, const std::string& a, const std::string& b = "",
+                                      const std::string& c = "");
+
+// The bytes a run of the scene with `particles` spheres will write (run.h5 snapshots and series,
+// series.csv), estimated from the output intervals and the duration; and, when that exceeds
+// kLargeOutputBytes, a warning naming the estimate and the key to change ("" otherwise).
+inline constexpr double kLargeOutputBytes = 1e9;
+double estimate_output_bytes(const Scene& scene, std::size_t particles);
+std::string output_size_warning(const Scene& scene, std::size_t particles);
+
+}  // namespace sievedem
