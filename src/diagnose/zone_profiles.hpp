@@ -7,11 +7,20 @@
 // Short-term averages accumulate over one output interval; long-term ones over the whole run,
 // both as ratios of sums (numerator and weight summed separately, as eq. 3-2-1 does).
 #pragma once
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "core/state.hpp"
 
 namespace sievedem {
+
+// W = √(T/(σ g)) (eq. 3-2-3): the fluctuation velocity against that of a fall through one diameter.
+// g = |gravity| of the scene. Without gravity (g = 0) W has no scale: NaN (written "nan" to CSV and
+// NaN to run.h5), so a plot shows a gap rather than a number made up from some other g.
+inline double fluctuation_ratio(double granular_temperature, double sigma, double g) {
+  return g > 0 ? std::sqrt(granular_temperature / (sigma * g)) : std::numeric_limits<double>::quiet_NaN();
+}
 
 // Volume of a sphere (centre yc, radius r) between the planes y = a and y = b (m³).
 double sphere_slice_volume(double yc, double r, double a, double b);

@@ -37,7 +37,8 @@ const std::vector<io::Column> kProfiles = {
 }  // namespace
 
 SieveMonitor::SieveMonitor(const Scene& scene, double sigma, double area, double interval)
-    : sigma_(sigma), area_(area), interval_(interval), scene_text_(scene.text), scene_path_(scene.path) {
+    : sigma_(sigma), area_(area), interval_(interval),
+      gravity_(scene.model.gravity ? scene.model.gravity->norm() : 0.0), scene_text_(scene.text), scene_path_(scene.path) {
   for (const auto& m : scene.model.materials) density_.push_back(m.density);
   const OutputSettings& o = scene.output;
   if (o.zones > 0) {
@@ -134,7 +135,7 @@ void SieveMonitor::on_output(const Simulation& sim) {
       const auto a = profiles_.short_term();
       std::vector<double> w, cf;
       for (std::size_t k = 0; k < a.granular_temperature.size(); ++k) {
-        w.push_back(std::sqrt(a.granular_temperature[k] / (sigma_ * 9.81)));
+        w.push_back(fluctuation_ratio(a.granular_temperature[k], sigma_, gravity_));
         cf.push_back(zone_collisions_[k] / interval_);
       }
       h5_->append_profiles(sim.time(), {a.solid_fraction, a.velocity_x, a.velocity_y, a.velocity_z,

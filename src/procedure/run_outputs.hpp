@@ -56,6 +56,7 @@ class SieveMonitor : public Observer {
 
   const std::vector<SeriesRow>& rows() const { return rows_; }
   const ZoneProfiles& profiles() const { return profiles_; }
+  double gravity() const { return gravity_; }  // |g| of the scene, m/s²; 0 without gravity
   const std::vector<Simulation::Passed>& passages() const { return passages_; }
   double holdup(const Simulation& sim) const;
   const std::string& scene_text() const { return scene_text_; }
@@ -79,6 +80,7 @@ class SieveMonitor : public Observer {
  private:
   double floor_y(const Simulation& sim) const;
   double sigma_, area_, interval_;
+  double gravity_;
   std::string scene_text_, scene_path_;
   std::vector<Simulation::Passed> passages_;
   std::vector<double> density_;

@@ -129,7 +129,7 @@ void write_long_term_profiles(const std::string& path, const SieveMonitor& mon, 
     const double yc = 0.5 * (z.lower()[k] + z.upper()[k]);
     out += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", z.lower()[k], z.upper()[k], (top - yc) / sigma, a.solid_fraction[k],
                        a.velocity_x[k], a.velocity_y[k], a.velocity_z[k], a.granular_temperature[k],
-                       std::sqrt(a.granular_temperature[k] / (sigma * 9.81)), a.kinetic_stress_yy[k]);
+                       fluctuation_ratio(a.granular_temperature[k], sigma, mon.gravity()), a.kinetic_stress_yy[k]);
   }
   write_file_atomically(path, out);
 }

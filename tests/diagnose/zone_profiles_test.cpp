@@ -55,5 +55,13 @@ TEST(ZoneProfiles, UnpackRefusesSumsOfAnotherZoneCount) {
   EXPECT_NO_THROW(forty.unpack(v));
 }
 
+// W = √(T/(σ g)) with the scene's g; without gravity W has no scale and is NaN.
+TEST(ZoneProfiles, FluctuationRatioUsesTheScenesGravityAndIsNanWithout) {
+  EXPECT_EQ(fluctuation_ratio(0.04, 0.01, 9.81), std::sqrt(0.04 / (0.01 * 9.81)));
+  EXPECT_DOUBLE_EQ(fluctuation_ratio(0.01 * 1.62, 0.01, 1.62), 1.0);  // the Moon's g
+  EXPECT_EQ(fluctuation_ratio(0.0, 0.01, 9.81), 0.0);
+  EXPECT_TRUE(std::isnan(fluctuation_ratio(0.04, 0.01, 0.0)));
+}
+
 }  // namespace
 }  // namespace sievedem
