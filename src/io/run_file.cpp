@@ -1,15 +1,15 @@
 #include "io/run_file.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <set>
+
+#include "core/atomic_file.hpp"
 
 namespace sievedem::io {
 
@@ -58,24 +58,6 @@ std::string xml_escape(const std::string& text) {
     }
   }
   return out;
-}
-
-// Writes text to path through path.tmp.<pid> and rename(), so a reader sees the old or the new file.
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string temp = fmt::format("{}.tmp.{}", path, ::getpid());
-  std::FILE* out = std::fopen(temp.c_str(), "wb");
-  if (out == nullptr) throw IoError(fmt::format("{}: cannot create: {}", temp, std::strerror(errno)));
-  const bool written = std::fwrite(text.data(), 1, text.size(), out) == text.size();
-  const int saved_errno = errno;
-  if (std::fclose(out) != 0 || !written) {
-    std::remove(temp.c_str());
-    throw IoError(fmt::format("{}: cannot write: {}", temp, std::strerror(written ? errno : saved_errno)));
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    const int rename_errno = errno;
-    std::remove(temp.c_str());
-    throw IoError(fmt::format("{}: cannot rename {} over it: {}", path, temp, std::strerror(rename_errno)));
-  }
 }
 
 }  // namespace
@@ -418,7 +400,11 @@ void RunFile::write_xdmf() const {
       "    </Grid>\n"
       "  </Domain>\n"
       "</Xdmf>\n";
-  write_file_atomically(xdmf_path_, xml);
+  try {
+    write_file_atomically(xdmf_path_, xml);
+  } catch (const std::runtime_error& e) {
+    throw IoError(e.what());  // the io layer's one error type
+  }
 }
 
 }  // namespace sievedem::io

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/atomic_file.hpp"  // write_file_atomically, which these use
 #include "core/state.hpp"
 
 namespace sievedem {
@@ -20,8 +21,5 @@ struct JsonValue {
 void write_summary_json(const std::string& path, const std::vector<std::pair<std::string, JsonValue>>& fields);
 JsonValue json_number(double v);
 JsonValue json_string(std::string s);
-
-// Writes `content` to path atomically (temporary file in the same folder, fsync, rename).
-void write_file_atomically(const std::string& path, const std::string& content);
 
 }  // namespace sievedem
