@@ -94,7 +94,7 @@ namespace sievedem {
 
 enum class Multistep { adams, bdf };
 
-// The tightest rtol and atol CVODE can deliver: 100·u (the scene reader's lower bound; scene/scene.cpp).
+// The tightest rtol and atol CVODE can deliver: 100·u (the scene reader's lower bound; scene/read_settings.cpp).
 constexpr double kCvodeMinTolerance = 100 * DBL_EPSILON;
 // The loosest rtol: above it the error test admits a velocity error of a large part of the impact
 // speed per step and no contact is resolved (CvodeIntegrator's constructor, the scene reader).
