@@ -6,14 +6,13 @@
 #include <utility>
 #include <vector>
 
+#include "core/atomic_file.hpp"  // write_file_atomically, which these use
 #include "core/state.hpp"
 
 namespace sievedem {
 
 void write_final_csv(const std::string& path, const Particles& p, const State& s);
 
-// Writes `content` to path atomically (temporary file in the same folder, fsync, rename).
-void write_file_atomically(const std::string& path, const std::string& content);
 // The whole content of the file at path, byte for byte; empty when it cannot be opened (absent).
 std::string read_file_text(const std::string& path);
 
