@@ -20,6 +20,13 @@ enum class TangentialModel {
   mindlin,       // shear history with Mindlin's k_t = 8G*·a, LAMMPS granular tangential mindlin
 };
 
+// A law's name in a scene (`normal_model = "..."`, `tangential_model = "..."`); the laws list
+// theirs in contact/registry.hpp, which defines these.
+template <class E>
+struct Named {
+  const char* name;
+  E model;
+};
 const char* to_string(NormalModel m);
 const char* to_string(TangentialModel m);
 

@@ -30,4 +30,10 @@ double hertz_contact_time(double e_eff, double r_eff, double m_eff, double v0) {
   return 2.0 * integral * hertz_max_overlap(e_eff, r_eff, m_eff, v0) / v0;
 }
 
+HertzNormal::Params HertzNormal::mix(const Material& a, const Material& b) {
+  const double e = 0.5 * (a.restitution + b.restitution);
+  return {effective_modulus(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus, b.poisson_ratio), tsuji_alpha(e),
+          a.limit_damping || b.limit_damping};
+}
+
 }  // namespace sievedem

@@ -28,9 +28,9 @@ struct HertzNormalLaw {
 };
 
 // δ: overlap (m, > 0); delta_rate: δ̇ (m/s); m_eff (kg); r_eff: R* (m).
-SIEVEDEM_INLINE DampedNormalResult hertz_normal(const HertzNormalLaw& law, double delta, double delta_rate,
-                                       double m_eff, double r_eff) {
-  DampedNormalResult r;
+SIEVEDEM_INLINE NormalContact hertz_normal(const HertzNormalLaw& law, double delta, double delta_rate, double m_eff,
+                                           double r_eff) {
+  NormalContact r;
   r.contact_radius = std::sqrt(r_eff * delta);
   const double k = (4.0 / 3.0) * law.e_eff * r.contact_radius;
   const double fe = k * delta;
@@ -50,5 +50,27 @@ double effective_shear_modulus(double e1, double nu1, double e2, double nu2);
 // Undamped head-on impact at relative normal speed v0 (formulas above).
 double hertz_max_overlap(double e_eff, double r_eff, double m_eff, double v0);
 double hertz_contact_time(double e_eff, double r_eff, double m_eff, double v0);
+
+// The registry row (contact/registry.hpp).
+struct HertzNormal {
+  using Params = HertzNormalLaw;
+  using Model = NormalModel;
+  static constexpr Named<NormalModel> kNames[] = {{"hertz", NormalModel::hertz}};
+  static constexpr const char* kDescription = "hertz (Tsuji dashpot, LAMMPS granular hertz/material + tsuji)";
+  static constexpr bool kVelocity = true, kMass = true, kRadius = true;  // a = √(R*δ), η_n = α√(m_eff k)
+  static constexpr bool kRateForm = false;
+  static constexpr const char* kStiffnessSpring = "normal Hertz spring";
+
+  // E* of the two materials, α(e) of the mean restitution.
+  static Params mix(const Material& a, const Material& b);
+  // The spring stiffens with the overlap and the contact time depends on the impact speed: no
+  // linear stiffness, no bound without an impact speed, no duration.
+  static double loading_stiffness(const Params&) { return 0.0; }
+  static double stiffness_bound(const Params&) { return 0.0; }
+  static double duration(const Params&, double) { return 0.0; }
+  SIEVEDEM_INLINE static NormalContact evaluate(const Params& p, const ContactGeometry& g, ContactHistory&) {
+    return hertz_normal(p, g.overlap, g.v.dot(g.n), g.m_eff, g.r_eff);
+  }
+};
 
 }  // namespace sievedem

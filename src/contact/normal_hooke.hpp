@@ -11,7 +11,8 @@
 #pragma once
 #include <cmath>
 
-#include "core/state.hpp"
+#include "contact/contact.hpp"
+#include "contact/material.hpp"
 
 namespace sievedem {
 
@@ -21,17 +22,9 @@ struct HookeNormalLaw {
   bool limit_damping = false;
 };
 
-struct DampedNormalResult {
-  double force = 0.0;           // N, > 0 repulsive (the dashpot can make it < 0)
-  double damping = 0.0;         // η_n = the dashpot coefficient, kg/s
-  double elastic_energy = 0.0;  // J
-  double contact_radius = 0.0;  // m (Hertz only; 0 for the linear law)
-};
-
 // δ: overlap (m, > 0); delta_rate: δ̇ (m/s); m_eff (kg).
-SIEVEDEM_INLINE DampedNormalResult hooke_normal(const HookeNormalLaw& law, double delta, double delta_rate,
-                                       double m_eff) {
-  DampedNormalResult r;
+SIEVEDEM_INLINE NormalContact hooke_normal(const HookeNormalLaw& law, double delta, double delta_rate, double m_eff) {
+  NormalContact r;
   r.damping = m_eff * law.gamma_n;
   r.force = law.kn * delta + r.damping * delta_rate;
   if (law.limit_damping && r.force < 0.0) r.force = 0.0;
@@ -45,5 +38,27 @@ double hooke_contact_time(const HookeNormalLaw& law, double m_eff);
 double hooke_restitution(const HookeNormalLaw& law, double m_eff);
 // γ_n that gives restitution e for effective mass m_eff (the peer-comparison convention).
 double hooke_gamma_n_for_restitution(double kn, double e, double m_eff);
+
+// The registry row (contact/registry.hpp).
+struct HookeNormal {
+  using Params = HookeNormalLaw;
+  using Model = NormalModel;
+  static constexpr Named<NormalModel> kNames[] = {{"hooke", NormalModel::hooke}};
+  static constexpr const char* kDescription = "hooke (linear spring-dashpot, LAMMPS gran/hooke/history)";
+  static constexpr bool kVelocity = true, kMass = true, kRadius = false;  // the dashpot m_eff·γ_n·δ̇
+  static constexpr bool kRateForm = false;
+  static constexpr const char* kStiffnessSpring = "normal spring kn";
+
+  // The means of k_n and γ_n; either material's limit_damping clips the pair.
+  static Params mix(const Material& a, const Material& b) {
+    return {0.5 * (a.stiffness + b.stiffness), 0.5 * (a.gamma_n + b.gamma_n), a.limit_damping || b.limit_damping};
+  }
+  static double loading_stiffness(const Params& p) { return p.kn; }
+  static double stiffness_bound(const Params& p) { return p.kn; }
+  static double duration(const Params& p, double m_eff) { return hooke_contact_time(p, m_eff); }
+  SIEVEDEM_INLINE static NormalContact evaluate(const Params& p, const ContactGeometry& g, ContactHistory&) {
+    return hooke_normal(p, g.overlap, g.v.dot(g.n), g.m_eff);
+  }
+};
 
 }  // namespace sievedem

@@ -7,8 +7,9 @@
 // the overlap passes its previous maximum. With the history cleared at separation (α ≤ 0) a
 // two-sphere impact rebounds with e = √(K1/K2) exactly and lasts t_c = (π/2)(1+e)√(m*/K1).
 #pragma once
+#include "contact/contact.hpp"
 #include "contact/material.hpp"
-#include "core/state.hpp"
+#include "contact/time_step.hpp"
 
 namespace sievedem {
 
@@ -55,5 +56,39 @@ SIEVEDEM_INLINE NormalResult walton_normal(const WaltonNormalLaw& law, double al
   }
   return r;
 }
+
+// The registry row (contact/registry.hpp). walton_thesis_reset is a name of this row, not a row
+// of its own: the same parameters, duration, stiffness bound and CVODE rate form, and the only
+// difference, the α0 reset above, is one branch on `model` where F2 reaches zero.
+struct WaltonNormal {
+  using Params = WaltonNormalLaw;
+  using Model = NormalModel;
+  static constexpr Named<NormalModel> kNames[] = {{"walton", NormalModel::walton},
+                                                  {"walton_thesis_reset", NormalModel::walton_thesis_reset}};
+  static constexpr const char* kDescription = "walton (partially latching spring)";
+  // Needs only the overlap: no velocity, effective mass or radius.
+  static constexpr bool kVelocity = false, kMass = false, kRadius = false;
+  static constexpr bool kRateForm = true;  // integrate/cvode_contact.hpp
+  static constexpr const char* kStiffnessSpring = "normal unloading spring K2";
+
+  // K1 the mean stiffness; the thesis's K2 = K1/e² with the mean restitution (exact when a == b,
+  // every case of the thesis).
+  static Params mix(const Material& a, const Material& b) {
+    const double mean_k = 0.5 * (a.stiffness + b.stiffness);
+    const double e = 0.5 * (a.restitution + b.restitution);
+    return {mean_k, mean_k / (e * e), a.normal_model};
+  }
+  static double loading_stiffness(const Params& p) { return p.k1; }
+  static double stiffness_bound(const Params& p) { return p.k2; }
+  static double duration(const Params& p, double m_eff) { return walton_contact_time(p.k1, p.k2, m_eff); }
+  SIEVEDEM_INLINE static NormalContact evaluate(const Params& p, const ContactGeometry& g, ContactHistory& h) {
+    const NormalResult nr = walton_normal(p, g.overlap, h.alpha_max);
+    h.alpha_max = nr.alpha_max;
+    NormalContact c;
+    c.force = nr.force;
+    c.elastic_energy = nr.elastic_energy;
+    return c;
+  }
+};
 
 }  // namespace sievedem

@@ -1,27 +1,25 @@
-// Shear-history tangential laws of the peer codes, on one history ξ (the shear displacement
+// The shear-history tangential law of the peer codes, on one history ξ (the shear displacement
 // ∫ v_t dt of the contact, kept in the current tangent plane):
 //   F_t = −k_t·ξ − η_t·v_t,   |F_t| ≤ μ|F_n|; when capped, ξ is reset to −k_t·ξ = F_t + η_t·v_t
 //   (Cundall & Strack 1979; Silbert et al., Phys. Rev. E 64 051302 (2001), eq. 4–5).
 // shear_history: LAMMPS `pair gran/hooke/history` (k_t constant, η_t = m_eff·γ_t, γ_t = 0 when
 //   dampflag = 0): ξ ← ξ + v_t·dt, then ξ ← ξ − (ξ·n)n (its order; the magnitude is not restored).
-// mindlin_history: LAMMPS `pair granular ... tangential mindlin` (Mindlin 1949: no-slip
-//   stiffness k_t = 8G*·a, a the Hertz contact radius; η_t = ratio·η_n): ξ ← ξ − (ξ·n)n rescaled
-//   to the old |ξ| (eq. 17 of Luding, Granul. Matter 10 (2008) 235), then ξ ← ξ + v_t·dt.
-// Stored in TangentialHistory: `force` = the spring force −k_t·ξ (N) and, for mindlin, `t_star` =
-// the k_t it was made with (N/m), so that ξ = −force/t_star when k_t changes with a.
+// Stored in TangentialHistory: `force` = the spring force −k_t·ξ (N).
 // v: velocity of i's contact point relative to the other body's (only its in-plane part acts);
 // dt = 0 evaluates without advancing the history (LAMMPS's setup force).
 #pragma once
 #include <cmath>
+#include <optional>
 
-#include "contact/tangential_walton_braun.hpp"
+#include "contact/contact.hpp"
+#include "contact/material.hpp"
 
 namespace sievedem {
 
 struct ShearHistoryLaw {
-  double kt = 0.0;       // history: k_t (N/m); mindlin: 8G* (Pa), k_t = 8G*·a
-  double gamma_t = 0.0;  // history: γ_t (1/s), η_t = m_eff·γ_t; mindlin: η_t/η_n (1)
-  double mu = 0.0;       // friction coefficient (LAMMPS xmu)
+  double kt = 0.0;        // k_t, N/m
+  double gamma_t = 0.0;   // γ_t (1/s), η_t = m_eff·γ_t
+  double friction = 0.0;  // μ (LAMMPS xmu)
 };
 
 namespace detail {
@@ -58,29 +56,29 @@ SIEVEDEM_INLINE TangentialResult shear_history(double kt, double eta_t, double m
   return r;
 }
 
-// kt = 8G*·a now (N/m).
-SIEVEDEM_INLINE TangentialResult mindlin_history(double kt, double eta_t, double mu_fn, const Vec3& n, const Vec3& v,
-                                        double dt, TangentialHistory& h) {
-  constexpr double kFrameEpsilon = 1e-10;  // LAMMPS's EPSILON for the frame update
-  TangentialResult r;
-  const Vec3 vt = v - v.dot(n) * n;
-  Vec3 xi = h.t_star > 0.0 ? Vec3(-h.force / h.t_star) : Vec3::Zero();
-  if (dt > 0.0) {
-    const double rsht = xi.dot(n);
-    if (std::abs(rsht) * kt > kFrameEpsilon * mu_fn) {
-      const double mag = xi.norm();
-      xi -= rsht * n;
-      const double projected = xi.norm();
-      xi *= projected > 0.0 ? mag / projected : 0.0;
-    }
-    xi += dt * vt;
+// The registry row (contact/registry.hpp).
+struct ShearHistoryTangential {
+  using Params = ShearHistoryLaw;
+  using Model = TangentialModel;
+  static constexpr Named<TangentialModel> kNames[] = {{"history", TangentialModel::history}};
+  static constexpr bool kActive = true;
+  static constexpr bool kVelocity = true, kMass = true, kRadius = false;  // η_t = m_eff·γ_t
+  static constexpr bool kRateForm = false;
+  static constexpr const char* kStiffnessSpring = "tangential spring kt";
+
+  // k_t = ratio·k_n with the means; γ_t = 0 unless both materials damp (LAMMPS: dampflag 0).
+  static std::optional<Params> mix(const Material& a, const Material& b) {
+    const double mean_k = 0.5 * (a.stiffness + b.stiffness);
+    const double ratk = 0.5 * (a.tangential_stiffness_ratio + b.tangential_stiffness_ratio);
+    if (!(ratk > 0.0)) return std::nullopt;
+    const bool damped = a.tangential_damping && b.tangential_damping;
+    return Params{ratk * mean_k, damped ? 0.5 * (a.gamma_t + b.gamma_t) : 0.0, 0.5 * (a.friction + b.friction)};
   }
-  Vec3 spring = -kt * xi;
-  detail::cap_shear(mu_fn, eta_t, vt, spring, r);
-  h.force = spring;
-  h.t_star = kt;
-  r.elastic_energy = kt > 0.0 ? 0.5 * spring.squaredNorm() / kt : 0.0;
-  return r;
-}
+  static double stiffness_bound(const Params& p) { return p.kt; }
+  SIEVEDEM_INLINE static TangentialResult evaluate(const Params& p, const NormalContact& nc, const ContactGeometry& g,
+                                                   TangentialHistory& h) {
+    return shear_history(p.kt, g.m_eff * p.gamma_t, p.friction * std::abs(nc.force), g.n, g.v, g.dt, h);
+  }
+};
 
 }  // namespace sievedem

@@ -19,27 +19,16 @@
 #include <cstdint>
 #include <cstring>
 
-#include "core/state.hpp"
+#include <optional>
+
+#include "contact/contact.hpp"
+#include "contact/material.hpp"
 
 namespace sievedem {
 
 struct WaltonBraunLaw {
   double k0 = 0.0;  // initial tangential stiffness, N/m
   double mu = 0.0;  // friction coefficient, 1
-};
-
-struct TangentialHistory {
-  Vec3 force = Vec3::Zero();     // tangential force on particle i, N
-  Vec3 slip_dir = Vec3::Zero();  // unit direction of the last slip increment
-  // walton_braun: τ* = T*/(μN) (1, |τ*| ≤ 1), signed in the frame of slip_dir, so that T* = τ*·μN
-  // follows the normal force; mindlin_history: the k_t the force was made with (N/m).
-  double t_star = 0.0;
-};
-
-struct TangentialResult {
-  Vec3 force = Vec3::Zero();
-  bool sliding = false;  // Coulomb cap active
-  double elastic_energy = 0.0;  // J, ½|f|²/K0: the energy an unloading at K0 would return
 };
 
 namespace detail {
@@ -101,5 +90,29 @@ SIEVEDEM_INLINE TangentialResult walton_braun(const WaltonBraunLaw& law, double 
   r.elastic_energy = law.k0 > 0.0 ? 0.5 * f.squaredNorm() / law.k0 : 0.0;
   return r;
 }
+
+// The registry row (contact/registry.hpp).
+struct WaltonBraunTangential {
+  using Params = WaltonBraunLaw;
+  using Model = TangentialModel;
+  static constexpr Named<TangentialModel> kNames[] = {{"walton_braun", TangentialModel::walton_braun}};
+  static constexpr bool kActive = true;
+  static constexpr bool kVelocity = true, kMass = false, kRadius = false;  // ds = v·dt
+  static constexpr bool kRateForm = true;  // integrate/cvode_contact.hpp
+  static constexpr const char* kStiffnessSpring = "tangential spring K0";
+
+  // K0 = ratk·K1 (eq. 2-2-3) with the mean ratk and K1, the mean μ; none without a spring.
+  static std::optional<Params> mix(const Material& a, const Material& b) {
+    const double mean_k = 0.5 * (a.stiffness + b.stiffness);
+    const double ratk = 0.5 * (a.tangential_stiffness_ratio + b.tangential_stiffness_ratio);
+    if (!(ratk > 0.0)) return std::nullopt;
+    return Params{ratk * mean_k, 0.5 * (a.friction + b.friction)};
+  }
+  static double stiffness_bound(const Params& p) { return p.k0; }
+  SIEVEDEM_INLINE static TangentialResult evaluate(const Params& p, const NormalContact& nc, const ContactGeometry& g,
+                                                   TangentialHistory& h) {
+    return walton_braun(p, std::abs(nc.force), g.n, g.v * g.dt, h);
+  }
+};
 
 }  // namespace sievedem

@@ -64,16 +64,16 @@ void barrier() {
 #endif
 }
 
-// The contact law as the force loop sees it. FixedLaw: every contact has the families NM, TM
-// (every scene: it allows one contact model), so the loop is compiled for them; with one
-// material the parameters are a local copy. AnyLaw: families looked up per contact (models built
-// in code that mix families).
-template <NormalModel NM, TangentialModel TM, bool kOneMaterial>
+// The contact law as the force loop sees it. FixedLaw: every contact has the registry rows NL, TL
+// (every scene: it allows one contact model), so the loop is compiled for them and computes only
+// the geometry they need; with one material the parameters are a local copy. AnyLaw: rows looked
+// up per contact (models built in code that mix them).
+template <class NL, class TL, bool kOneMaterial>
 struct FixedLaw {
-  static constexpr bool kTangential = TM != TangentialModel::none;
-  static constexpr bool kVelocity = NM != NormalModel::walton || kTangential;
-  static constexpr bool kMass = NM != NormalModel::walton || TM == TangentialModel::history;
-  static constexpr bool kRadius = NM == NormalModel::hertz;
+  static constexpr bool kTangential = TL::kActive;
+  static constexpr bool kVelocity = NL::kVelocity || TL::kVelocity;
+  static constexpr bool kMass = NL::kMass || TL::kMass;
+  static constexpr bool kRadius = NL::kRadius || TL::kRadius;
   const ContactLaw one;
   const std::vector<ContactLaw>& table;
   const std::size_t nm;
@@ -82,7 +82,7 @@ struct FixedLaw {
     else return table[a * nm + b];
   }
   SIEVEDEM_INLINE ContactResult eval(const ContactLaw& law, const ContactGeometry& g, ContactHistory& h) const {
-    return evaluate_contact_as<NM, TM>(law, g, h);
+    return evaluate_contact_as<NL, TL>(law, g, h);
   }
 };
 
@@ -299,17 +299,16 @@ void ForceField::evaluate(double t, double t_mid, double dt_inc, const State& s,
   const std::size_t nm = model_.materials.size();
   bool uniform = true;
   for (const ContactLaw& l : laws)
-    uniform = uniform && l.walton() == laws[0].walton() && l.normal_model == laws[0].normal_model &&
-              l.tangential_model == laws[0].tangential_model;
+    uniform = uniform && l.normal_model == laws[0].normal_model && l.tangential_model == laws[0].tangential_model;
   if (laws.empty() || !uniform) {
     evaluate_with(AnyLaw{laws, nm}, t, t_mid, dt_inc, s, out, stats);
     return;
   }
-  dispatch_contact_law(laws[0], [&](auto n_tag, auto t_tag) {
-    constexpr NormalModel NM = decltype(n_tag)::value;
-    constexpr TangentialModel TM = decltype(t_tag)::value;
-    if (laws.size() == 1) evaluate_with(FixedLaw<NM, TM, true>{laws[0], laws, nm}, t, t_mid, dt_inc, s, out, stats);
-    else evaluate_with(FixedLaw<NM, TM, false>{laws[0], laws, nm}, t, t_mid, dt_inc, s, out, stats);
+  dispatch_contact_law(laws[0], [&](auto nl, auto tl) {
+    using NL = decltype(nl);
+    using TL = decltype(tl);
+    if (laws.size() == 1) evaluate_with(FixedLaw<NL, TL, true>{laws[0], laws, nm}, t, t_mid, dt_inc, s, out, stats);
+    else evaluate_with(FixedLaw<NL, TL, false>{laws[0], laws, nm}, t, t_mid, dt_inc, s, out, stats);
   });
 }
 

@@ -100,7 +100,6 @@ class ForceField {
   const std::vector<Vec3>& bump_centres() const { return bump_centre_; }
   double bump_radius() const { return bump_radius_; }
   double last_rebuild_time() const { return last_build_t_; }
-  void set_last_rebuild_time(double t) { last_build_t_ = t; }
 
  private:
   Model model_;

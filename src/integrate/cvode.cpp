@@ -1314,10 +1314,7 @@ struct CvodeIntegrator::Impl {
   }
 };
 
-bool cvode_supports(const ContactLaw& law) {
-  return law.walton() &&
-         (law.tangential_model == TangentialModel::none || law.tangential_model == TangentialModel::walton_braun);
-}
+bool cvode_supports(const ContactLaw& law) { return has_rate_form(law); }
 
 CvodeIntegrator::CvodeIntegrator(CvodeSettings settings) : impl_(std::make_unique<Impl>(settings)) {
   if (!(settings.rtol > 0) || !(settings.atol > 0))

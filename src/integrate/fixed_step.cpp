@@ -85,30 +85,6 @@ void FixedStep::on_particle_removed(std::size_t k) {
     if (v->size() >= 3 * (k + 1)) v->erase(v->begin() + 3 * k, v->begin() + 3 * (k + 1));
 }
 
-double walton_contact_time(double k1, double k2, double m) {
-  return 0.5 * M_PI * (std::sqrt(m / k1) + std::sqrt(m / k2));
-}
-
-double thesis_steps_per_collision(double dt, double e, double d, double rho, double k1) {
-  return M_PI * e / dt * std::sqrt(M_PI * d * d * d * rho / (12.0 * k1));
-}
-
-double walton_restitution_error(double e, double n) {
-  const double w1dt = M_PI * (1.0 + e) / (2.0 * n);
-  return 0.25 * w1dt * w1dt * (1.0 + 1.0 / (e * e));
-}
-
-double walton_min_steps(double e, double rel) {
-  // Bisection on log n: the error falls as 1/n², so [1e-3, 1e8] brackets any
-  // e in (0, 1] and rel ≥ 1e-12; 200 halvings leave the bracket at one ulp.
-  double lo = 1e-3, hi = 1e8;
-  for (int k = 0; k < 200 && hi > std::nextafter(lo, hi); ++k) {
-    const double mid = std::sqrt(lo * hi);
-    (walton_restitution_error(e, mid) > rel ? lo : hi) = mid;
-  }
-  return hi;
-}
-
 StabilityBound stability_bound(const Model& m, const Particles& p) {
   StabilityBound b;
   if (p.size() == 0) return b;
@@ -125,11 +101,9 @@ StabilityBound stability_bound(const Model& m, const Particles& p) {
   auto visit = [&](const ContactLaw& law, double inv_m_normal, double inv_m_tangential,
                    const std::string& what) {
     // Hertz and Mindlin springs stiffen with the overlap: no bound without an impact speed.
-    consider(law.normal_stiffness_bound() * inv_m_normal,
-             what + (law.walton() ? " normal unloading spring K2" : " normal spring kn"));
-    if (law.tangential_model != TangentialModel::none)
-      consider(law.tangential_stiffness_bound() * inv_m_tangential,
-               what + (law.tangential_model == TangentialModel::walton_braun ? " tangential spring K0" : " tangential spring kt"));
+    const StiffnessBound kn = normal_stiffness_bound(law), kt = tangential_stiffness_bound(law);
+    consider(kn.k * inv_m_normal, what + " " + kn.spring);
+    consider(kt.k * inv_m_tangential, what + " " + kt.spring);
   };
   for (std::size_t b2 = 0; b2 < m.materials.size(); ++b2)
     visit(m.law(ma, b2), 2.0 / mass, 7.0 / mass, "sphere-sphere");

@@ -9,7 +9,7 @@ namespace sievedem {
 std::unique_ptr<TimeIntegrator> make_integrator(const IntegratorSettings& ig, const Model& model,
                                                 const std::string& source) {
   if (ig.kind == IntegratorKind::fixed) return std::make_unique<FixedStep>(ig.scheme, ig.dt);
-  // The roots of cvode.hpp are those of the Walton laws; the peers' laws have none written yet.
+  // CVODE needs each law's rate form and switching functions (cvode_supports: the registry's).
   for (const ContactLaw& law : model.laws)
     if (!cvode_supports(law))
       throw SceneError(source, 0, "integrator.kind", "\"cvode\" with a hooke/hertz normal or history/mindlin tangential law",

@@ -80,7 +80,7 @@ std::string Simulation::overlap_cause(int kind, int i, int j, double alpha) cons
     for (double a : m.walls[j].motion.velocity_amplitude) vb += a * a;
   }
   const double v = pair ? 2 * vmax : vmax + std::sqrt(vb);
-  const double k1 = law.walton() ? law.normal.k1 : law.normal_model == NormalModel::hooke ? law.hooke.kn : 0.0;
+  const double k1 = loading_stiffness(law);
   std::string out;
   if (k1 > 0 && v > 0) {
     const double a_imp = v * std::sqrt(mstar / k1);

@@ -25,9 +25,7 @@ std::string describe(const Scene& sc) {
                      mat.tangential_stiffness(), mat.tangential_stiffness_ratio, to_string(mat.normal_model));
   const bool rot = m.needs_rotation();
   const ContactLaw& law0 = m.laws.empty() ? ContactLaw{} : m.laws[0];
-  const char* normal_text = law0.normal_model == NormalModel::hooke   ? "hooke (linear spring-dashpot, LAMMPS gran/hooke/history)"
-                            : law0.normal_model == NormalModel::hertz ? "hertz (Tsuji dashpot, LAMMPS granular hertz/material + tsuji)"
-                                                                      : "walton (partially latching spring)";
+  const char* normal_text = describe(law0.normal_model);
   o += fmt::format("contact model: normal {}; tangential {}\n", normal_text,
                    rot ? fmt::format("{} (with rotation)", to_string(law0.tangential_model))
                        : std::string("none (mu = 0: no tangential history, no rotation)"));

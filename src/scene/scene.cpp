@@ -440,10 +440,7 @@ void read_contact_parameters(Table& t, Material& mat) {
   const TangentialModel fallback = walton                     ? TangentialModel::walton_braun
                                    : nm == NormalModel::hooke ? TangentialModel::history
                                                               : TangentialModel::mindlin;
-  mat.tangential_model = t.choice<TangentialModel>(
-      "tangential_model", {{"none", TangentialModel::none}, {"walton_braun", TangentialModel::walton_braun},
-                           {"history", TangentialModel::history}, {"mindlin", TangentialModel::mindlin}},
-      fallback);
+  mat.tangential_model = t.choice<TangentialModel>("tangential_model", tangential_model_choices(), fallback);
   const TangentialModel tm = mat.tangential_model;
   if (tm == TangentialModel::none) mat.friction = 0.0;
   if ((tm == TangentialModel::walton_braun || tm == TangentialModel::history) && nm == NormalModel::hertz)
@@ -722,10 +719,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     if (mat.name.empty()) t.fail("name", "\"\"", "a unique, non-empty name");
     if (material_index.count(mat.name)) t.fail("name", "\"" + mat.name + "\" used twice", "a unique name");
     mat.density = t.number("density", between(1, 1e5, "kg/m^3"));
-    mat.normal_model = t.choice<NormalModel>(
-        "normal_model", {{"walton", NormalModel::walton}, {"walton_thesis_reset", NormalModel::walton_thesis_reset},
-                         {"hooke", NormalModel::hooke}, {"hertz", NormalModel::hertz}},
-        NormalModel::walton);
+    mat.normal_model = t.choice<NormalModel>("normal_model", normal_model_choices(), NormalModel::walton);
     read_contact_parameters(t, mat);
     t.finish(keys::material);
     material_index[mat.name] = static_cast<int>(m.materials.size());

@@ -1,5 +1,5 @@
-// Contact-law composition: mixing of the peers' parameters, and evaluate_contact's general form
-// against hand-derived forces for hooke/history (LAMMPS sign conventions) and hertz/mindlin.
+// Contact-law composition: mixing of the peers' parameters, and evaluate_contact against
+// hand-derived forces for hooke/history (LAMMPS sign conventions) and the Walton laws called directly.
 #include "contact/contact_law.hpp"
 
 #include <gtest/gtest.h>
@@ -26,12 +26,11 @@ TEST(ContactLaw, HookeHistoryMixAndDampflag) {
   const ContactLaw law = mix_contact_law(a, a);
   EXPECT_EQ(law.normal_model, NormalModel::hooke);
   EXPECT_EQ(law.tangential_model, TangentialModel::history);
-  EXPECT_NEAR(law.shear.kt, 1000.0 * 2.0 / 7.0, 1e-12);
-  EXPECT_EQ(law.shear.gamma_t, 4.0);
-  EXPECT_TRUE(law.needs_velocity());
+  EXPECT_NEAR(law.params<ShearHistoryTangential>().kt, 1000.0 * 2.0 / 7.0, 1e-12);
+  EXPECT_EQ(law.params<ShearHistoryTangential>().gamma_t, 4.0);
   a.tangential_damping = false;  // dampflag = 0
-  EXPECT_EQ(mix_contact_law(a, a).shear.gamma_t, 0.0);
-  EXPECT_NEAR(contact_duration(law, 0.5), hooke_contact_time(law.hooke, 0.5), 0.0);
+  EXPECT_EQ(mix_contact_law(a, a).params<ShearHistoryTangential>().gamma_t, 0.0);
+  EXPECT_NEAR(contact_duration(law, 0.5), hooke_contact_time(law.params<HookeNormal>(), 0.5), 0.0);
 }
 
 TEST(ContactLaw, HertzMindlinMix) {
@@ -45,10 +44,10 @@ TEST(ContactLaw, HertzMindlinMix) {
   Material rigid = g;
   rigid.youngs_modulus = HUGE_VAL;
   const ContactLaw gg = mix_contact_law(g, g), gr = mix_contact_law(g, rigid);
-  EXPECT_NEAR(gg.hertz.e_eff, 25e9, 1.0);
-  EXPECT_NEAR(gr.hertz.e_eff, 50e9, 1.0);
-  EXPECT_NEAR(gg.hertz.alpha, tsuji_alpha(0.5), 0.0);
-  EXPECT_NEAR(gg.shear.kt, 8 * 48e9 / 8.64, 10.0);
+  EXPECT_NEAR(gg.params<HertzNormal>().e_eff, 25e9, 1.0);
+  EXPECT_NEAR(gr.params<HertzNormal>().e_eff, 50e9, 1.0);
+  EXPECT_NEAR(gg.params<HertzNormal>().alpha, tsuji_alpha(0.5), 0.0);
+  EXPECT_NEAR(gg.params<MindlinTangential>().k_per_a, 8 * 48e9 / 8.64, 10.0);
   EXPECT_EQ(contact_duration(gg, 1.0), 0.0);  // depends on the impact speed
 }
 
@@ -76,7 +75,7 @@ TEST(ContactLaw, GeneralEvaluationHookeHistoryByHand) {
   EXPECT_EQ(h.tangential.force.squaredNorm(), 0.0);
 }
 
-TEST(ContactLaw, WaltonGeneralFormEqualsTheDisplacementForm) {
+TEST(ContactLaw, WaltonGeneralFormEqualsTheLawsCalledDirectly) {
   Material w;
   w.stiffness = 1.55e5;
   w.restitution = 0.9;
@@ -91,8 +90,10 @@ TEST(ContactLaw, WaltonGeneralFormEqualsTheDisplacementForm) {
   ContactHistory h1, h2;
   for (int k = 0; k < 3; ++k) {
     const ContactResult a = evaluate_contact(law, g, h1);
-    const ContactResult b = evaluate_contact(law, g.n, g.overlap, g.v * g.dt, h2);
-    EXPECT_EQ(a.force, b.force);
+    const NormalResult nr = walton_normal(law.normal, g.overlap, h2.alpha_max);
+    h2.alpha_max = nr.alpha_max;
+    const TangentialResult tr = walton_braun(law.tangential, nr.force, g.n, g.v * g.dt, h2.tangential);
+    EXPECT_EQ(a.force, Vec3(-nr.force * g.n + tr.force));
     g.overlap += 1e-6;
   }
 }

@@ -1,6 +1,6 @@
-// Shear-history tangential laws (LAMMPS gran/hooke/history and granular mindlin): hand-derived
-// increments, the two projection rules, the Coulomb cap with a dashpot (LAMMPS's reset of the
-// spring onto the cone), Mindlin's stiffness following the contact radius, and dt = 0 (setup).
+// The shear-history tangential law (LAMMPS gran/hooke/history): hand-derived increments, its
+// projection rule, the Coulomb cap with a dashpot (LAMMPS's reset of the spring onto the cone),
+// and dt = 0 (setup).
 #include "contact/tangential_shear_history.hpp"
 
 #include <gtest/gtest.h>
@@ -52,24 +52,6 @@ TEST(ShearHistory, ZeroStepDoesNotAdvance) {
   const auto r = shear_history(1000.0, 1.0, 10.0, kNormal, Vec3(0.1, 0, 0), 0.0, h);
   EXPECT_NEAR(h.force.y(), 0.2, 1e-15);  // LAMMPS's setup call neither updates nor rotates
   EXPECT_NEAR(r.force.x(), 0.5 - 0.1, 1e-15);
-}
-
-TEST(MindlinHistory, ProjectionKeepsTheMagnitude) {
-  TangentialHistory h;
-  h.force = Vec3(0.3, 0.4, 0);  // ξ = (−3, −4, 0)·1e-4 m at k_t = 1000 N/m
-  h.t_star = 1000.0;
-  mindlin_history(1000.0, 0.0, 10.0, Vec3::UnitX(), Vec3::Zero(), 1e-3, h);
-  EXPECT_NEAR(h.force.x(), 0.0, 1e-15);
-  EXPECT_NEAR(h.force.y(), 0.5, 1e-15);
-}
-
-TEST(MindlinHistory, ForceFollowsTheStiffnessAtFixedDisplacement) {
-  TangentialHistory h;
-  mindlin_history(1000.0, 0.0, 10.0, kNormal, Vec3(0.1, 0, 0), 1e-3, h);  // ξ = 1e-4 m
-  EXPECT_NEAR(h.force.x(), -0.1, 1e-15);
-  const auto r = mindlin_history(2000.0, 0.0, 10.0, kNormal, Vec3::Zero(), 1e-3, h);  // a doubled
-  EXPECT_NEAR(r.force.x(), -0.2, 1e-15);
-  EXPECT_NEAR(h.t_star, 2000.0, 0.0);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-// The fixed step's restitution error bound on Walton's law (fixed_step.hpp), which the scene reader
-// uses to refuse inaccurate steps: its values and its conservativeness against measured head-on
+// The fixed step's restitution error bound on Walton's law (contact/time_step.hpp), which the
+// scene reader uses to refuse inaccurate steps: its conservativeness against measured head-on
 // two-sphere collisions down to a few steps per contact.
 #include "integrate/fixed_step.hpp"
 
@@ -16,17 +16,6 @@ namespace sievedem {
 namespace {
 
 constexpr double kK1 = 1.55e5, kRho = 1200.0, kD = 0.01;
-
-TEST(FixedStepAccuracy, RestitutionBoundHasItsClosedForms) {
-  // (ω1dt)²/4·(1 + 1/e²), ω1dt = π(1+e)/(2n): at e = 1, π²/(2n²); the root of 10 % is π/√0.2.
-  for (double n : {2.0, 5.0, 76.0}) EXPECT_NEAR(walton_restitution_error(1.0, n), M_PI * M_PI / (2 * n * n), 1e-15);
-  EXPECT_NEAR(walton_min_steps(1.0, 0.1), M_PI / std::sqrt(0.2), 1e-12);
-  for (double e : {0.1, 0.3, 0.6, 0.9, 1.0}) {
-    const double n = walton_min_steps(e, 0.1);
-    EXPECT_NEAR(walton_restitution_error(e, n), 0.1, 1e-12) << e;
-    EXPECT_GT(walton_restitution_error(e, 0.99 * n), 0.1) << e;  // decreasing in n
-  }
-}
 
 // Head-on, equal spheres at 1 m/s, μ = 0, the contact starting at phase φ of a step (as in
 // verification/two_sphere): the gap closes in (2 + φ) steps.
