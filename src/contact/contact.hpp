@@ -6,6 +6,26 @@
 
 namespace sievedem {
 
+// What a law reads of ContactGeometry beyond n and overlap (the force loop computes only that),
+// and whether CVODE has its rate form (integrate/cvode_contact.hpp).
+enum LawFlags : unsigned {
+  kNeedsOverlapOnly = 0,
+  kNeedsVelocity = 1,  // v (and dt)
+  kNeedsMass = 2,      // m_eff
+  kNeedsRadius = 4,    // r_eff
+  kHasRateForm = 8,
+};
+
+// The base of a registry row (contact/registry.hpp): its parameters, its enum and its flags.
+template <class P, class M, unsigned flags>
+struct LawRow {
+  using Params = P;
+  using Model = M;
+  static constexpr bool kVelocity = flags & kNeedsVelocity, kMass = flags & kNeedsMass, kRadius = flags & kNeedsRadius;
+  static constexpr bool kRateForm = flags & kHasRateForm;
+  static constexpr bool kActive = true;  // tangential rows: false for `none` (no force, no rotation)
+};
+
 struct ContactGeometry {
   Vec3 n = Vec3::Zero();     // unit normal from i towards the other body
   double overlap = 0.0;      // δ = α, m (> 0 in contact)

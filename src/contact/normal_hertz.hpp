@@ -52,20 +52,17 @@ double hertz_max_overlap(double e_eff, double r_eff, double m_eff, double v0);
 double hertz_contact_time(double e_eff, double r_eff, double m_eff, double v0);
 
 // The registry row (contact/registry.hpp).
-struct HertzNormal {
-  using Params = HertzNormalLaw;
-  using Model = NormalModel;
+// a = √(R*δ) and η_n = α√(m_eff k) need r_eff and m_eff, the dashpot v.
+struct HertzNormal : LawRow<HertzNormalLaw, NormalModel, kNeedsVelocity | kNeedsMass | kNeedsRadius> {
   static constexpr Named<NormalModel> kNames[] = {{"hertz", NormalModel::hertz}};
   static constexpr const char* kDescription = "hertz (Tsuji dashpot, LAMMPS granular hertz/material + tsuji)";
-  static constexpr bool kVelocity = true, kMass = true, kRadius = true;  // a = √(R*δ), η_n = α√(m_eff k)
-  static constexpr bool kRateForm = false;
-  static constexpr const char* kStiffnessSpring = "normal Hertz spring";
 
   // E* of the two materials, α(e) of the mean restitution.
   static Params mix(const Material& a, const Material& b);
   // The spring stiffens with the overlap and the contact time depends on the impact speed: no
   // linear stiffness, no bound without an impact speed, no duration.
   static double loading_stiffness(const Params&) { return 0.0; }
+  static constexpr const char* kStiffnessSpring = "normal Hertz spring";
   static double stiffness_bound(const Params&) { return 0.0; }
   static double duration(const Params&, double) { return 0.0; }
   SIEVEDEM_INLINE static NormalContact evaluate(const Params& p, const ContactGeometry& g, ContactHistory&) {

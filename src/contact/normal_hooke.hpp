@@ -40,20 +40,17 @@ double hooke_restitution(const HookeNormalLaw& law, double m_eff);
 double hooke_gamma_n_for_restitution(double kn, double e, double m_eff);
 
 // The registry row (contact/registry.hpp).
-struct HookeNormal {
-  using Params = HookeNormalLaw;
-  using Model = NormalModel;
+// Its dashpot m_eff·γ_n·δ̇ needs v and m_eff.
+struct HookeNormal : LawRow<HookeNormalLaw, NormalModel, kNeedsVelocity | kNeedsMass> {
   static constexpr Named<NormalModel> kNames[] = {{"hooke", NormalModel::hooke}};
   static constexpr const char* kDescription = "hooke (linear spring-dashpot, LAMMPS gran/hooke/history)";
-  static constexpr bool kVelocity = true, kMass = true, kRadius = false;  // the dashpot m_eff·γ_n·δ̇
-  static constexpr bool kRateForm = false;
-  static constexpr const char* kStiffnessSpring = "normal spring kn";
 
   // The means of k_n and γ_n; either material's limit_damping clips the pair.
   static Params mix(const Material& a, const Material& b) {
     return {0.5 * (a.stiffness + b.stiffness), 0.5 * (a.gamma_n + b.gamma_n), a.limit_damping || b.limit_damping};
   }
   static double loading_stiffness(const Params& p) { return p.kn; }
+  static constexpr const char* kStiffnessSpring = "normal spring kn";
   static double stiffness_bound(const Params& p) { return p.kn; }
   static double duration(const Params& p, double m_eff) { return hooke_contact_time(p, m_eff); }
   SIEVEDEM_INLINE static NormalContact evaluate(const Params& p, const ContactGeometry& g, ContactHistory&) {

@@ -60,16 +60,10 @@ SIEVEDEM_INLINE NormalResult walton_normal(const WaltonNormalLaw& law, double al
 // The registry row (contact/registry.hpp). walton_thesis_reset is a name of this row, not a row
 // of its own: the same parameters, duration, stiffness bound and CVODE rate form, and the only
 // difference, the α0 reset above, is one branch on `model` where F2 reaches zero.
-struct WaltonNormal {
-  using Params = WaltonNormalLaw;
-  using Model = NormalModel;
+struct WaltonNormal : LawRow<WaltonNormalLaw, NormalModel, kNeedsOverlapOnly | kHasRateForm> {
   static constexpr Named<NormalModel> kNames[] = {{"walton", NormalModel::walton},
                                                   {"walton_thesis_reset", NormalModel::walton_thesis_reset}};
   static constexpr const char* kDescription = "walton (partially latching spring)";
-  // Needs only the overlap: no velocity, effective mass or radius.
-  static constexpr bool kVelocity = false, kMass = false, kRadius = false;
-  static constexpr bool kRateForm = true;  // integrate/cvode_contact.hpp
-  static constexpr const char* kStiffnessSpring = "normal unloading spring K2";
 
   // K1 the mean stiffness; the thesis's K2 = K1/e² with the mean restitution (exact when a == b,
   // every case of the thesis).
@@ -79,6 +73,7 @@ struct WaltonNormal {
     return {mean_k, mean_k / (e * e), a.normal_model};
   }
   static double loading_stiffness(const Params& p) { return p.k1; }
+  static constexpr const char* kStiffnessSpring = "normal unloading spring K2";
   static double stiffness_bound(const Params& p) { return p.k2; }
   static double duration(const Params& p, double m_eff) { return walton_contact_time(p.k1, p.k2, m_eff); }
   SIEVEDEM_INLINE static NormalContact evaluate(const Params& p, const ContactGeometry& g, ContactHistory& h) {

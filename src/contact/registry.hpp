@@ -1,9 +1,10 @@
 // The contact laws: one row per law, each a type declared in its own file (contact/normal_*.hpp,
-// contact/tangential_*.hpp). A row holds
-//   Params            its parameters (a struct of its own)
-//   Model, kNames     its scene name(s) (`normal_model` / `tangential_model`) and enum value(s)
+// contact/tangential_*.hpp) on a LawRow base (contact/contact.hpp) that gives
+//   Params, Model     its parameters (a struct of its own) and its family's enum
 //   kVelocity, kMass, kRadius   what it needs of ContactGeometry: v, m_eff, r_eff
 //   kRateForm         whether CVODE has its rate form (integrate/cvode_contact.hpp)
+// and holds
+//   kNames            its scene name(s) (`normal_model` / `tangential_model`) and enum value(s)
 //   mix(a, b)         Params between two Materials (tangential: nullopt when it has no spring)
 //   evaluate          the force; stiffness_bound (for the stability limit, 0 where the spring
 //                     stiffens with the overlap) and kStiffnessSpring, the spring's label
@@ -28,13 +29,9 @@ namespace sievedem {
 
 // tangential_model = "none": no tangential force, no rotation.
 struct NoTangentialLaw {};
-struct NoTangential {
-  using Params = NoTangentialLaw;
-  using Model = TangentialModel;
+struct NoTangential : LawRow<NoTangentialLaw, TangentialModel, kNeedsOverlapOnly | kHasRateForm> {
   static constexpr Named<TangentialModel> kNames[] = {{"none", TangentialModel::none}};
   static constexpr bool kActive = false;
-  static constexpr bool kVelocity = false, kMass = false, kRadius = false;
-  static constexpr bool kRateForm = true;
   static constexpr const char* kStiffnessSpring = "";
   static std::optional<Params> mix(const Material&, const Material&) { return std::nullopt; }
   static double stiffness_bound(const Params&) { return 0.0; }

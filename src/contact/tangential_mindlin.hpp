@@ -45,20 +45,15 @@ SIEVEDEM_INLINE TangentialResult mindlin_history(double kt, double eta_t, double
 }
 
 // The registry row (contact/registry.hpp). It takes a and η_n from the normal law (hertz).
-struct MindlinTangential {
-  using Params = MindlinLaw;
-  using Model = TangentialModel;
+struct MindlinTangential : LawRow<MindlinLaw, TangentialModel, kNeedsVelocity> {
   static constexpr Named<TangentialModel> kNames[] = {{"mindlin", TangentialModel::mindlin}};
-  static constexpr bool kActive = true;
-  static constexpr bool kVelocity = true, kMass = false, kRadius = false;
-  static constexpr bool kRateForm = false;
-  static constexpr const char* kStiffnessSpring = "tangential spring kt";
 
   static std::optional<Params> mix(const Material& a, const Material& b) {
     return Params{8.0 * effective_shear_modulus(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus, b.poisson_ratio),
                   0.5 * (a.tangential_damping_ratio + b.tangential_damping_ratio), 0.5 * (a.friction + b.friction)};
   }
   // k_t grows with a: no bound without an impact speed.
+  static constexpr const char* kStiffnessSpring = "tangential spring kt";
   static double stiffness_bound(const Params&) { return 0.0; }
   SIEVEDEM_INLINE static TangentialResult evaluate(const Params& p, const NormalContact& nc, const ContactGeometry& g,
                                                    TangentialHistory& h) {

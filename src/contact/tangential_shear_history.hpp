@@ -56,24 +56,19 @@ SIEVEDEM_INLINE TangentialResult shear_history(double kt, double eta_t, double m
   return r;
 }
 
-// The registry row (contact/registry.hpp).
-struct ShearHistoryTangential {
-  using Params = ShearHistoryLaw;
-  using Model = TangentialModel;
+// The registry row (contact/registry.hpp); η_t = m_eff·γ_t.
+struct ShearHistoryTangential : LawRow<ShearHistoryLaw, TangentialModel, kNeedsVelocity | kNeedsMass> {
   static constexpr Named<TangentialModel> kNames[] = {{"history", TangentialModel::history}};
-  static constexpr bool kActive = true;
-  static constexpr bool kVelocity = true, kMass = true, kRadius = false;  // η_t = m_eff·γ_t
-  static constexpr bool kRateForm = false;
-  static constexpr const char* kStiffnessSpring = "tangential spring kt";
 
   // k_t = ratio·k_n with the means; γ_t = 0 unless both materials damp (LAMMPS: dampflag 0).
   static std::optional<Params> mix(const Material& a, const Material& b) {
-    const double mean_k = 0.5 * (a.stiffness + b.stiffness);
+    const bool damped = a.tangential_damping && b.tangential_damping;
     const double ratk = 0.5 * (a.tangential_stiffness_ratio + b.tangential_stiffness_ratio);
     if (!(ratk > 0.0)) return std::nullopt;
-    const bool damped = a.tangential_damping && b.tangential_damping;
-    return Params{ratk * mean_k, damped ? 0.5 * (a.gamma_t + b.gamma_t) : 0.0, 0.5 * (a.friction + b.friction)};
+    const double gamma_t = damped ? 0.5 * (a.gamma_t + b.gamma_t) : 0.0;
+    return Params{ratk * (0.5 * (a.stiffness + b.stiffness)), gamma_t, 0.5 * (a.friction + b.friction)};
   }
+  static constexpr const char* kStiffnessSpring = "tangential spring kt";
   static double stiffness_bound(const Params& p) { return p.kt; }
   SIEVEDEM_INLINE static TangentialResult evaluate(const Params& p, const NormalContact& nc, const ContactGeometry& g,
                                                    TangentialHistory& h) {

@@ -91,15 +91,9 @@ SIEVEDEM_INLINE TangentialResult walton_braun(const WaltonBraunLaw& law, double 
   return r;
 }
 
-// The registry row (contact/registry.hpp).
-struct WaltonBraunTangential {
-  using Params = WaltonBraunLaw;
-  using Model = TangentialModel;
+// The registry row (contact/registry.hpp); ds = v·dt.
+struct WaltonBraunTangential : LawRow<WaltonBraunLaw, TangentialModel, kNeedsVelocity | kHasRateForm> {
   static constexpr Named<TangentialModel> kNames[] = {{"walton_braun", TangentialModel::walton_braun}};
-  static constexpr bool kActive = true;
-  static constexpr bool kVelocity = true, kMass = false, kRadius = false;  // ds = v·dt
-  static constexpr bool kRateForm = true;  // integrate/cvode_contact.hpp
-  static constexpr const char* kStiffnessSpring = "tangential spring K0";
 
   // K0 = ratk·K1 (eq. 2-2-3) with the mean ratk and K1, the mean μ; none without a spring.
   static std::optional<Params> mix(const Material& a, const Material& b) {
@@ -108,6 +102,7 @@ struct WaltonBraunTangential {
     if (!(ratk > 0.0)) return std::nullopt;
     return Params{ratk * mean_k, 0.5 * (a.friction + b.friction)};
   }
+  static constexpr const char* kStiffnessSpring = "tangential spring K0";
   static double stiffness_bound(const Params& p) { return p.k0; }
   SIEVEDEM_INLINE static TangentialResult evaluate(const Params& p, const NormalContact& nc, const ContactGeometry& g,
                                                    TangentialHistory& h) {
