@@ -10,16 +10,10 @@ namespace {
 
 // The contact laws by name: the one place a scene's law names become laws.
 NormalModel read_normal_model(Table& t) {
-  return t.choice<NormalModel>(
-      "normal_model", {{"walton", NormalModel::walton}, {"walton_thesis_reset", NormalModel::walton_thesis_reset},
-                       {"hooke", NormalModel::hooke}, {"hertz", NormalModel::hertz}},
-      NormalModel::walton);
+  return t.choice<NormalModel>("normal_model", normal_model_choices(), NormalModel::walton);
 }
 TangentialModel read_tangential_model(Table& t, TangentialModel fallback) {
-  return t.choice<TangentialModel>(
-      "tangential_model", {{"none", TangentialModel::none}, {"walton_braun", TangentialModel::walton_braun},
-                           {"history", TangentialModel::history}, {"mindlin", TangentialModel::mindlin}},
-      fallback);
+  return t.choice<TangentialModel>("tangential_model", tangential_model_choices(), fallback);
 }
 
 // The contact-law keys of a [[material]] (normal_model already read): each law takes only its
