@@ -25,6 +25,15 @@ struct BoundaryMotion {
       v[k] = velocity_amplitude[k] * std::cos(2 * M_PI * frequency[k] * t + phase[k]);
     return v;
   }
+  // a_k(t) = dv_k/dt = −vamp_k·ω_k·sin(ω_k t + φ_k).
+  Vec3 acceleration(double t) const {
+    Vec3 a;
+    for (int k = 0; k < 3; ++k) {
+      const double w = 2 * M_PI * frequency[k];
+      a[k] = -velocity_amplitude[k] * w * std::sin(w * t + phase[k]);
+    }
+    return a;
+  }
   Vec3 displacement(double t) const {
     Vec3 u;
     for (int k = 0; k < 3; ++k) {

@@ -7,6 +7,8 @@
 // the overlap passes its previous maximum. With the history cleared at separation (α ≤ 0) a
 // two-sphere impact rebounds with e = √(K1/K2) exactly and lasts t_c = (π/2)(1+e)√(m*/K1).
 #pragma once
+#include <cstdint>
+
 #include "contact/material.hpp"
 #include "core/state.hpp"
 
@@ -55,5 +57,37 @@ SIEVEDEM_INLINE NormalResult walton_normal(const WaltonNormalLaw& law, double al
   }
   return r;
 }
+
+// ---- The law on frozen branches, for CVODE (integrate/cvode/) ----
+// Each branch as a smooth function of α, so that the right-hand side is smooth between two
+// switching events (CVODE roots):
+//   loading    N = K1·α                    (α ≥ α_max; α_max rises with α)
+//   unloading  N = K2·(α − α0)             (α0 < α < α_max), α0 = α_max·(1 − K1/K2)
+//   released   N = 0                       (0 < α ≤ α0: still overlapping, no force)
+//   separated  N = 0, history cleared      (α ≤ 0)
+// On a frozen branch the formula is continued beyond its domain (K1·α stays linear for α < 0),
+// so CVODE's trial points near a switch see a smooth function; the switch itself is a root.
+
+enum class NormalBranch : uint8_t { separated, loading, unloading, released };
+const char* to_string(NormalBranch b);
+
+// α0 = α_max·(1 − K1/K2), the overlap at which the unloading line reaches zero force (m).
+inline double residual_overlap(const WaltonNormalLaw& law, double alpha_max) {
+  return alpha_max * (1.0 - law.k1 / law.k2);
+}
+
+// Normal force on a frozen branch (N, repulsive > 0), continued linearly beyond its domain.
+// alpha_max is ignored on the loading branch (there α_max = α).
+double branch_force(const WaltonNormalLaw& law, NormalBranch b, double alpha, double alpha_max);
+
+// dN/dα on a frozen branch (N/m).
+double branch_stiffness(const WaltonNormalLaw& law, NormalBranch b);
+
+// The branch a contact is on, decided from its overlap α, overlap rate α̇ and α_max (history):
+// the normal-law part of walton_normal() with "loading" split by the sign of α̇. A contact at
+// α ≥ α_max that is not approaching (α̇ ≤ 0) has finished loading: it is put on the unloading line
+// from α_max = α, which gives the same force. Updates alpha_max (cleared when separated, set to α
+// when loading). The thesis's reset variant restarts on the loading line where it would be released.
+NormalBranch decide_branch(const WaltonNormalLaw& law, double alpha, double alpha_dot, double& alpha_max);
 
 }  // namespace sievedem

@@ -62,6 +62,14 @@ SIEVEDEM_INLINE double cbrt_unit(double x) {
 }
 }  // namespace detail
 
+// The slip ratio of eq. 2-2-4, (T − T*)/(μN − T*) within [0, 1]: mu_n = μN, g = T = −F·ŝ the
+// resistance along the slip direction ŝ, t_star = T* (N). μN − T* = 0 (τ* = 1, or μN = 0): the
+// τ* → 1⁻ limit, 0 below T* and 1 at or above it.
+SIEVEDEM_INLINE double walton_braun_slip_ratio(double mu_n, double g, double t_star) {
+  const double span = mu_n - t_star;
+  return span > 0.0 ? std::clamp((g - t_star) / span, 0.0, 1.0) : (g < t_star ? 0.0 : 1.0);
+}
+
 // n: unit contact normal (from i towards j); ds: relative tangential displacement of i's contact
 // point with respect to j's over the step (m; only its in-plane part is used); normal_force ≥ 0.
 // Inline: it is the innermost call of the force loop.
@@ -81,10 +89,7 @@ SIEVEDEM_INLINE TangentialResult walton_braun(const WaltonBraunLaw& law, double 
     if (h.slip_dir.dot(s) < 0.0) h.t_star = mu_n > 0.0 ? std::clamp(g / mu_n, -1.0, 1.0) : 0.0;
     // T* scaled with N (Walton & Braun 1986): T* = τ*·μN ≤ μN, so a falling N can no longer leave
     // T* above μN and the stiffness at exactly 0 below the cap.
-    const double t_star = h.t_star * mu_n;
-    const double span = mu_n - t_star;
-    // span = 0 (τ* = 1, or μN = 0): the τ* → 1⁻ limit, K0 below T* and 0 at or above it.
-    const double ratio = span > 0.0 ? std::clamp((g - t_star) / span, 0.0, 1.0) : (g < t_star ? 0.0 : 1.0);
+    const double ratio = walton_braun_slip_ratio(mu_n, g, h.t_star * mu_n);
     // eq. 2-2-4, 2-2-5. The cube root is skipped where it is exact: ratio 0 (first increment,
     // right after a reversal) and 1 (at the Coulomb limit).
     const double kt = ratio == 0.0 ? law.k0 : ratio == 1.0 ? 0.0 : law.k0 * detail::cbrt_unit(1.0 - ratio);
@@ -101,5 +106,56 @@ SIEVEDEM_INLINE TangentialResult walton_braun(const WaltonBraunLaw& law, double 
   r.elastic_energy = law.k0 > 0.0 ? 0.5 * f.squaredNorm() / law.k0 : 0.0;
   return r;
 }
+
+// ---- The law as a rate, for CVODE (integrate/cvode/) ----
+// The discrete increment f ← project(f) − K_t·ΔS_t of walton_braun() becomes
+//   dF/dt = −K_t·v_t − (F·dn/dt)·n                        (stick: |F| < μN)
+// where v_t is the relative tangential velocity of the contact points and the second term is the
+// continuous form of the projection onto the current tangent plane (it keeps F·n = 0 and leaves
+// |F| unchanged). K_t = K0·(1 − (T − T*)/(μN − T*))^(1/3) as in walton_braun(), with T = −F·ŝ the
+// resistance along the slip direction ŝ = v_t/|v_t|. While the Coulomb cap binds the force is
+// μN along F's direction, whose magnitude follows μN and whose direction turns with the in-plane
+// part of the stick rate:
+//   force = μN·F̂,  dF/dt = μ·dN/dt·F̂ + (1 − F̂F̂ᵀ)(−K_t·v_t) − (F·dn/dt)·n   (slide)
+// Sliding ends when the stick rate at the cap would move |F| slower than the cap moves:
+//   m = F̂·(−K_t·v_t) − μ·dN/dt < 0.
+// Regularisation. At the cap K_t → 0 like a cube root, so while μN grows under a steady slip the
+// exact stick solution hugs the cap from below, |F| = μN − u, K0·(u/(μN − T*))^(1/3)·|v_t| = μ dN/dt,
+// with stiffness (K0|v_t|)³/(3(μN − T*)(μ dN/dt)²), unbounded at the start of a contact (N → 0)
+// and wherever dN/dt → 0; its right-hand side is not Lipschitz at u = 0, and error estimates of
+// multistep methods fail there (BDF was seen to drift by 1e-2 at rtol = 1e-6 on an oblique
+// impact). The rate form therefore uses K_t = K0·max(1 − (T − T*)/(μN − T*), δ)^(1/3) with δ the
+// integrator's rtol: where the hugging lag would be below δ·(μN − T*) the force reaches the cap in
+// finite time and slides (what walton_braun() does at any finite step), elsewhere the law is
+// exact. The change is a force difference below δ·(μN − T*), within the requested accuracy.
+
+// K_t (N/m), eq. 2-2-4/2-2-5, of the slip ratio walton_braun() uses: mu_n = μN, g = −F·ŝ,
+// t_star = T*; `floor` bounds 1 − ratio from below (δ above). The root is std::cbrt (walton_braun()
+// takes detail::cbrt_unit and skips it at ratio 0 and 1: the same K_t within 3 ulp).
+double walton_braun_stiffness(const WaltonBraunLaw& law, double mu_n, double g, double t_star, double floor = 0.0);
+
+struct TangentialRate {
+  Vec3 force = Vec3::Zero();  // tangential force on body i now (N)
+  Vec3 rate = Vec3::Zero();   // dF/dt of the stored force (N/s)
+  // m = F̂·(−K_t v_t) − μ dN/dt at the cap μN·F̂ (N/s): how fast the stick law would push the force
+  // out through the cap, relative to the cap's own motion. While sliding, m < 0 ends sliding.
+  double slide_margin = 0.0;
+  double stored_norm = 0.0;   // |F| of the stored force in the tangent plane (N)
+};
+
+// The tangential force and its rate on a frozen stick/slide mode. n: unit normal (i → j),
+// ndot: dn/dt, vrel: relative velocity of i's contact point with respect to j's, stored: the
+// stored force (its normal component is ignored), N and N_dot: normal force and its rate,
+// floor: the regularisation δ of K_t (above), t_star: τ* = T*/(μN) as in TangentialHistory (T* is
+// scaled with N). On the stick branch a stored force beyond μN acts as μN (it can overshoot by the
+// integration error).
+TangentialRate tangential_rate(const WaltonBraunLaw& law, double normal_force, double normal_rate,
+                               const Vec3& n, const Vec3& ndot, const Vec3& vrel, const Vec3& stored,
+                               double t_star, bool sliding, double floor);
+
+// The stick/slide mode decided from the state (integration without events, and initialisation):
+// sliding when the stored force is at or beyond the cap μN and m ≥ 0.
+bool decide_sliding(const WaltonBraunLaw& law, double normal_force, double normal_rate, const Vec3& n,
+                    const Vec3& ndot, const Vec3& vrel, const Vec3& stored, double t_star, double floor);
 
 }  // namespace sievedem

@@ -1,21 +1,11 @@
 // Per-particle constants (structure of arrays) and the one dynamic state vector.
 #pragma once
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 
-// The force loop's small functions (contact laws, vector helpers) are forced inline: GCC stops
-// inlining into a large loop body and would keep even a cross product out of line.
-#if defined(__GNUC__)
-#define SIEVEDEM_INLINE inline __attribute__((always_inline))
-#else
-#define SIEVEDEM_INLINE inline
-#endif
+#include "core/vec3.hpp"
 
 namespace sievedem {
-
-using Vec3 = Eigen::Vector3d;
 
 // Constants of each particle: everything but position, velocity and angular velocity.
 struct Particles {

@@ -9,6 +9,8 @@
 #include <omp.h>
 #endif
 
+#include "forces/contact_geometry.hpp"
+
 namespace sievedem {
 
 namespace {
@@ -38,16 +40,6 @@ void carry_histories(const std::vector<IndexPair>& fresh, const std::vector<Inde
     while (o < old.size() && old[o].key < key) ++o;
     if (o < old.size() && old[o].key == key) out[k] = old_hist[o];
   }
-}
-
-SIEVEDEM_INLINE Vec3 load3(const double* a, int i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
-SIEVEDEM_INLINE Vec3 cross(const Vec3& a, const Vec3& b) {
-  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
-}
-SIEVEDEM_INLINE void add3(double* a, int i, const Vec3& v) {
-  a[3 * i] += v[0];
-  a[3 * i + 1] += v[1];
-  a[3 * i + 2] += v[2];
 }
 
 int thread_id() {
@@ -393,7 +385,7 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
       for (; k < k_end && pr[k].i == i; ++k) {
         const int j = pr[k].j;
         const Vec3& sh = shifts_[img[k]];
-        const Vec3 d(x[3 * j] - xi[0] + sh[0], x[3 * j + 1] - xi[1] + sh[1], x[3 * j + 2] - xi[2] + sh[2]);
+        const Vec3 d = separation(load3(x, j), xi, sh);
         const double dist2 = d.squaredNorm();
         const double rsum = Ri + R[j];
         ContactHistory& h = hist[k];
@@ -402,15 +394,15 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
           if (slot_j != nullptr && slot_j[k] >= 0) std::fill_n(slot_value + 6 * static_cast<std::size_t>(slot_j[k]), 6, 0.0);
           continue;
         }
-        const double dist = std::sqrt(dist2);
+        const ContactFrame f = sphere_frame(d, dist2, rsum);
         ContactGeometry g;
-        g.n = d * (1.0 / dist);
-        g.overlap = rsum - dist;
+        g.n = f.n;
+        g.overlap = f.alpha;
         g.dt = dt_inc;
         const ContactLaw& law = L.get(mat[i], mat[j]);
         if constexpr (Law::kVelocity) {
           g.v = vi - load3(v, j);
-          if (rot) g.v += cross(wi + R[j] * load3(w, j), g.n);
+          if (rot) add_rolling(g.v, wi + R[j] * load3(w, j), g.n);
         }
         if constexpr (Law::kMass) g.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
         if constexpr (Law::kRadius) g.r_eff = Ri * R[j] / rsum;
@@ -458,7 +450,7 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
         const int i = bp[k].i, b = bp[k].j;
         const Vec3& sh = shifts_[bimg[k]];
         const Vec3 c = bump_centre_[b] + bump_u;
-        const Vec3 d(c[0] - x[3 * i] + sh[0], c[1] - x[3 * i + 1] + sh[1], c[2] - x[3 * i + 2] + sh[2]);
+        const Vec3 d = separation(c, load3(x, i), sh);
         const double rsum = R[i] + rb;
         const double dist2 = d.squaredNorm();
         ContactHistory& h = bh[k];
@@ -466,15 +458,15 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
           if (h.touching) h = ContactHistory{};
           continue;
         }
-        const double dist = std::sqrt(dist2);
+        const ContactFrame f = sphere_frame(d, dist2, rsum);
         ContactGeometry g;
-        g.n = d * (1.0 / dist);
-        g.overlap = rsum - dist;
+        g.n = f.n;
+        g.overlap = f.alpha;
         g.dt = dt_inc;
         const ContactLaw& law = L.get(mat[i], bump_material);
         if constexpr (Law::kVelocity) {
           g.v = load3(v, i) - bump_v;
-          if (rot) g.v += R[i] * cross(load3(w, i), g.n);
+          if (rot) add_rolling(g.v, R[i], load3(w, i), g.n);
         }
         if constexpr (Law::kMass) g.m_eff = mass[i];
         if constexpr (Law::kRadius) g.r_eff = R[i] * rb / rsum;
@@ -496,26 +488,26 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
           const PlaneWall& wall = model_.walls[wi];
           const Vec3& p0 = wall_point_[wi];
           ContactHistory& h = wall_hist_[static_cast<std::size_t>(i) * nw + wi];
-          const double alpha = R[i] - (load3(x, i) - p0).dot(wall.normal);
-          if (alpha <= 0) {
+          const ContactFrame f = plane_frame(load3(x, i), R[i], p0, wall.normal);
+          if (f.alpha <= 0) {
             if (h.touching) h = ContactHistory{};
             continue;
           }
           ContactGeometry g;
-          g.n = -wall.normal;  // from the particle towards the wall
-          g.overlap = alpha;
+          g.n = f.n;
+          g.overlap = f.alpha;
           g.dt = dt_inc;
           const ContactLaw& law = L.get(mat[i], wall.material);
           if constexpr (Law::kVelocity) {
             g.v = load3(v, i) - wall_velocity_[wi];
-            if (rot) g.v += R[i] * cross(load3(w, i), g.n);
+            if (rot) add_rolling(g.v, R[i], load3(w, i), g.n);
           }
           if constexpr (Law::kMass) g.m_eff = mass[i];
           if constexpr (Law::kRadius) g.r_eff = R[i];
           const ContactResult r = L.eval(law, g, h);
           add3(F, i, r.force);
           if (rot) add3(Tq, i, R[i] * cross(g.n, r.tangential));
-          if (want) note(st, 2, r, alpha, 2 * R[i], {ContactEvent::wall, i, wi});
+          if (want) note(st, 2, r, f.alpha, 2 * R[i], {ContactEvent::wall, i, wi});
         }
         if (model_.gravity) add3(F, i, mass[i] * g0);
       }

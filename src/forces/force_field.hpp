@@ -91,6 +91,11 @@ class ForceField {
   const std::vector<ContactHistory>& pair_history() const { return pair_hist_; }
   const std::vector<IndexPair>& bumps() const { return bump_pairs_; }
   const std::vector<ContactHistory>& bump_history() const { return bump_hist_; }
+  // Each listed pair's and bump's periodic image (neighbor/cell_list.hpp's code, fixed from one
+  // build to the next) and the shifts the codes name.
+  const std::vector<uint8_t>& pair_images() const { return pair_image_; }
+  const std::vector<uint8_t>& bump_images() const { return bump_image_; }
+  const ImageShifts& image_shifts() const { return shifts_; }
   const std::vector<ContactHistory>& wall_history() const { return wall_hist_; }
   std::vector<ContactHistory>& wall_history() { return wall_hist_; }
   // Restores histories by key (from a checkpoint) into the current lists.

@@ -19,8 +19,9 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "integrate/fixed_step.hpp"
 #include "core/errors.hpp"
+#include "forces/contact_geometry.hpp"
+#include "integrate/fixed_step.hpp"
 
 namespace sievedem {
 
@@ -49,18 +50,6 @@ constexpr int kMaxRetries = 40;        // penetration: halvings of a step before
 // Slip reversal, eq. 2-2-5: T* := T, kept as τ* = T/(μN) within ±1 (walton_braun()).
 inline double star_ratio(double t, double mu_n) { return mu_n > 0.0 ? std::clamp(t / mu_n, -1.0, 1.0) : 0.0; }
 
-inline Vec3 load3(const double* a, int i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
-inline void add3(double* a, int i, const Vec3& v) {
-  a[3 * i] += v[0];
-  a[3 * i + 1] += v[1];
-  a[3 * i + 2] += v[2];
-}
-inline void store3(double* a, int i, const Vec3& v) {
-  a[3 * i] = v[0];
-  a[3 * i + 1] = v[1];
-  a[3 * i + 2] = v[2];
-}
-
 // Stable key of a contact across rebuilds and removals: the kind in the two top bits.
 inline uint64_t tagged(ContactEvent::Kind kind, uint64_t key) {
   return key | (static_cast<uint64_t>(kind) << 62);
@@ -82,6 +71,7 @@ struct CvodeIntegrator::Impl {
     ContactEvent::Kind kind;
     int i, j;
     uint64_t key;            // tagged key
+    uint8_t image = kNoImage;  // the periodic image of a pair or bump (ForceField's, fixed per build)
     const ContactLaw* law;
     double contact_time;     // s, Walton t_c of this pair
     double d_min;            // m, the flowing sphere's diameter, the smaller of a pair's (watchdog)
@@ -207,49 +197,37 @@ struct CvodeIntegrator::Impl {
     motion_t = t;
   }
 
-  // ---- geometry of a contact at (t, z) ----
+  // ---- geometry of a contact at (t, z): the force loop's kernel (forces/contact_geometry.hpp) ----
   Geometry geometry(const Contact& c, double t, const double* zz) const {
     boundaries_at(t);
     const double* x = zz;
     const double* v = zz + 3 * n;
     const double* w = zz + 6 * n;
     const auto& R = parts().radius;
-    const bool rot = dyn->rotation();
-    Geometry g;
-    if (c.kind == ContactEvent::pair) {
-      Vec3 d = load3(x, c.j) - load3(x, c.i);
-      model().box.min_image(d);
-      g.dist = d.norm();
-      g.n = d / g.dist;
-      g.alpha = R[c.i] + R[c.j] - g.dist;
-      const Vec3 dd = load3(v, c.j) - load3(v, c.i);
-      const double dn = g.n.dot(dd);
-      g.alpha_dot = -dn;
-      g.ndot = (dd - dn * g.n) / g.dist;
-      g.vrel = -dd;
-      if (rot) g.vrel += (R[c.i] * load3(w, c.i) + R[c.j] * load3(w, c.j)).cross(g.n);
-    } else if (c.kind == ContactEvent::bump) {
-      const SieveMesh& sv = *model().sieve;
-      Vec3 d = dyn->bump_centres()[c.j] + sieve_shift - load3(x, c.i);
-      model().box.min_image(d);
-      g.dist = d.norm();
-      g.n = d / g.dist;
-      g.alpha = R[c.i] + 0.5 * sv.bump_diameter - g.dist;
-      const Vec3 dd = sieve_velocity - load3(v, c.i);
-      const double dn = g.n.dot(dd);
-      g.alpha_dot = -dn;
-      g.ndot = (dd - dn * g.n) / g.dist;
-      g.vrel = -dd;
-      if (rot) g.vrel += R[c.i] * load3(w, c.i).cross(g.n);
+    ContactFrame f;
+    Vec3 u;  // v_i − v_j of the centres
+    if (c.kind == ContactEvent::wall) {
+      f = plane_frame(load3(x, c.i), R[c.i], wall_point[c.j], model().walls[c.j].normal);
+      u = load3(v, c.i) - wall_velocity[c.j];
+    } else if (c.kind == ContactEvent::pair) {
+      const Vec3 d = separation(load3(x, c.j), load3(x, c.i), dyn->image_shifts()[c.image]);
+      f = sphere_frame(d, d.squaredNorm(), R[c.i] + R[c.j]);
+      u = load3(v, c.i) - load3(v, c.j);
     } else {
-      const PlaneWall& wall = model().walls[c.j];
-      g.n = -wall.normal;
-      g.dist = (load3(x, c.i) - wall_point[c.j]).dot(wall.normal);
-      g.alpha = R[c.i] - g.dist;
-      g.vrel = load3(v, c.i) - wall_velocity[c.j];
-      g.alpha_dot = g.vrel.dot(g.n);
-      g.ndot = Vec3::Zero();
-      if (rot) g.vrel += R[c.i] * load3(w, c.i).cross(g.n);
+      const Vec3 d = separation(dyn->bump_centres()[c.j] + sieve_shift, load3(x, c.i), dyn->image_shifts()[c.image]);
+      f = sphere_frame(d, d.squaredNorm(), R[c.i] + dyn->bump_radius());
+      u = load3(v, c.i) - sieve_velocity;
+    }
+    Geometry g;
+    g.n = f.n;
+    g.alpha = f.alpha;
+    g.dist = f.dist;
+    g.alpha_dot = overlap_rate(f.n, u);
+    g.ndot = c.kind == ContactEvent::wall ? Vec3(Vec3::Zero()) : normal_rate(f, g.alpha_dot, u);
+    g.vrel = u;
+    if (dyn->rotation()) {
+      if (c.kind == ContactEvent::pair) add_rolling(g.vrel, R[c.i] * load3(w, c.i) + R[c.j] * load3(w, c.j), f.n);
+      else add_rolling(g.vrel, R[c.i], load3(w, c.i), f.n);
     }
     return g;
   }
@@ -566,7 +544,7 @@ struct CvodeIntegrator::Impl {
   }
 
   // ---- contact lists ----
-  Contact make_contact(ContactEvent::Kind kind, int i, int j, uint64_t key) const {
+  Contact make_contact(ContactEvent::Kind kind, int i, int j, uint64_t key, uint8_t image = kNoImage) const {
     const Particles& p = parts();
     const Model& m = model();
     Contact c;
@@ -574,6 +552,7 @@ struct CvodeIntegrator::Impl {
     c.i = i;
     c.j = j;
     c.key = tagged(kind, key);
+    c.image = image;
     double mstar, dmin;
     if (kind == ContactEvent::pair) {
       c.law = &m.law(p.material[i], p.material[j]);
@@ -605,9 +584,13 @@ struct CvodeIntegrator::Impl {
     contacts.clear();
     const int nw = static_cast<int>(model().walls.size());
     const auto& id = parts().id;
-    for (const IndexPair& pr : dyn->pairs()) contacts.push_back(make_contact(ContactEvent::pair, pr.i, pr.j, pr.key));
+    const auto& pairs = dyn->pairs();
+    const auto& bumps = dyn->bumps();
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+      contacts.push_back(make_contact(ContactEvent::pair, pairs[k].i, pairs[k].j, pairs[k].key, dyn->pair_images()[k]));
     n_pairs = contacts.size();
-    for (const IndexPair& pr : dyn->bumps()) contacts.push_back(make_contact(ContactEvent::bump, pr.i, pr.j, pr.key));
+    for (std::size_t k = 0; k < bumps.size(); ++k)
+      contacts.push_back(make_contact(ContactEvent::bump, bumps[k].i, bumps[k].j, bumps[k].key, dyn->bump_images()[k]));
     n_bumps = contacts.size() - n_pairs;
     for (int i = 0; i < n; ++i)
       for (int w = 0; w < nw; ++w)
@@ -1041,8 +1024,8 @@ struct CvodeIntegrator::Impl {
       if (gap <= 0.0) continue;
       Vec3 arel = load3(a, c.i);
       if (c.kind == ContactEvent::pair) arel -= load3(a, c.j);
-      else if (c.kind == ContactEvent::bump) arel -= boundary_acceleration(model().sieve->motion, t);
-      else arel -= boundary_acceleration(model().walls[c.j].motion, t);
+      else if (c.kind == ContactEvent::bump) arel -= model().sieve->motion.acceleration(t);
+      else arel -= model().walls[c.j].motion.acceleration(t);
       const double tau = time_to_close(gap, g.alpha_dot, g.n.dot(arel));
       if (tau < HUGE_VAL) cap = std::min(cap, std::max(kCapShare * tau, kCapFloor * c.contact_time));
     }

@@ -4,9 +4,9 @@
 // ODE state  z = [positions 3N | velocities 3N | angular velocities 3N | tangential forces 3P]:
 // the first 9N entries are State::data(); P contact slots (a pool of fixed capacity, grown by
 // doubling) hold the tangential force of each touching frictional contact, dF/dt as in
-// cvode_contact.hpp. Slots are handed out when a contact starts and returned when it ends; a
-// change of slots, of the neighbour list, or of N re-initialises CVODE (CVodeReInit, or a new
-// CVODE memory when the pool has to grow).
+// contact/tangential_walton_braun.hpp. Slots are handed out when a contact starts and returned
+// when it ends; a change of slots, of the neighbour list, or of N re-initialises CVODE
+// (CVodeReInit, or a new CVODE memory when the pool has to grow).
 //
 // With events (`[integrator] events = true`) every candidate contact (neighbour-list pair, bump
 // pair, particle × plane wall) has a frozen mode and five root functions, each positive while the
@@ -51,7 +51,7 @@
 //
 // The tangential law is used with K_t = K0·max(1 − (T − T*)/(μN − T*), δ)^(1/3), δ = rtol: the cube
 // root is not Lipschitz at the Coulomb cap and the force hugs a growing cap there; see
-// cvode_contact.hpp for why and for the size of the change (below δ·(μN − T*)).
+// contact/tangential_walton_braun.hpp for why and for the size of the change (below δ·(μN − T*)).
 //
 // Step caps (both modes), through CVodeSetStopTime before each step:
 //  - no contact may begin and end inside one step (CVODE sees only sign changes, and free flight
@@ -87,7 +87,7 @@
 #include <string>
 #include <vector>
 
-#include "integrate/cvode_contact.hpp"
+#include "contact/contact_law.hpp"
 #include "integrate/time_integrator.hpp"
 
 namespace sievedem {

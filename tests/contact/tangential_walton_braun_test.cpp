@@ -1,5 +1,6 @@
 // Walton–Braun tangential law: hand-derived increments, reversal, Coulomb cap, projection, and the
-// closed-form initial loading curve T(s) = μN[1 − (1 − 2K0 s/(3μN))^{3/2}].
+// closed-form initial loading curve T(s) = μN[1 − (1 − 2K0 s/(3μN))^{3/2}]; the rate form (CVODE's)
+// against the discrete law.
 #include "contact/tangential_walton_braun.hpp"
 
 #include <gtest/gtest.h>
@@ -111,6 +112,47 @@ TEST(WaltonBraun, FastCubeRootMatchesTheLibrary) {
   for (double x : {1e-300, 1e-160, 0.5, 0.999999999999, 1.0})
     worst = std::max(worst, std::abs(detail::cbrt_unit(x) / std::cbrt(x) - 1));
   EXPECT_LT(worst, 1e-15);
+}
+
+// ---- the rate form (CVODE) against the discrete law ----
+
+constexpr double kRound = 1e-12;  // arithmetic on O(1) numbers: round-off only
+
+TEST(WaltonBraunRate, StiffnessIsWaltonBraunsIncrementRate) {
+  // walton_braun() advances f by −K_t·ds; the rate form uses the same K_t (δ = 0).
+  const WaltonBraunLaw law{1000.0, 0.5};
+  const Vec3 n = Vec3::UnitY();
+  for (double t_star : {0.0, -0.6}) {  // τ* = T*/(μN): T* = 0 and −0.3 N
+    TangentialHistory h;
+    h.force = Vec3(-0.2, 0, 0);  // opposes a slip along +x: T = 0.2 N
+    h.slip_dir = Vec3::UnitX();
+    h.t_star = t_star;
+    const double N = 1.0, ds = 1e-9;
+    const TangentialResult r = walton_braun(law, N, n, Vec3(ds, 0, 0), h);
+    const double kt = walton_braun_stiffness(law, 0.5 * N, 0.2, t_star * 0.5 * N);
+    EXPECT_NEAR((-0.2 - r.force[0]) / ds, kt, 1e-6 * kt);
+    const TangentialRate tr = tangential_rate(law, N, 0.0, n, Vec3::Zero(), Vec3(1, 0, 0), Vec3(-0.2, 0, 0), t_star, false, 0.0);
+    EXPECT_NEAR(tr.rate[0], -kt, 1e-9 * kt);
+  }
+}
+
+TEST(WaltonBraunRate, RateKeepsTheForceInTheTurningTangentPlane) {
+  const WaltonBraunLaw law{1000.0, 0.5};
+  const Vec3 n(0, 1, 0), ndot(0.3, 0, -0.2), vrel(0.1, 0, 0.05);
+  const Vec3 f(0.05, 0, -0.1);
+  for (bool sliding : {false, true}) {
+    const TangentialRate tr = tangential_rate(law, 1.0, 7.0, n, ndot, vrel, f, 0.0, sliding, 0.0);
+    EXPECT_NEAR(tr.rate.dot(n) + f.dot(ndot), 0.0, kRound) << "d(F·n)/dt = 0";
+  }
+  // Sliding: the force is μN along F̂ and its magnitude follows μ dN/dt.
+  const Vec3 at(0.5, 0, 0);
+  const TangentialRate s = tangential_rate(law, 1.0, 7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, true, 0.0);
+  EXPECT_NEAR(s.force.norm(), 0.5, kRound);
+  EXPECT_NEAR(s.rate.dot(at.normalized()), 0.5 * 7.0, kRound);
+  // At the cap with the slip straight against F, K_t = 0: sliding goes on only while N falls.
+  EXPECT_NEAR(s.slide_margin, -3.5, kRound);
+  EXPECT_TRUE(decide_sliding(law, 1.0, -7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, 0.0));
+  EXPECT_FALSE(decide_sliding(law, 1.0, 7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, 0.0));
 }
 
 }  // namespace

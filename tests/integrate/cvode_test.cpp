@@ -1,8 +1,9 @@
-// CvodeIntegrator and its frozen-mode contact pieces (integrate/cvode.hpp, cvode_contact.hpp):
-// the pieces agree with walton_normal()/walton_braun(); head-on and oblique impacts with events
-// switch exactly at the law's kinks and reach the exact restitution; without events the law is
-// integrated across the kinks; steps land on t_stop; costs are counted; contacts are not missed
-// in long free flights; histories reach ForceField; every SUNDIALS failure names the call.
+// CvodeIntegrator and the laws' rate forms it runs on (integrate/cvode.hpp; the frozen branches in
+// contact/normal_walton.hpp, the rate in contact/tangential_walton_braun.hpp): the pieces agree
+// with walton_normal()/walton_braun(); head-on and oblique impacts with events switch exactly at
+// the law's kinks and reach the exact restitution; without events the law is integrated across
+// the kinks; steps land on t_stop; costs are counted; contacts are not missed in long free
+// flights; histories reach ForceField; every SUNDIALS failure names the call.
 #include "integrate/cvode.hpp"
 
 #include <fmt/format.h>
@@ -12,7 +13,6 @@
 #include <cmath>
 #include <string>
 
-#include "integrate/cvode_contact.hpp"
 #include "integrate/fixed_step.hpp"
 #include "scene/scene.hpp"
 #include "run/simulation.hpp"
@@ -50,75 +50,6 @@ std::string oblique_wall(double mu, double vt, double vn, const std::string& int
 }
 
 CvodeIntegrator& cvode_of(Simulation& sim) { return dynamic_cast<CvodeIntegrator&>(sim.integrator()); }
-
-// ---- the frozen-mode pieces against the laws ----
-
-TEST(CvodeContact, BranchForcesAreWaltonsOnTheirDomains) {
-  const WaltonNormalLaw law{100.0, 400.0, NormalModel::walton};  // e = 0.5, α0 = 0.75 α_max
-  EXPECT_NEAR(branch_force(law, NormalBranch::loading, 0.01, 0.0), walton_normal(law, 0.01, 0.005).force, kTight);
-  EXPECT_NEAR(branch_force(law, NormalBranch::unloading, 0.009, 0.01), walton_normal(law, 0.009, 0.01).force, kTight);
-  EXPECT_EQ(branch_force(law, NormalBranch::released, 0.007, 0.01), walton_normal(law, 0.007, 0.01).force);
-  // Continued beyond the domain, linearly: no kink inside a step that straddles a switch.
-  EXPECT_NEAR(branch_force(law, NormalBranch::loading, -0.001, 0.0), -0.1, kTight);
-  EXPECT_NEAR(branch_force(law, NormalBranch::unloading, 0.007, 0.01), -0.2, kTight);
-  EXPECT_EQ(branch_stiffness(law, NormalBranch::unloading), 400.0);
-}
-
-TEST(CvodeContact, BranchDecidedFromTheState) {
-  const WaltonNormalLaw law{100.0, 400.0, NormalModel::walton};
-  double amax = 0.0;
-  EXPECT_EQ(decide_branch(law, 0.01, 1.0, amax), NormalBranch::loading);
-  EXPECT_EQ(amax, 0.01);
-  amax = 0.0;  // at rest at its overlap: loading has ended, same force on the unloading line
-  EXPECT_EQ(decide_branch(law, 0.01, 0.0, amax), NormalBranch::unloading);
-  EXPECT_NEAR(branch_force(law, NormalBranch::unloading, 0.01, amax), 1.0, kTight);
-  amax = 0.01;
-  EXPECT_EQ(decide_branch(law, 0.009, -1.0, amax), NormalBranch::unloading);
-  EXPECT_EQ(decide_branch(law, 0.007, -1.0, amax), NormalBranch::released);
-  EXPECT_EQ(decide_branch(law, -0.001, -1.0, amax), NormalBranch::separated);
-  EXPECT_EQ(amax, 0.0);
-  const WaltonNormalLaw reset{100.0, 400.0, NormalModel::walton_thesis_reset};
-  amax = 0.01;
-  EXPECT_EQ(decide_branch(reset, 0.007, 1.0, amax), NormalBranch::loading);
-  EXPECT_EQ(amax, 0.0);
-}
-
-TEST(CvodeContact, StiffnessIsWaltonBraunsIncrementRate) {
-  // walton_braun() advances f by −K_t·ds; the rate form uses the same K_t (δ = 0).
-  const WaltonBraunLaw law{1000.0, 0.5};
-  const Vec3 n = Vec3::UnitY();
-  for (double t_star : {0.0, -0.6}) {  // τ* = T*/(μN): T* = 0 and −0.3 N
-    TangentialHistory h;
-    h.force = Vec3(-0.2, 0, 0);  // opposes a slip along +x: T = 0.2 N
-    h.slip_dir = Vec3::UnitX();
-    h.t_star = t_star;
-    const double N = 1.0, ds = 1e-9;
-    const TangentialResult r = walton_braun(law, N, n, Vec3(ds, 0, 0), h);
-    const double kt = walton_braun_stiffness(law, 0.5 * N, 0.2, t_star * 0.5 * N);
-    EXPECT_NEAR((-0.2 - r.force[0]) / ds, kt, 1e-6 * kt);
-    const TangentialRate tr = tangential_rate(law, N, 0.0, n, Vec3::Zero(), Vec3(1, 0, 0), Vec3(-0.2, 0, 0), t_star, false, 0.0);
-    EXPECT_NEAR(tr.rate[0], -kt, 1e-9 * kt);
-  }
-}
-
-TEST(CvodeContact, RateKeepsTheForceInTheTurningTangentPlane) {
-  const WaltonBraunLaw law{1000.0, 0.5};
-  const Vec3 n(0, 1, 0), ndot(0.3, 0, -0.2), vrel(0.1, 0, 0.05);
-  const Vec3 f(0.05, 0, -0.1);
-  for (bool sliding : {false, true}) {
-    const TangentialRate tr = tangential_rate(law, 1.0, 7.0, n, ndot, vrel, f, 0.0, sliding, 0.0);
-    EXPECT_NEAR(tr.rate.dot(n) + f.dot(ndot), 0.0, kTight) << "d(F·n)/dt = 0";
-  }
-  // Sliding: the force is μN along F̂ and its magnitude follows μ dN/dt.
-  const Vec3 at(0.5, 0, 0);
-  const TangentialRate s = tangential_rate(law, 1.0, 7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, true, 0.0);
-  EXPECT_NEAR(s.force.norm(), 0.5, kTight);
-  EXPECT_NEAR(s.rate.dot(at.normalized()), 0.5 * 7.0, kTight);
-  // At the cap with the slip straight against F, K_t = 0: sliding goes on only while N falls.
-  EXPECT_NEAR(s.slide_margin, -3.5, kTight);
-  EXPECT_TRUE(decide_sliding(law, 1.0, -7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, 0.0));
-  EXPECT_FALSE(decide_sliding(law, 1.0, 7.0, n, Vec3::Zero(), Vec3(-1, 0, 0), at, 0.0, 0.0));
-}
 
 // ---- whole impacts ----
 
