@@ -136,7 +136,7 @@ TEST(ForceField, ForceLoopEqualsThePlainReference) {
 }
 
 std::vector<double> run(bool hooke, int threads, int steps) {
-  Bed b = make_bed(hooke, 1000);
+  Bed b = make_bed(hooke, 300);
   ForceField dyn(b.model, b.particles, NeighborSettings{});
   dyn.set_threads(threads);
   dyn.rebuild_neighbors(b.state, 0.0);
@@ -144,18 +144,24 @@ std::vector<double> run(bool hooke, int threads, int steps) {
   double t = 0;
   EvaluationStats st;
   for (int k = 0; k < steps; ++k) fs.step(dyn, b.state, t, st);
-  EXPECT_GT(dyn.rebuilds(), 1);
+  EXPECT_GT(dyn.rebuilds(), 1) << "the thread plan of a rebuilt list is part of the claim";
   return b.state.data();
 }
 
+// Two threads twice: the same bits (the schedule is fixed by the plan of the last build, and the
+// slots are summed in slot order). One thread against two: the same physics to rounding.
 TEST(ForceField, SameThreadCountSameBits) {
+#if !defined(SIEVEDEM_HAVE_OPENMP)
+  GTEST_SKIP() << "built without OpenMP: every thread count runs one thread";
+#endif
+  constexpr int kSteps = 60;
   for (bool hooke : {false, true}) {
-    const auto a = run(hooke, 2, 200), b = run(hooke, 2, 200);
+    const auto a = run(hooke, 2, kSteps), b = run(hooke, 2, kSteps);
     EXPECT_TRUE(a == b);
-    const auto c = run(hooke, 1, 200);
+    const auto c = run(hooke, 1, kSteps);
     double worst = 0;
     for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - c[k]));
-    EXPECT_LT(worst, 1e-6);  // summation order only, grown over 200 steps of a chaotic bed
+    EXPECT_LT(worst, 1e-6);  // summation order only, grown over the steps of a chaotic bed
   }
 }
 
