@@ -1,10 +1,12 @@
 # The simulator: library `sievedem` (every folder but cli/) and the `sievedem` command.
-# Folders bottom to top; a folder includes only folders before it in this list.
+# Folders bottom to top; a folder includes only folders before it in this list. A folder's
+# subfolders (integrate/cvode/) are part of it.
 set(SIEVEDEM_LAYERS core contact boundary neighbor model forces integrate run diagnose scene io procedure
     study analysis)
 set(SIEVEDEM_SOURCES)
 foreach(layer ${SIEVEDEM_LAYERS})
-  file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*/*.cpp)
   list(APPEND SIEVEDEM_SOURCES ${layer_sources})
 endforeach()
 add_library(sievedem ${SIEVEDEM_SOURCES})

@@ -42,6 +42,15 @@ void carry_histories(const std::vector<IndexPair>& fresh, const std::vector<Inde
   }
 }
 
+// The law's view of a touching contact: the kernel's frame and the time its history advances by.
+SIEVEDEM_INLINE ContactGeometry law_geometry(const ContactFrame& f, double dt) {
+  ContactGeometry g;
+  g.n = f.n;
+  g.overlap = f.alpha;
+  g.dt = dt;
+  return g;
+}
+
 int thread_id() {
 #if defined(SIEVEDEM_HAVE_OPENMP)
   return omp_get_thread_num();
@@ -394,11 +403,7 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
           if (slot_j != nullptr && slot_j[k] >= 0) std::fill_n(slot_value + 6 * static_cast<std::size_t>(slot_j[k]), 6, 0.0);
           continue;
         }
-        const ContactFrame f = sphere_frame(d, dist2, rsum);
-        ContactGeometry g;
-        g.n = f.n;
-        g.overlap = f.alpha;
-        g.dt = dt_inc;
+        ContactGeometry g = law_geometry(sphere_frame(d, dist2, rsum), dt_inc);
         const ContactLaw& law = L.get(mat[i], mat[j]);
         if constexpr (Law::kVelocity) {
           g.v = vi - load3(v, j);
@@ -458,11 +463,7 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
           if (h.touching) h = ContactHistory{};
           continue;
         }
-        const ContactFrame f = sphere_frame(d, dist2, rsum);
-        ContactGeometry g;
-        g.n = f.n;
-        g.overlap = f.alpha;
-        g.dt = dt_inc;
+        ContactGeometry g = law_geometry(sphere_frame(d, dist2, rsum), dt_inc);
         const ContactLaw& law = L.get(mat[i], bump_material);
         if constexpr (Law::kVelocity) {
           g.v = load3(v, i) - bump_v;
@@ -493,10 +494,7 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
             if (h.touching) h = ContactHistory{};
             continue;
           }
-          ContactGeometry g;
-          g.n = f.n;
-          g.overlap = f.alpha;
-          g.dt = dt_inc;
+          ContactGeometry g = law_geometry(f, dt_inc);
           const ContactLaw& law = L.get(mat[i], wall.material);
           if constexpr (Law::kVelocity) {
             g.v = load3(v, i) - wall_velocity_[wi];

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The layering rule of src/: a folder includes only itself and the folders below it, in the order
 src/CMakeLists.txt lists them (SIEVEDEM_LAYERS; cli/ on top). Prints each include that goes up
-or sideways and exits 1 when there is one."""
+or sideways and exits 1 when there is one. A folder's subfolders (integrate/cvode/) are part of it."""
 import os
 import re
 import sys
@@ -18,7 +18,9 @@ for folder in sorted(os.listdir(src)):
     if folder not in rank:
         bad.append(f'src/{folder}/: not in SIEVEDEM_LAYERS')
         continue
-    for name in sorted(os.listdir(path)):
+    files = sorted(os.path.relpath(os.path.join(root, name), path)
+                   for root, _, names in os.walk(path) for name in names)
+    for name in files:
         if not name.endswith(('.hpp', '.cpp')):
             continue
         for n, line in enumerate(open(os.path.join(path, name)), 1):

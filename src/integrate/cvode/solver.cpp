@@ -1,0 +1,408 @@
+// The SUNDIALS side of CvodeIntegrator (cvode/impl.hpp): CVODE memory, the one status check,
+// the callbacks, the right-hand side, the error weights and one step.
+//
+// BDF re-evaluates its difference-quotient Jacobian at least every 5 steps (CVODE's default 51
+// let the modified Newton iteration accept wrong solutions near the Coulomb cap).
+//
+// Error weights (CVodeWFtolerances): w_i = 1/(rtol·m_i + atol·s_i), s_i the natural scale of the
+// component and m_i its magnitude, except for positions and velocities, whose sizes are meaningless
+// (an arbitrary origin, an arbitrary Galilean frame): there m_i is a scene scale, L for positions
+// and V_s for velocities. V_s, the scene speed, is frame-independent: the largest relative speed in
+// the state at setup (the spread of the particle velocities, each particle against each plane
+// wall), the boundaries' velocity amplitudes and √(g·d_min). Scales: length
+// L = min(1e-3 d_min, V_s·√(m*_min/K1_max)) (the overlap scale: the impact overlap of the lightest,
+// stiffest pair at the scene speed where that is smaller than 1e-3 d), velocity V = L·√(K1/m*) (the
+// impact speed that gives an overlap L), angular velocity V/R_min, force K1·L. So atol is
+// dimensionless (a fraction of the natural scales), positions, hence overlaps, are accurate to
+// (rtol + atol)·L whatever their distance from the origin, down to their round-off (the position
+// weight is 1/((rtol + atol)·L + 16·u·|x_i|), u = DBL_EPSILON, so that a scene far from the origin
+// never asks for less than a few ulp of its coordinates: CVODE's too-much-accuracy test
+// u·‖y‖_WRMS ≤ 1 then holds for positions by a factor 16), and velocities to rtol·V_s + atol·V
+// whatever the frame.
+#include "integrate/cvode/impl.hpp"
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+
+namespace sievedem {
+
+namespace {
+
+constexpr double kLandShare = 0.6;     // land on t_stop when less than this share of a step remains
+constexpr long kJacobianEvery = 5;     // BDF: steps between difference-quotient Jacobians
+
+}  // namespace
+
+CvodeIntegrator::Impl::Impl(CvodeSettings s) : set(s) { check(SUNContext_Create(nullptr, &sunctx), "SUNContext_Create"); }
+
+CvodeIntegrator::Impl::~Impl() {
+  free_solver();
+  if (sunctx) SUNContext_Free(&sunctx);
+}
+
+// ---- the one SUNDIALS status check ----
+void CvodeIntegrator::Impl::check(int flag, const char* call) {
+  if (flag >= 0) return;
+  const bool ls = std::strncmp(call, "CVodeSetLinearSolver", 20) == 0 || std::strncmp(call, "CVodeGetNumJac", 14) == 0 ||
+                  std::strncmp(call, "CVodeGetNumLin", 14) == 0;
+  char* nm = ls ? CVodeGetLinReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
+  const std::string name = nm ? nm : "?";
+  std::free(nm);
+  std::string msg = fmt::format("{} failed with {} ({}) at t = {:.9g} s, step {}", call, name, flag, t_cur, ctr.steps);
+  if (!last_message.empty()) msg += ": " + last_message;
+  throw std::runtime_error(msg);
+}
+
+// ---- the right-hand side: a pure function of (t, z) and the frozen modes ----
+void CvodeIntegrator::Impl::rhs(double t, const double* zz, double* zd) const {
+  const int n3 = 3 * n;
+  std::copy(zz + n3, zz + 2 * n3, zd);          // dx/dt = v
+  std::fill(zd + n3, zd + len(), 0.0);
+  double* F = zd + n3;
+  double* T = zd + 2 * n3;
+  const auto& R = parts().radius;
+  const bool rot = dyn->rotation();
+  for (const Contact& c : contacts) {
+    if (set.events && c.branch == NormalBranch::separated) continue;
+    const Geometry g = geometry(c, t, zz);
+    if (!set.events && g.alpha <= 0.0) continue;
+    double N, Ndot;
+    normal(c, g, N, Ndot);
+    Vec3 f = -N * g.n;
+    if (tangential_active(c, N)) {
+      const TangentialRate tr = tangential(c, g, N, Ndot, zz);
+      store3(zd + 9 * n, c.slot, tr.rate);
+      f += tr.force;
+      if (rot) {
+        const Vec3 tq = g.n.cross(tr.force);
+        add3(T, c.i, R[c.i] * tq);
+        if (c.kind == ContactEvent::pair) add3(T, c.j, R[c.j] * tq);
+      }
+    }
+    add3(F, c.i, f);
+    if (c.kind == ContactEvent::pair) add3(F, c.j, -f);
+  }
+  const Particles& p = parts();
+  const Vec3 grav = model().gravity ? *model().gravity : Vec3::Zero();
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) F[3 * i + k] = F[3 * i + k] * p.inv_mass[i] + grav[k];
+    if (rot)
+      for (int k = 0; k < 3; ++k) T[3 * i + k] *= p.inv_inertia[i];
+  }
+}
+
+// ---- error weights (above) ----
+// The whole weight setup is here and in scales(). Positions and velocities get tolerances
+// that do not depend on the Galilean frame: a position's size is meaningless (an arbitrary
+// origin) and so is a velocity's (an arbitrary frame: a uniform drift of 5 m/s made rtol·|v_i|
+// 37 % costlier and the contact time 14–400× less accurate), so both use scene scales,
+// (rtol + atol)·L and rtol·V_s + atol·V. Angular velocities and tangential forces are
+// frame-independent and keep the relative term.
+void CvodeIntegrator::Impl::weights(const double* zz, double* w) const {
+  const int n3 = 3 * n;
+  // (rtol + atol)·L plus the round-off of the coordinate itself (above): at rtol = 1e-13 and
+  // L = 8e-6 m the first term alone is 8e-19 m, one ulp of a coordinate of 0.006 m.
+  const double ax = (set.rtol + set.atol) * length_scale, ru = kPositionRoundoffUlps * DBL_EPSILON;
+  const double wv = 1.0 / (set.rtol * scene_speed + set.atol * velocity_scale);
+  for (int k = 0; k < n3; ++k) w[k] = 1.0 / (ax + ru * std::abs(zz[k]));
+  for (int k = n3; k < 2 * n3; ++k) w[k] = wv;
+  for (int k = 2 * n3; k < 3 * n3; ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * omega_scale);
+  for (int k = 3 * n3; k < len(); ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * force_scale);
+}
+
+// ---- callbacks ----
+int CvodeIntegrator::Impl::rhs_cb(realtype t, N_Vector yv, N_Vector ydot, void* user) {
+  auto* self = static_cast<Impl*>(user);
+  try {
+    self->rhs(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
+    const double* d = N_VGetArrayPointer(ydot);
+    for (int k = 0; k < self->len(); ++k)
+      if (!std::isfinite(d[k])) return 1;  // recoverable: CVODE retries with a smaller step
+    return 0;
+  } catch (...) {
+    self->pending = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::Impl::root_cb(realtype t, N_Vector yv, realtype* gout, void* user) {
+  auto* self = static_cast<Impl*>(user);
+  try {
+    self->root_values(t, N_VGetArrayPointer(yv), gout);
+    for (std::size_t k = 0; k < self->contacts.size(); ++k)
+      if (const uint8_t m = self->contacts[k].masked)
+        for (int r = 0; r < kRoots; ++r)
+          if (m & (1u << r)) gout[kRoots * k + r] = 1.0;  // masked (events.cpp)
+    return 0;
+  } catch (...) {
+    self->pending = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::Impl::ewt_cb(N_Vector yv, N_Vector ewt, void* user) {
+  static_cast<Impl*>(user)->weights(N_VGetArrayPointer(yv), N_VGetArrayPointer(ewt));
+  return 0;
+}
+
+void CvodeIntegrator::Impl::err_cb(int, const char* module, const char* function, char* msg, void* user) {
+  static_cast<Impl*>(user)->last_message = fmt::format("{}/{}: {}", module, function, msg);
+}
+
+void CvodeIntegrator::Impl::rethrow_pending() {
+  if (pending) {
+    auto e = pending;
+    pending = nullptr;
+    std::rethrow_exception(e);
+  }
+}
+
+// ---- CVODE memory ----
+void CvodeIntegrator::Impl::free_solver() {
+  if (mem) CVodeFree(&mem);
+  if (LS) SUNLinSolFree(LS);
+  if (A) SUNMatDestroy(A);
+  if (NLS) SUNNonlinSolFree(NLS);
+  if (y) N_VDestroy(y);
+  if (dky) N_VDestroy(dky);
+  mem = nullptr;
+  LS = nullptr;
+  A = nullptr;
+  NLS = nullptr;
+  y = dky = nullptr;
+  registered_roots = -1;
+  raw = Raw{};
+}
+
+void CvodeIntegrator::Impl::create_solver(double t) {
+  harvest();
+  free_solver();
+  y = check_ptr(N_VMake_Serial(len(), z.data(), sunctx), "N_VMake_Serial");
+  dky = check_ptr(N_VNew_Serial(len(), sunctx), "N_VNew_Serial");
+  mem = check_ptr(CVodeCreate(set.method == Multistep::bdf ? CV_BDF : CV_ADAMS, sunctx), "CVodeCreate");
+  check(CVodeSetErrHandlerFn(mem, err_cb, this), "CVodeSetErrHandlerFn");
+  check(CVodeInit(mem, rhs_cb, t, y), "CVodeInit");
+  check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+  check(CVodeWFtolerances(mem, ewt_cb), "CVodeWFtolerances");
+  if (set.max_step > 0) check(CVodeSetMaxStep(mem, set.max_step), "CVodeSetMaxStep");
+  if (set.method == Multistep::bdf) {
+    A = check_ptr(SUNDenseMatrix(len(), len(), sunctx), "SUNDenseMatrix");
+    LS = check_ptr(SUNLinSol_Dense(y, A, sunctx), "SUNLinSol_Dense");
+    check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
+    // K_t changes by orders of magnitude within a few steps near the Coulomb cap; with the
+    // default 51 steps between Jacobians the modified Newton iteration was seen to "converge"
+    // to a wrong solution (an oblique impact off by 8 % at rtol = 1e-8). 5 keeps it right.
+    check(CVodeSetJacEvalFrequency(mem, kJacobianEvery), "CVodeSetJacEvalFrequency");
+  } else {
+    NLS = check_ptr(SUNNonlinSol_FixedPoint(y, 0, sunctx), "SUNNonlinSol_FixedPoint");
+    check(CVodeSetNonlinearSolver(mem, NLS), "CVodeSetNonlinearSolver");
+  }
+  if (set.events) check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+  register_roots();
+  ++ctr.reinitialisations;
+}
+
+void CvodeIntegrator::Impl::register_roots() {
+  if (!set.events) return;
+  const int nr = static_cast<int>(kRoots * contacts.size());
+  if (nr != registered_roots) {
+    check(CVodeRootInit(mem, nr, nr > 0 ? root_cb : nullptr), "CVodeRootInit");
+    rootdir.assign(nr, -1);  // only decreasing crossings: a function leaving its mode's domain
+    rootsfound.assign(nr, 0);
+    if (nr > 0) check(CVodeSetRootDirection(mem, rootdir.data()), "CVodeSetRootDirection");
+    registered_roots = nr;
+  }
+}
+
+// Re-initialise at t from z (same length), or build new memory when the length changed.
+void CvodeIntegrator::Impl::restart(double t) {
+  if (!mem || static_cast<int>(N_VGetLength(y)) != len() || N_VGetArrayPointer(y) != z.data()) {
+    ++cc.pool_resizes;
+    create_solver(t);
+  } else {
+    harvest();
+    check(CVodeReInit(mem, t, y), "CVodeReInit");
+    raw = Raw{};
+    register_roots();
+    ++ctr.reinitialisations;
+  }
+  update_masks(t, true);
+  write_histories(t);
+}
+
+void CvodeIntegrator::Impl::harvest() {
+  if (!mem) return;
+  Raw r;
+  check(CVodeGetNumSteps(mem, &r.nst), "CVodeGetNumSteps");
+  check(CVodeGetNumRhsEvals(mem, &r.nfe), "CVodeGetNumRhsEvals");
+  check(CVodeGetNumErrTestFails(mem, &r.netf), "CVodeGetNumErrTestFails");
+  check(CVodeGetNumNonlinSolvIters(mem, &r.nni), "CVodeGetNumNonlinSolvIters");
+  check(CVodeGetNumNonlinSolvConvFails(mem, &r.ncfn), "CVodeGetNumNonlinSolvConvFails");
+  if (set.events) check(CVodeGetNumGEvals(mem, &r.nge), "CVodeGetNumGEvals");
+  if (set.method == Multistep::bdf) {
+    check(CVodeGetNumJacEvals(mem, &r.nje), "CVodeGetNumJacEvals");
+    check(CVodeGetNumLinRhsEvals(mem, &r.nfels), "CVodeGetNumLinRhsEvals");
+  }
+  ctr.steps += r.nst - raw.nst;
+  ctr.force_evaluations += (r.nfe - raw.nfe) + (r.nfels - raw.nfels);
+  ctr.jacobian_evaluations += r.nje - raw.nje;
+  if (set.method == Multistep::bdf) ctr.linear_solves += r.nni - raw.nni;
+  ctr.error_test_failures += r.netf - raw.netf;
+  ctr.convergence_failures += r.ncfn - raw.ncfn;
+  cc.rhs_evaluations += r.nfe - raw.nfe;
+  cc.jacobian_rhs_evaluations += r.nfels - raw.nfels;
+  cc.root_evaluations += r.nge - raw.nge;
+  cc.nonlinear_iterations += r.nni - raw.nni;
+  raw = r;
+}
+
+bool CvodeIntegrator::Impl::needs_setup(const State& s, double t) const {
+  if (!ready || stale || static_cast<int>(s.size()) != n || dyn->rebuilds() != rebuilds_seen || t != t_cur) return true;
+  return std::memcmp(s.data().data(), z.data(), sizeof(double) * 9 * n) != 0;
+}
+
+// A failed CVode call: a NumericalFault (exit 1) that names the flag, the contact and the remedy.
+void CvodeIntegrator::Impl::step_failed(int flag) {
+  char* nm = CVodeGetReturnFlagName(flag);
+  const std::string name = nm ? nm : "?";
+  std::free(nm);
+  const std::string remedy =
+      flag == CV_TOO_MUCH_ACC
+          ? fmt::format("rtol = {:.3g}, atol = {:.3g} ask for more than double precision gives here: raise them", set.rtol, set.atol)
+          : fmt::format("the contact law is too stiff or too kinked for rtol = {:.3g}, atol = {:.3g}: tighten them, try method = \"{}\", "
+                        "or use the fixed step (kind = \"fixed\")",
+                        set.rtol, set.atol, set.method == Multistep::bdf ? "adams" : "bdf");
+  std::string msg = fmt::format("CVode failed with {} ({}) at t = {:.9g} s, step {}", name, flag, t_cur, ctr.steps);
+  if (!last_message.empty()) msg += ": " + last_message;
+  fault(msg + "; " + remedy);
+}
+
+// ---- one CVODE step ----
+void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
+  const double t0 = t_cur;
+  if (neighbour_margin_used()) {  // e.g. a state changed between calls
+    dyn->rebuild_neighbors(s, t0);
+    ++ctr.neighbor_rebuilds;
+    rebuilds_seen = dyn->rebuilds();
+    std::copy(s.data().begin(), s.data().begin() + 9 * n, z.begin());
+    std::vector<double> old_slots(z.begin() + 9 * n, z.end());
+    build_contacts(t0, old_slots);
+    restart(t0);
+  }
+  const double cap = std::min({approach_cap(t0), neighbour_cap(), retry_cap});
+  double tstop = t_stop > t0 ? t_stop : t0 + (h_last > 0 ? h_last : tc_min / 10);
+  const bool capped = t0 + cap < tstop;
+  if (capped) tstop = t0 + cap;
+  if (tstop < HUGE_VAL) check(CVodeSetStopTime(mem, tstop), "CVodeSetStopTime");
+  const double tout = tstop < HUGE_VAL ? tstop : t0 + 1.0;
+  realtype tret = t0;
+  last_message.clear();
+  if (set.events) z0 = z;
+  const int flag = CVode(mem, tout, y, &tret, CV_ONE_STEP);
+  rethrow_pending();
+  if (flag < 0) step_failed(flag);
+  harvest();
+  t_cur = tret;
+  h_last = tret - t0;
+  if (capped && tret == tstop) ++cc.capped_steps;
+  watch_progress();
+  if (set.events && redo_penetrated_step(t0, tret)) return;  // a contact start stepped over
+  retries = 0;
+  retry_cap = HUGE_VAL;
+  check(CVodeGetDky(mem, tret, 1, dky), "CVodeGetDky");
+  std::copy(N_VGetArrayPointer(dky), N_VGetArrayPointer(dky) + len(), acc.begin());
+  bool again = false;
+  if (flag == CV_ROOT_RETURN) {
+    check(CVodeGetRootInfo(mem, rootsfound.data()), "CVodeGetRootInfo");
+    // A stick root that found the stored force at the cap where sliding would not go on
+    // (noop_slide) changes nothing: it is masked and CVODE goes on without a restart.
+    bool real = false;
+    for (std::size_t k = 0; k < rootsfound.size(); ++k) {
+      if (!rootsfound[k]) continue;
+      Contact& c = contacts[k / kRoots];
+      const int r = static_cast<int>(k % kRoots);
+      if (noop_slide(c, r, tret)) {
+        rootsfound[k] = 0;
+        c.masked |= static_cast<uint8_t>(1u << r);
+      } else {
+        real = true;
+      }
+    }
+    if (real) {
+      apply(tret, rootsfound, false);
+      again = true;
+    } else {
+      again = step_end_events(tret);
+    }
+  } else if (set.events) {
+    again = step_end_events(tret);
+  } else {
+    again = step_end_no_events(tret);
+  }
+  // Neighbour-list upkeep between steps; a rebuild may wrap positions and changes the list.
+  std::copy(z.begin(), z.begin() + 9 * n, s.data().begin());
+  bool rebuilt = dyn->maintain_neighbors(s, tret, std::max(h_last, 0.0));
+  if (!rebuilt && neighbour_margin_used()) {
+    dyn->rebuild_neighbors(s, tret);
+    rebuilt = true;
+  }
+  if (rebuilt) {
+    ++ctr.neighbor_rebuilds;
+    rebuilds_seen = dyn->rebuilds();
+    // The same candidates and no wrapped position: CVODE goes on as it was.
+    const bool moved = std::memcmp(s.data().data(), z.data(), sizeof(double) * 9 * n) != 0;
+    if (moved || !same_candidates()) {
+      std::copy(s.data().begin(), s.data().begin() + 9 * n, z.begin());
+      std::vector<double> old_slots(z.begin() + 9 * n, z.end());
+      build_contacts(tret, old_slots);
+      again = true;
+    }
+  }
+  if (again) restart(tret);
+}
+
+void CvodeIntegrator::Impl::advance(ForceField& d, State& s, double& t, double t_stop, EvaluationStats& stats) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  dyn = &d;
+  started.clear();
+  if (needs_setup(s, t)) setup(s, t);
+  for (;;) {
+    step_once(s, t_stop);
+    if (!(t_cur < t_stop) || t_stop - t_cur > kLandShare * h_last) break;
+  }
+  std::copy(z.begin(), z.begin() + 9 * n, s.data().begin());
+  t = t_cur;
+  fill_stats(stats);
+  cc.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+}
+
+void CvodeIntegrator::Impl::fill_stats(EvaluationStats& stats) const {
+  stats = EvaluationStats{};
+  stats.started = started;
+  for (const Contact& c : contacts) {
+    const Geometry g = geometry(c, t_cur, z.data());
+    if (g.alpha <= 0.0) continue;
+    ++stats.contacts;
+    double N, Ndot;
+    normal(c, g, N, Ndot);
+    if (N > 0.0) stats.elastic_energy += 0.5 * N * N / c.law->normal.k2;
+    if (tangential_active(c, N) && c.law->tangential.k0 > 0.0)
+      stats.elastic_energy += 0.5 * tangential(c, g, N, Ndot, z.data()).force.squaredNorm() / c.law->tangential.k0;
+    stats.overlap[c.kind].add(g.alpha / c.d_min, c.i, c.j);
+    if (g.alpha / c.d_min > stats.max_overlap_ratio) {
+      stats.max_overlap_ratio = g.alpha / c.d_min;
+      stats.max_overlap_particle = c.i;
+    }
+  }
+}
+
+}  // namespace sievedem
