@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <optional>
 #include <stdexcept>
 
@@ -191,15 +192,10 @@ bool close(double a, double b, double rel) { return std::abs(a - b) <= rel * std
 }  // namespace
 
 std::string_view series_prefix(SieveSeries series) {
-  switch (series) {
-    case SieveSeries::iso_r20_3:
-      return "R20/3";
-    case SieveSeries::iso_r40_3:
-      return "R40/3";
-    case SieveSeries::us:
-      return "US";
-  }
-  return "?";
+  // In the enum's order (iso_r20_3, iso_r40_3, us).
+  static constexpr std::string_view kPrefix[] = {"R20/3", "R40/3", "US"};
+  const auto k = static_cast<std::size_t>(series);
+  return k < std::size(kPrefix) ? kPrefix[k] : "?";
 }
 
 SieveSeries parse_sieve_series(std::string_view prefix) {

@@ -12,31 +12,26 @@ const char* to_string(Scheme s) {
 // Element by element, so threads (large N only) change nothing in the result.
 constexpr long kParallelParticles = 20000;
 
-void FixedStep::kick(const ForceField& dyn, State& s, double h) const {
-  const Particles& p = dyn.particles();
-  const long n = static_cast<long>(s.size());
-  double* v = s.vel_ptr();
-  const double* F = forces_.force.data();
-  const double* inv_m = p.inv_mass.data();
+namespace {
+
+// x_i += (h·c_i)·f_i for the 3-vectors of n particles (a kick: v += h F/m, or ω += h T/I).
+void kick_block(double* x, const double* f, const double* c, long n, double h) {
 #if defined(SIEVEDEM_HAVE_OPENMP)
 #pragma omp parallel for schedule(static) if (n > kParallelParticles)
 #endif
   for (long i = 0; i < n; ++i) {
-    const double a = h * inv_m[i];
-    for (int c = 0; c < 3; ++c) v[3 * i + c] += a * F[3 * i + c];
+    const double a = h * c[i];
+    for (int k = 0; k < 3; ++k) x[3 * i + k] += a * f[3 * i + k];
   }
-  if (dyn.rotation()) {
-    double* w = s.omega_ptr();
-    const double* T = forces_.torque.data();
-    const double* inv_i = p.inv_inertia.data();
-#if defined(SIEVEDEM_HAVE_OPENMP)
-#pragma omp parallel for schedule(static) if (n > kParallelParticles)
-#endif
-    for (long i = 0; i < n; ++i) {
-      const double a = h * inv_i[i];
-      for (int c = 0; c < 3; ++c) w[3 * i + c] += a * T[3 * i + c];
-    }
-  }
+}
+
+}  // namespace
+
+void FixedStep::kick(const ForceField& dyn, State& s, double h) const {
+  const Particles& p = dyn.particles();
+  const long n = static_cast<long>(s.size());
+  kick_block(s.vel_ptr(), forces_.force.data(), p.inv_mass.data(), n, h);
+  if (dyn.rotation()) kick_block(s.omega_ptr(), forces_.torque.data(), p.inv_inertia.data(), n, h);
 }
 
 namespace {

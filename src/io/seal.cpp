@@ -173,6 +173,22 @@ std::size_t read_some(int fd, char* buffer, std::size_t n, const std::string& pa
   return got;
 }
 
+// Hashes the file from the end of the user block to its end, streamed (a run file may be larger
+// than memory); returns the file's size as read.
+uint64_t hash_after_user_block(int fd, Fnv1a64& hash, const std::string& path, const SealFormat& f) {
+  if (::lseek(fd, static_cast<off_t>(kSealUserBlock), SEEK_SET) < 0)
+    throw IoError(fmt::format("{}: cannot read {}: {}", path, f.kind, errno_text()));
+  char buffer[1 << 16];
+  uint64_t total = kSealUserBlock;
+  for (;;) {
+    const std::size_t n = read_some(fd, buffer, sizeof buffer, path, f);
+    hash.bytes(buffer, n);
+    total += n;
+    if (n < sizeof buffer) break;
+  }
+  return total;
+}
+
 }  // namespace
 
 std::string read_whole_file(const std::string& path, const SealFormat& f) {
@@ -212,16 +228,7 @@ Seal verify_seal_of_file(const std::string& path, const SealFormat& f) {
   const Header h = parse_header(head, size, path, f);
   Fnv1a64 hash;
   hash_header(hash, head.data(), head.size(), h.digits_at);
-  if (::lseek(fd.get(), static_cast<off_t>(kSealUserBlock), SEEK_SET) < 0)
-    throw IoError(fmt::format("{}: cannot read {}: {}", path, f.kind, errno_text()));
-  char buffer[1 << 16];
-  uint64_t total = kSealUserBlock;
-  for (;;) {
-    const std::size_t n = read_some(fd.get(), buffer, sizeof buffer, path, f);
-    hash.bytes(buffer, n);
-    total += n;
-    if (n < sizeof buffer) break;
-  }
+  const uint64_t total = hash_after_user_block(fd.get(), hash, path, f);
   if (total != h.size)  // the file changed under us
     throw IoError(fmt::format("{}: {} damaged: {} bytes read, but {} were written", path, f.kind, total, h.size));
   check_hash(hash.value(), h, path, f);
@@ -240,16 +247,7 @@ void seal_file(const std::string& path, const SealFormat& f) {
   std::string header = make_header(f, size, 0, &digits_at);
   Fnv1a64 hash;
   hash_header(hash, header.data(), kSealUserBlock, digits_at);
-  if (::lseek(in.get(), static_cast<off_t>(kSealUserBlock), SEEK_SET) < 0)
-    throw IoError(fmt::format("{}: cannot read {}: {}", path, f.kind, errno_text()));
-  char buffer[1 << 16];
-  uint64_t total = kSealUserBlock;
-  for (;;) {
-    const std::size_t n = read_some(in.get(), buffer, sizeof buffer, path, f);
-    hash.bytes(buffer, n);
-    total += n;
-    if (n < sizeof buffer) break;
-  }
+  const uint64_t total = hash_after_user_block(in.get(), hash, path, f);
   if (total != size) throw IoError(fmt::format("{}: cannot seal: the file changed while it was read", path));
   header = make_header(f, size, hash.value(), &digits_at);
 
