@@ -1,6 +1,6 @@
 """load_sweep: a sievedem sweep folder's index as a table with units and the cases' folders.
 
-The layout is the writer's, src/procedure/sweep.cpp (write_index): DIR/index.h5 with attributes
+The layout is the writer's, src/study/sweep_index.cpp (write_index): DIR/index.h5 with attributes
 sweep (its name) and scene on /, /sweep_file (the sweep file's text), and /cases/<column>: index
 (int), name, status, packing (strings), one dataset per axis (numbers, or the TOML text, with
 attribute `key`: the scene key it sets) and the numeric results with attribute `units`. DIR/index.csv
