@@ -46,6 +46,7 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
   std::string csv = "index [1],name,status";
   for (const Axis& a : spec.axes) csv += "," + a.name;
   csv += ",packing";
+  if (spec.replicas > 0) csv += ",replica [1]";
   for (const auto& [n, u] : numeric) csv += fmt::format(",{} [{}]", n, u);
   csv += "\n";
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -63,6 +64,7 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
     }
     csv += ",";
     csv += c.packing_name;
+    if (spec.replicas > 0) csv += fmt::format(",{}", c.replica);
     for (std::size_t k = 0; k < numeric.size(); ++k) csv += "," + num(value(r, k));
     csv += "\n";
   }
@@ -95,6 +97,11 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
       write_strings("name", names);
       write_strings("status", status);
       write_strings("packing", packing);
+      if (spec.replicas > 0) {
+        std::vector<int64_t> rep;
+        for (const Case& c : cases) rep.push_back(c.replica);
+        io::write_int64_array(g.get(), "replica", dims, rep.data(), tmp);
+      }
     }
     for (std::size_t a = 0; a < spec.axes.size(); ++a) {
       const Axis& ax = spec.axes[a];

@@ -18,6 +18,7 @@
 #include "io/folder_lock.hpp"
 #include "io/text_output.hpp"
 #include "study/case_result.hpp"
+#include "study/replica_summary.hpp"
 #include "study/sweep_index.hpp"
 
 extern char** environ;
@@ -326,6 +327,11 @@ Summary run(const Spec& spec, const Options& opt) {
     std::vector<CaseResult> results;
     for (const Case& c : cases) results.push_back(analyse_case((out / "cases" / c.name).string()));
     write_index(out.string(), spec, cases, results);
+    if (spec.replicas > 0) {
+      write_cells(out.string(), spec, summarize_replicas(spec, cases, results));
+      log(fmt::format("cells: {}/cells.csv (mean, sd, se and 95 % interval over {} replicas per cell)", out.string(),
+                      spec.replicas));
+    }
     int bad_cases = 0;
     for (const auto& r : results) bad_cases += r.status != "complete";
     sum.failed = bad_cases;

@@ -143,7 +143,7 @@ std::string format_number(double x) {
 
 Spec parse_spec(const std::string& text, const std::string& name, const std::string& base_dir) {
   const toml::value root = parse_toml_text(text, name);  // the scene reader's checks and errors
-  check_keys(root, {"scene", "name", "set", "command", "axis", "pour"}, name, "");
+  check_keys(root, {"scene", "name", "set", "command", "axis", "pour", "replicas", "replica_seed"}, name, "");
   Spec sp;
   sp.path = name;
   if (!root.contains("scene") || !root.at("scene").is_string()) bad(name, "scene", "missing: the base scene file (a string)");
@@ -237,6 +237,42 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
       sp.axes.push_back(std::move(ax));
     }
   }
+  // Replicas: the last axis, over pour.seed, each value poured on its own, so that the spread of a case's
+  // results over its replicas is the spread over independent packings (issue 16: one realisation per
+  // cell could not carry a verdict).
+  if (root.contains("replicas")) {
+    const toml::value& r = root.at("replicas");
+    if (!r.is_integer() || r.as_integer() < 1 || r.as_integer() > kMaxReplicas)
+      bad(name, "replicas", r.is_integer() ? std::to_string(r.as_integer()) : "not an integer",
+          fmt::format("an integer, 1 <= replicas <= {}", kMaxReplicas), line_of(r));
+    sp.replicas = static_cast<int>(r.as_integer());
+    toml::integer seed0 = 1;
+    if (root.contains("replica_seed")) {
+      const toml::value& s0 = root.at("replica_seed");
+      // The scene's pour.seed range [0, 2^62], less the replicas that follow the first.
+      const toml::integer top = (toml::integer{1} << 62) - (sp.replicas - 1);
+      if (!s0.is_integer() || s0.as_integer() < 0 || s0.as_integer() > top)
+        bad(name, "replica_seed", s0.is_integer() ? std::to_string(s0.as_integer()) : "not an integer",
+            fmt::format("an integer, 0 <= replica_seed <= 2^62 - (replicas - 1) = {}", top), line_of(s0));
+      seed0 = s0.as_integer();
+    }
+    auto sets_seed = [](const std::vector<std::string>& sets) {
+      return std::any_of(sets.begin(), sets.end(), [](const std::string& s) { return s.rfind("pour.seed=", 0) == 0; });
+    };
+    for (const Axis& a : sp.axes)
+      if (a.key == "pour.seed") bad(name, "replicas", "an axis varies pour.seed too", "replicas or a pour.seed axis, not both");
+    if (sets_seed(sp.sets)) bad(name, "replicas", "set gives pour.seed too", "replicas choose pour.seed themselves (replica_seed + k)");
+    Axis ax;
+    ax.key = "pour.seed";
+    ax.name = "seed";
+    ax.replica = true;
+    for (const Axis& a : sp.axes)
+      if (a.name == ax.name) bad(name, "replicas", "an axis is already named \"seed\"", "rename that axis");
+    for (int k = 0; k < sp.replicas; ++k) ax.values.push_back(make_value(toml::value(seed0 + k), name, "replica_seed"));
+    sp.axes.push_back(std::move(ax));
+  } else if (root.contains("replica_seed")) {
+    bad(name, "replica_seed", "given without replicas", "replicas = N beside it");
+  }
   // Zip groups must agree in length.
   std::map<std::string, std::size_t> zip_len;
   for (const Axis& a : sp.axes) {
@@ -280,6 +316,13 @@ Spec parse_spec(const std::string& text, const std::string& name, const std::str
       }
     }
     sp.pour.sets = read_sets(p, "set", name);
+    if (sp.replicas > 0 && std::any_of(sp.pour.sets.begin(), sp.pour.sets.end(),
+                                       [](const std::string& s) { return s.rfind("pour.seed=", 0) == 0; }))
+      bad(name, "pour.set", "gives pour.seed, which the replicas choose", "replicas or pour.set's pour.seed, not both");
+  }
+  if (sp.replicas > 0) {  // every replica is poured: its own packing, whatever the base scene's run.packing
+    sp.has_pour = true;
+    if (std::find(sp.pour.by.begin(), sp.pour.by.end(), "pour.seed") == sp.pour.by.end()) sp.pour.by.push_back("pour.seed");
   }
   return sp;
 }
@@ -326,6 +369,7 @@ std::vector<Case> expand(const Spec& spec, std::vector<PourJob>* pours) {
       const Axis& ax = spec.axes[a];
       const AxisValue& v = ax.values[pick[a]];
       k.params.emplace_back(ax.name, v);
+      if (ax.replica) k.replica = static_cast<int>(pick[a]);
       k.sets.push_back(ax.key + "=" + v.toml);
       name += (name.empty() ? "" : "_") + ax.name + "-" + v.label;
     }

@@ -18,6 +18,9 @@
 //   # range = { from = 0.0, to = 1.0, count = 5 }   (count values, both ends included)
 //   # zip = "label"                      # axes with the same label vary together (equal lengths)
 //
+//   replicas = 5                         # optional: every case over 5 independently poured packings
+//   replica_seed = 1                     # optional: their pour.seed values are replica_seed + 0 … 4
+//
 //   [pour]                               # optional shared packings
 //   by = ["material.0.friction"]         # axis keys: one pour per distinct combination of their values
 //   set = { "pour.seed" = 3 }            # optional extra overrides for the pour only
@@ -48,6 +51,7 @@ struct Axis {
   std::string name;   // short name for case names and index columns
   std::string zip;    // non-empty: varies together with the other axes of this label
   std::vector<AxisValue> values;
+  bool replica = false;  // the replica axis `replicas` adds: pour.seed, last (fastest), one pour per value
 };
 
 struct PourStep {
@@ -64,7 +68,12 @@ struct Spec {
   std::vector<Axis> axes;
   bool has_pour = false;
   PourStep pour;
+  int replicas = 0;                // 0: no replica axis; N: each case over N pours (seeds)
 };
+
+// The most replicas of one case: a replica is a whole pour and run, and 1000 already resolves a rate to
+// 1/√1000 of its run-to-run spread.
+inline constexpr int kMaxReplicas = 1000;
 
 struct Case {
   int index = 0;
@@ -73,6 +82,7 @@ struct Case {
   std::vector<std::string> sets;               // every --set of this case (spec sets, then axes)
   int packing = -1;                            // index into the pour jobs, or -1
   std::string packing_name;                    // its folder under DIR/packings/, or empty
+  int replica = -1;                            // 0 … replicas-1 with `replicas`, else -1
 };
 
 struct PourJob {

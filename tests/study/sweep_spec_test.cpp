@@ -90,6 +90,72 @@ set = { "pour.seed" = 7 }
   EXPECT_EQ(cases[5].packing_name, "mu-0.8");
 }
 
+// replicas = N: a last (fastest) axis over pour.seed, one pour per replica and per `by` value, so that
+// every replica of a cell is an independent packing and a cell's replicas sit side by side.
+TEST(SweepSpec, ReplicasArePouredApartAndVaryFastest) {
+  const Spec s = parse_spec(R"(
+scene = "/abs/base.toml"
+replicas = 3
+replica_seed = 10
+[[axis]]
+key = "material.0.friction"
+name = "mu"
+values = [0.03, 0.8]
+[[axis]]
+key = "sieve.motion.vn2"
+values = [1, 3]
+[pour]
+by = ["mu"]
+)", "s.toml", "/");
+  ASSERT_EQ(s.axes.size(), 3u);
+  EXPECT_TRUE(s.axes.back().replica);
+  EXPECT_EQ(s.axes.back().key, "pour.seed");
+  std::vector<PourJob> pours;
+  const auto cases = expand(s, &pours);
+  ASSERT_EQ(cases.size(), 2u * 2 * 3);
+  EXPECT_EQ(cases[0].name, "mu-0.03_vn2-1_seed-10");
+  EXPECT_EQ(cases[2].name, "mu-0.03_vn2-1_seed-12");
+  EXPECT_EQ(cases[3].name, "mu-0.03_vn2-3_seed-10");
+  for (std::size_t i = 0; i < cases.size(); ++i) EXPECT_EQ(cases[i].replica, static_cast<int>(i % 3));
+  // One pour per (mu, seed): 6, the vn2 cases of one replica sharing it.
+  ASSERT_EQ(pours.size(), 6u);
+  EXPECT_EQ(pours[1].name, "mu-0.03_seed-11");
+  EXPECT_EQ(pours[1].sets.back(), "pour.seed=11");
+  EXPECT_EQ(cases[1].packing_name, "mu-0.03_seed-11");
+  EXPECT_EQ(cases[4].packing_name, "mu-0.03_seed-11");
+  EXPECT_NE(cases[0].packing, cases[1].packing);
+
+  // Without [pour], replicas still pour (a base scene's run.packing would make them one packing).
+  const Spec plain = parse_spec("scene = \"b.toml\"\nreplicas = 2\n", "s.toml", "/");
+  EXPECT_TRUE(plain.has_pour);
+  const auto two = expand(plain, &pours);
+  ASSERT_EQ(two.size(), 2u);
+  ASSERT_EQ(pours.size(), 2u);
+  EXPECT_EQ(pours[0].sets.back(), "pour.seed=1");
+  EXPECT_EQ(two[1].sets.back(), "pour.seed=2");
+}
+
+TEST(SweepSpec, ReplicasRefuseAConflictingSeed) {
+  auto refusal = [](const std::string& t) -> std::string {
+    try {
+      (void)parse_spec("scene = \"b.toml\"\n" + t, "s.toml", "/");
+    } catch (const SceneError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_NE(refusal("replicas = 0\n").find("1 <= replicas <= 1000"), std::string::npos);
+  EXPECT_NE(refusal("replicas = 1001\n").find("replicas"), std::string::npos);
+  EXPECT_NE(refusal("replicas = 2.5\n").find("not an integer"), std::string::npos);
+  EXPECT_NE(refusal("replica_seed = 3\n").find("without replicas"), std::string::npos);
+  EXPECT_NE(refusal("replicas = 2\nreplica_seed = -1\n").find("replica_seed"), std::string::npos);
+  EXPECT_NE(refusal("replicas = 2\nset = { \"pour.seed\" = 4 }\n").find("pour.seed"), std::string::npos);
+  EXPECT_NE(refusal("replicas = 2\n[[axis]]\nkey = \"pour.seed\"\nvalues = [1, 2]\n").find("pour.seed"),
+            std::string::npos);
+  EXPECT_NE(refusal("replicas = 2\n[pour]\nset = { \"pour.seed\" = 4 }\n").find("pour.seed"), std::string::npos);
+  EXPECT_EQ(refusal("replicas = 2\n"), "accepted");
+}
+
 TEST(SweepSpec, RefusesMistakes) {
   auto parse = [](const std::string& t) { return parse_spec("scene = \"b.toml\"\n" + t, "s.toml", "/"); };
   EXPECT_THROW(parse("[[axis]]\nkey = \"a\"\n"), SceneError);                          // no values

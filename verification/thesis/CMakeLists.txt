@@ -1,5 +1,6 @@
 # thesis: the study of the thesis's chapter 3 with `sievedem sweep` (README.md here).
 #   verification.thesis_sweep (label verification, < 1 min): the sweep machinery, resume, 2 MPI ranks.
+#   verification.thesis_replicas (label verification, ~10 s): replicas, each its own pour; cells.csv.
 #   long.thesis_*            (label long): reduced matrix, reduced time-step study, Case 1 profiles,
 #                             each followed by its plots and a REPORT.md in the build folder.
 set(THESIS_PYTHON /usr/bin/python3)
@@ -9,6 +10,9 @@ set(THESIS_WORK ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME verification.thesis_sweep
          COMMAND sh ${THESIS_DIR}/ci_sweep.sh $<TARGET_FILE:sievedem_cli> ${PROJECT_SOURCE_DIR} ${THESIS_WORK}/ci)
 set_tests_properties(verification.thesis_sweep PROPERTIES LABELS verification TIMEOUT 120 SKIP_RETURN_CODE 77)
+add_test(NAME verification.thesis_replicas
+         COMMAND sh ${THESIS_DIR}/ci_replicas.sh $<TARGET_FILE:sievedem_cli> ${PROJECT_SOURCE_DIR} ${THESIS_WORK}/ci)
+set_tests_properties(verification.thesis_replicas PROPERTIES LABELS verification TIMEOUT 120)
 file(MAKE_DIRECTORY ${THESIS_WORK}/ci ${THESIS_WORK}/long)
 
 # Reduced matrix: 16 of the 72 cases, 0.3 s each (~1 min of one core per case), then the figures and
