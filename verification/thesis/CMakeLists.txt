@@ -13,6 +13,11 @@ set_tests_properties(verification.thesis_sweep PROPERTIES LABELS verification TI
 add_test(NAME verification.thesis_replicas
          COMMAND sh ${THESIS_DIR}/ci_replicas.sh $<TARGET_FILE:sievedem_cli> ${PROJECT_SOURCE_DIR} ${THESIS_WORK}/ci)
 set_tests_properties(verification.thesis_replicas PROPERTIES LABELS verification TIMEOUT 120)
+# The statistics that decide the report's verdicts: false-positive rate α under no effect, power on a
+# real effect, hand-worked values (numpy, scipy, pytest: Debian's, scripts/install-deps.sh).
+add_test(NAME python.thesis_stats
+         COMMAND ${THESIS_PYTHON} -m pytest -q -p no:cacheprovider ${THESIS_DIR}/tests)
+set_tests_properties(python.thesis_stats PROPERTIES LABELS unit TIMEOUT 300)
 file(MAKE_DIRECTORY ${THESIS_WORK}/ci ${THESIS_WORK}/long)
 
 # Reduced matrix: 16 of the 72 cases, 0.3 s each (~1 min of one core per case), then the figures and
