@@ -34,8 +34,26 @@ def close(a, b):
 
 
 def pick(rows, **kw):
+    """The first case of a cell (with replicas: its first replica, the one the figures draw)."""
     out = [r for r in rows if all(close(r[k], v) for k, v in kw.items())]
     return out[0] if out else None
+
+
+def cell_text(rows, **kw):
+    """A cell of the flow-rate table: q (mean ± standard error over the complete replicas; one run's q
+    when there is one), t½ in brackets where every replica's hold-up halved, "—" when none completed."""
+    done = [r for r in rows if all(close(r[k], v) for k, v in kw.items()) and r["status"] == "complete"]
+    if not done:
+        return "—"
+    q = [r["flow_rate"] for r in done]
+    m = sum(q) / len(q)
+    c = f"{m:.2f}"
+    if len(q) > 1:
+        c += f" ± {math.sqrt(sum((x - m) ** 2 for x in q) / (len(q) - 1) / len(q)):.2f}"
+    th = [r.get("t_half", math.nan) for r in done]
+    if all(math.isfinite(x) for x in th):
+        c += f" ({sum(th) / len(th):.2f} s)"
+    return c
 
 
 def label_of(key, v):
@@ -105,22 +123,14 @@ def main():
 
     # Flow-rate table: rows (mu, S2, alpha), columns Vn^2.
     lines = [f"Flow rate q = −dm_t/dt [1/s] from t = 0 until the hold-up halves, else over the whole run ({duration:.2g} s of shaking per case; "
-             "t½ in brackets where the hold-up halved)\n",
+             "t½ in brackets where the hold-up halved; with replicas: mean ± standard error over them, the figures draw the "
+             "first replica)\n",
              "| μ | S2/σ | α | " + " | ".join(f"Vn² = {v:g}" for v in VN2S) + " |",
              "|---|---|---|" + "---|" * len(VN2S)]
     for mu in MUS:
         for s in S2S:
             for al in ALPHAS:
-                cells = []
-                for v in VN2S:
-                    r = pick(rows, mu=mu, S2=s, alpha=al, vn2=v)
-                    if not r or r["status"] != "complete":
-                        cells.append("—")
-                        continue
-                    c = f"{r['flow_rate']:.2f}"
-                    if math.isfinite(r["t_half"]):
-                        c += f" ({r['t_half']:.2f} s)"
-                    cells.append(c)
+                cells = [cell_text(rows, mu=mu, S2=s, alpha=al, vn2=v) for v in VN2S]
                 lines.append(f"| {mu:g} | {s / SIGMA:.2f} | {al:g} | " + " | ".join(cells) + " |")
     p = os.path.join(a.out, "matrix_flow_rates.md")
     with open(p, "w") as f:
