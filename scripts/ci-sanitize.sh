@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer: builds the unit tests with -DSIEVEDEM_SANITIZE=ON into
-# build-asan/ (-O1, line tables, every UB report fatal) and runs ctest -L unit there.
+# build-asan/ (-O1, line tables, every UB report fatal) and runs ctest -L unit there, less the tests
+# labelled `script` (Python only: no compiled code for the sanitizers to watch).
 # Environment: JOBS (default nproc), SANITIZE_EXCLUDE (a ctest -E regex of tests to skip).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,5 +19,5 @@ export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
 cd build-asan
 exclude=()
 [ -n "${SANITIZE_EXCLUDE:-}" ] && exclude=(-E "$SANITIZE_EXCLUDE")
-ctest -L unit -LE long "${exclude[@]}" --output-on-failure -j "$jobs" --timeout 300
+ctest -L unit -LE "long|script" "${exclude[@]}" --output-on-failure -j "$jobs" --timeout 300
 echo "ci-sanitize: build $((built - start)) s, unit tests $((SECONDS - built)) s"

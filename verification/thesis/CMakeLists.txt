@@ -17,7 +17,7 @@ set_tests_properties(verification.thesis_replicas PROPERTIES LABELS verification
 # real effect, hand-worked values (numpy, scipy, pytest: Debian's, scripts/install-deps.sh).
 add_test(NAME python.thesis_stats
          COMMAND ${THESIS_PYTHON} -m pytest -q -p no:cacheprovider ${THESIS_DIR}/tests)
-set_tests_properties(python.thesis_stats PROPERTIES LABELS unit TIMEOUT 300)
+set_tests_properties(python.thesis_stats PROPERTIES LABELS "unit;script" TIMEOUT 300)
 file(MAKE_DIRECTORY ${THESIS_WORK}/ci ${THESIS_WORK}/long)
 
 # Reduced matrix: 16 of the 72 cases, 0.3 s each (~1 min of one core per case), then the figures and
