@@ -3,8 +3,8 @@
 
     python3 scripts/plot_compare.py DIR/compare.csv [-o DIR/compare.png]
 
-Reads compare.csv (lines starting with '#' carry the parameters; the header names the columns as
-"name [unit]") and draws three panels: the measured and the predicted hold-up m_t against time t,
+Reads compare.csv (one header row naming the columns as "name [unit]") and compare.json beside it
+(the parameters: run file, ratio, zone, ...) and draws three panels: the measured and the predicted hold-up m_t against time t,
 the same against the Richman-Wang time t* = [1 - (1+r)^2/(1+Delta)^2] t sqrt(g/sigma) (thesis
 eq. 3-4-1, t from the first output), and the measured and predicted mass flow rates per output
 interval. The title names the case (the run folder's name and its scene's sieve parameters, read
@@ -13,6 +13,7 @@ Exits with status 2 and one line on stderr when the file or a column it needs is
 missing. Needs Debian's python3-matplotlib and python3-numpy.
 """
 import argparse
+import json
 import math
 import os
 import sys
@@ -38,14 +39,21 @@ class TableError(Exception):
 
 
 def read_table(path):
-    """-> (comments, {name: (unit, values)})."""
+    """-> (parameters from the JSON beside the table ({} without one), {name: (unit, values)})."""
     try:
         with open(path, encoding="utf-8") as f:
             lines = f.read().splitlines()
     except OSError as e:
         raise TableError(f"{path}: cannot be read: {e.strerror}")
-    comments = [ln[1:].strip() for ln in lines if ln.startswith("#")]
-    rows = [ln for ln in lines if ln.strip() and not ln.startswith("#")]
+    meta_path = os.path.splitext(path)[0] + ".json"
+    meta = {}
+    if os.path.exists(meta_path):
+        try:
+            with open(meta_path, encoding="utf-8") as f:
+                meta = json.load(f)
+        except (OSError, ValueError) as e:
+            raise TableError(f"{meta_path}: cannot be read: {e}")
+    rows = [ln for ln in lines if ln.strip()]
     if not rows:
         raise TableError(f"{path}: no header line")
     columns = []
@@ -67,24 +75,19 @@ def read_table(path):
     for name in NEEDED:
         if name not in table:
             raise TableError(f"{path}: column '{name}' is missing")
-    return comments, table
+    return meta, table
 
 
-def comment_value(comments, key):
-    for c in comments:
-        for part in c.split(","):
-            k, _, v = part.strip().partition(" = ")
-            if k == key:
-                return v.split()[0] if v else None
-    return None
+def meta_value(meta, key):
+    """A parameter of compare.json as text (None when absent or null)."""
+    v = meta.get(key)
+    return None if v is None else f"{v:.6g}" if isinstance(v, float) else str(v)
 
 
-def case_title(comments, table_path):
+def case_title(meta, table_path):
     """The case, not its path: "<run folder>: S2 = ... σ, α = ..., Vn² = ..., Γ = ..." from the run
-    file named in the first comment line (its scene), else that folder's name, else the table's."""
-    run_path = None
-    if comments and comments[0].startswith("sievedem compare: "):
-        run_path = comments[0][len("sievedem compare: "):].split(" vs the ")[0].strip()
+    file compare.json names (its scene), else that folder's name, else the table's."""
+    run_path = meta.get("run")
     if run_path:
         try:
             return sievedem.load_run(run_path, allow_incomplete=True).case_title()
@@ -101,15 +104,15 @@ def main():
     args = parser.parse_args()
     out = args.output or os.path.join(os.path.dirname(os.path.abspath(args.table)), "compare.png")
     try:
-        comments, t = read_table(args.table)
+        meta, t = read_table(args.table)
     except TableError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
 
     time, tstar = t["time"][1], t["tstar"][1]
     measured, predicted = t["m_t_measured"][1], t["m_t_predicted"][1]
-    ratio = comment_value(comments, "ratio")
-    zone = comment_value(comments, "zone")
+    ratio = meta_value(meta, "ratio [1]")
+    zone = meta_value(meta, "zone")
 
     plt.rcParams.update(TALK)
     fig, axes = plt.subplots(1, 3, figsize=(19, 6.2), constrained_layout=True)
@@ -143,7 +146,7 @@ def main():
         title += f": measured/predicted = {float(ratio):.3g}"
     ax.set_title(title)
 
-    title = f"{case_title(comments, args.table)}: measured hold-up against Richman-Wang"
+    title = f"{case_title(meta, args.table)}: measured hold-up against Richman-Wang"
     if zone is not None:
         title += f" (T, ν, v of zone {zone})"
     fig.suptitle(title)

@@ -3,7 +3,7 @@
 The layout is the writer's, src/study/sweep_index.cpp (write_index): DIR/index.h5 with attributes
 sweep (its name) and scene on /, /sweep_file (the sweep file's text), and /cases/<column>: index
 (int), name, status, packing (strings), one dataset per axis (numbers, or the TOML text, with
-attribute `key`: the scene key it sets) and the numeric results with attribute `units`. DIR/index.csv
+attribute `key`: the scene key it sets) and the numeric results with attribute `unit` (`units` before). DIR/index.csv
 holds the same table, one header row "name [unit]" (axes, name, status, packing: no unit). Each
 case's outputs are in DIR/cases/<name>/.
 """
@@ -63,7 +63,7 @@ def read_index_h5(path):
             values = ds[...]
             if values.dtype.kind in "OSU":
                 values = np.array([text(v) for v in values], dtype=object)
-            table.add(name, values, unit_attribute(ds, "units"))
+            table.add(name, values, unit_attribute(ds))
             if "key" in ds.attrs:
                 axes[name] = text(ds.attrs["key"])
         sweep_name = text(h5.attrs["sweep"]) if "sweep" in h5.attrs else None

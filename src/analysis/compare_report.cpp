@@ -9,6 +9,7 @@
 
 #include "core/constants.hpp"
 #include "io/hdf5_util.hpp"
+#include "io/summary_json.hpp"
 
 namespace sievedem {
 
@@ -94,20 +95,38 @@ std::string format_comparison(const RunMeasurements& run, const Comparison& c) {
   return s;
 }
 
+std::string comparison_json_path(const std::string& csv_path) {
+  return std::filesystem::path(csv_path).replace_extension(".json").string();
+}
+
 void write_comparison_csv(const std::string& path, const RunMeasurements& run, const Comparison& c) {
+  // The parameters go to the JSON beside the table (compare.json): the CSV has one header row and no
+  // comment lines, so that csv, pandas and numpy.genfromtxt(names=True) read it as it is.
+  auto number = [](double v) { return io::summary_number(v); };
+  io::write_summary_json(
+      comparison_json_path(path),
+      {{"comparison", "sievedem compare: a run vs the Richman-Wang flux (thesis 1.3, 3.4)"},
+       {"run", run.path},
+       {"sigma [m]", number(run.sigma)},
+       {"rho_p [kg/m^3]", number(run.particle_density)},
+       {"A [m^2]", number(run.area)},
+       {"pitch [m]", number(run.pitch)},
+       {"S2 [m]", number(run.aperture)},
+       {"d [m]", number(c.mesh.d)},
+       {"g [m/s^2]", number(run.gravity)},
+       {"r [1]", number(c.mesh.r)},
+       {"Delta [1]", number(c.mesh.delta)},
+       {"open_factor [1]", number(c.open_factor)},
+       {"tstar_per_time [1/s]", number(c.tstar_per_time)},
+       {"N.B.N [m^2/s^2]", number(c.boundary_moment_yy)},
+       {"zone", run.zone},
+       {"zone_lower [m]", number(run.zone_lower[run.zone])},
+       {"zone_upper [m]", number(run.zone_upper[run.zone])},
+       {"window", c.window},
+       {"ratio [1]", number(c.ratio)},
+       {"mean_of_ratios [1]", number(c.mean_of_ratios)},
+       {"rows", "the interval columns of row k describe (t[k-1], t[k]]; nan in row 0"}});
   std::string s;
-  s += fmt::format("# sievedem compare: {} vs the Richman-Wang flux (thesis 1.3, 3.4)\n", run.path);
-  s += fmt::format("# sigma = {} m, rho_p = {} kg/m^3, A = {} m^2, pitch = {} m, S2 = {} m, d = {} m, g = {} m/s^2\n",
-                   num(run.sigma), num(run.particle_density), num(run.area), num(run.pitch),
-                   num(run.aperture), num(c.mesh.d), num(run.gravity));
-  s += fmt::format("# r = {}, Delta = {}, open_factor = {}, tstar_per_time = {} 1/s, N.B.N = {} m^2/s^2\n",
-                   num(c.mesh.r), num(c.mesh.delta), num(c.open_factor), num(c.tstar_per_time),
-                   num(c.boundary_moment_yy));
-  s += fmt::format("# zone = {} [{}, {}] m, window = {} intervals\n", run.zone,
-                   num(run.zone_lower[run.zone]), num(run.zone_upper[run.zone]), c.window);
-  s += fmt::format("# ratio = {} (measured/predicted mean rate), mean_of_ratios = {}\n", num(c.ratio),
-                   num(c.mean_of_ratios));
-  s += "# interval columns of row k describe (t[k-1], t[k]]; nan in row 0\n";
   s += "time [s],tstar [1],m_t_measured [1],m_t_predicted [1],t_mid [s],solid_fraction [1],"
        "granular_temperature [m^2/s^2],velocity_y [m/s],floor_velocity_y [m/s],slip_normal [m/s],"
        "phi [1],flux_Q [kg/(m^2 s)],predicted_dmt_dt [1/s],predicted_rate [kg/s],"

@@ -36,7 +36,8 @@ void add_common(CLI::App* c, RunArgs& a, bool with_scene = true) {
   c->add_option("-o,--output", a.out,
                  "output folder (default: " + out_default + "); locked while this command writes it. A new run "
                  "first removes an earlier run's results there (checkpoint.h5, run.h5, run.xdmf, series.csv, "
-                 "final.csv, summary.json, profiles_long_term.csv, fault-snapshot.csv, the plots, packing.csv "
+                 "final.csv, summary.json, profiles_long_term.csv, fault-snapshot.csv/.json, dump.lammpstrj, the "
+                 "plots, packing.csv "
                  "when it pours, and *.tmp.<pid> of these), nothing else and no file it reads; a restart "
                  "keeps run.h5, run.xdmf, series.csv and the checkpoint it continues from");
   c->add_option("--progress", a.progress, "auto | bar | lines | none (default: the scene's output.progress)");
@@ -55,7 +56,8 @@ namespace fs = std::filesystem;
 const std::vector<std::string> kRunResults = {"checkpoint.h5",          "run.h5",        "run.xdmf",
                                               "series.csv",             "final.csv",     "summary.json",
                                               "profiles_long_term.csv", "fault-snapshot.csv", "holdup.png",
-                                              "profiles.png",           "plot.log"};
+                                              "profiles.png",           "plot.log",      "fault-snapshot.json",
+                                              "dump.lammpstrj"};
 const std::vector<std::string> kRestartKeeps = {"run.h5", "run.xdmf", "series.csv"};
 
 bool is_temporary_of(const std::string& file, const std::string& name) {

@@ -18,8 +18,7 @@ std::string read_file_text(const std::string& path) {
 }
 
 void write_final_csv(const std::string& path, const Particles& p, const State& s) {
-  std::string out = "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz\n";
-  out += "# units: id 1, diameter m, x y z m, vx vy vz m/s, wx wy wz rad/s\n";
+  std::string out = std::string(kFinalCsvHeader) + "\n";
   const auto x = s.pos(), v = s.vel(), w = s.omega();
   for (std::size_t i = 0; i < s.size(); ++i)
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", p.id[i], 2 * p.radius[i], x(0, i), x(1, i), x(2, i), v(0, i),

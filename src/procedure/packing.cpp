@@ -18,7 +18,8 @@ namespace sievedem {
 namespace {
 
 const char* const kColumns[11] = {"id", "diameter", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
-const char* const kHeader = "id,diameter,x,y,z,vx,vy,vz,wx,wy,wz";
+// final.csv's header (io/text_output.hpp); the older one without units is read as the same columns.
+const char* const kHeader = kFinalCsvHeader;
 
 // The ranges of a scene's [[particle]] keys (scene/read_particles.cpp): id, diameter, position, velocity, angular
 // velocity.
@@ -70,7 +71,10 @@ Packing parse_packing(std::istream& in, const std::string& path, const Scene& sc
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
-      if (line != kHeader) throw SceneError(path, lineno, "(header)", printable(line), kHeader);
+      if (line != kHeader && line != kFinalCsvHeaderUnitless)
+        throw SceneError(path, lineno, "(header)", printable(line),
+                         std::string(kHeader) + " (or, written before units were in the names, " +
+                             kFinalCsvHeaderUnitless + ")");
       header = true;
       continue;
     }

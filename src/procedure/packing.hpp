@@ -1,5 +1,6 @@
 // Packings: particle sets at rest that a pour writes and a shake starts from. Stored as the
-// final-state CSV (id,diameter,x,y,z,vx,vy,vz,wx,wy,wz; SI).
+// final-state CSV (io/text_output.hpp's kFinalCsvHeader: "id [1],diameter [m],x [m],..."; SI; the
+// older unitless header "id,diameter,x,..." with its `# units` comment is read too).
 #pragma once
 #include <istream>
 #include <string>

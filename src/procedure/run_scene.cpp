@@ -118,17 +118,28 @@ std::string holdup_table(const std::vector<SeriesRow>& rows, double kg_per_holdu
 
 namespace {
 
-void write_long_term_profiles(const std::string& path, const SieveMonitor& mon, double sigma) {
+// The floor's mean height (m): floor_y + the mean of u_y(t) = (vamp/ω)(sin(ωt + φ) − sin φ) over a
+// period, −(vamp/ω)·sin φ; the rest height when the floor does not oscillate (ω = 0 or no motion).
+double mean_floor_y(const Model& m) {
+  const BoundaryMotion* motion = m.sieve ? &m.sieve->motion : (m.walls.empty() ? nullptr : &m.walls[0].motion);
+  const double y0 = floor_height(m, 0.0);
+  if (motion == nullptr || motion->frequency[1] == 0) return y0;
+  const double w = 2 * M_PI * motion->frequency[1];
+  return y0 - motion->velocity_amplitude[1] / w * std::sin(motion->phase[1]);
+}
+
+// Y = (y_c − mean floor height)/σ: a zone's centre above the floor's mean level, in diameters
+// (the thesis's Y = y/σ, Case 1 scene); W = √(T/(σ|g|)) with the scene's |g|.
+void write_long_term_profiles(const std::string& path, const SieveMonitor& mon, double sigma, double floor_mean) {
   const ZoneProfiles& z = mon.profiles();
   if (z.zones() == 0) return;
   const auto a = z.long_term();
   std::string out =
       "zone_lower [m],zone_upper [m],Y [1],solid_fraction [1],velocity_x [m/s],velocity_y [m/s],velocity_z [m/s],"
       "granular_temperature [m^2/s^2],W [1],kinetic_stress_yy [Pa]\n";
-  const double top = z.upper().back();
   for (int k = 0; k < z.zones(); ++k) {
     const double yc = 0.5 * (z.lower()[k] + z.upper()[k]);
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", z.lower()[k], z.upper()[k], (top - yc) / sigma, a.solid_fraction[k],
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", z.lower()[k], z.upper()[k], (yc - floor_mean) / sigma, a.solid_fraction[k],
                        a.velocity_x[k], a.velocity_y[k], a.velocity_z[k], a.granular_temperature[k],
                        fluctuation_ratio(a.granular_temperature[k], sigma, mon.gravity()), a.kinetic_stress_yy[k]);
   }
@@ -194,7 +205,7 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
   mon.write_snapshot(sim);
   mon.close();
   write_final_csv(dir + "/final.csv", sim.dynamics().particles(), sim.state());
-  write_long_term_profiles(dir + "/profiles_long_term.csv", mon, reference_diameter(sc));
+  write_long_term_profiles(dir + "/profiles_long_term.csv", mon, reference_diameter(sc), mean_floor_y(sc.model));
   const double h1 = mon.holdup(sim);
   write_summary(dir, sim, procedure, h0, h1, rep.interrupted);
   const auto& c = sim.integrator().counters();
@@ -290,7 +301,7 @@ RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
 }
 
 // A numerical fault stops the run: the state it reached goes to DIR/fault-snapshot.csv (a packing
-// file, `sievedem shake --from` reads it; its first line is the fault), beside the last good
+// file, `sievedem shake --from` reads it; the fault itself in DIR/fault-snapshot.json), beside the last good
 // DIR/checkpoint.h5, which stays as it was; the fault is rethrown naming both.
 template <class Run>
 RunReport with_fault_snapshot(const std::string& dir, Run run) {
@@ -299,13 +310,12 @@ RunReport with_fault_snapshot(const std::string& dir, Run run) {
   } catch (const NumericalFault& f) {
     std::string snapshot = "no snapshot";
     if (f.snapshot && std::filesystem::is_directory(dir)) {
+      // The CSV has no comment lines (one header row, as final.csv): the fault goes to the JSON beside it.
       const std::string path = dir + "/fault-snapshot.csv";
       write_final_csv(path, f.snapshot->particles, f.snapshot->state);
-      std::ifstream in(path);
-      std::stringstream rows;
-      rows << in.rdbuf();
-      write_file_atomically(path, fmt::format("# fault: {}\n{}", f.what(), rows.str()));
-      snapshot = "state at the fault in " + path;
+      io::write_summary_json(dir + "/fault-snapshot.json",
+                             {{"fault", f.what()}, {"time [s]", io::summary_number(f.time)}, {"step", f.step}});
+      snapshot = "state at the fault in " + path + " (the fault in fault-snapshot.json)";
     }
     const std::string ck = dir + "/checkpoint.h5";
     throw NumericalFault(f.kind,

@@ -43,9 +43,11 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
   auto num = [](double x) { return std::isfinite(x) ? fmt::format("{}", x) : std::string("nan"); };
 
   // CSV: one row per case.
-  std::string csv = "index [1],name,status";
-  for (const Axis& a : spec.axes) csv += "," + a.name;
-  csv += ",packing";
+  // One header row, a unit in every name: "[text]" for the text columns, "[toml]" for an axis (the
+  // value as the sweep file writes it, in the unit of the scene key it sets: index.h5's attribute key).
+  std::string csv = "index [1],name [text],status [text]";
+  for (const Axis& a : spec.axes) csv += "," + a.name + " [toml]";
+  csv += ",packing [text]";
   for (const auto& [n, u] : numeric) csv += fmt::format(",{} [{}]", n, u);
   csv += "\n";
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -115,7 +117,7 @@ void write_index(const std::string& out, const Spec& spec, const std::vector<Cas
       std::vector<double> v;
       for (const CaseResult& r : results) v.push_back(value(r, k));
       io::Dataset d = io::write_double_array(g.get(), numeric[k].first, dims, v.data(), tmp);
-      io::write_string_attribute(d.get(), "units", numeric[k].second, tmp);
+      io::write_string_attribute(d.get(), "unit", numeric[k].second, tmp);  // as run.h5's datasets
     }
     io::write_string_attribute(g.get(), "flow_rate",
                                "least-squares slope (negated) of mass_holdup_remaining over [fit_t0, fit_t1]: from the "

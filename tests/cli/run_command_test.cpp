@@ -148,7 +148,7 @@ TEST(RunCommandOutputFolder, ANewRunRemovesTheOldRunsResultsAndTemporariesAndNot
   for (const char* n : {"checkpoint.h5", "final.csv", "summary.json", "checkpoint.h5.tmp.4242", "final.csv.tmp.77",
                         "profiles_long_term.csv", "holdup.png"})
     EXPECT_FALSE(fs::exists(out / n)) << n << " of the other run is still there";
-  EXPECT_NE(slurp(out / "fault-snapshot.csv").find("# fault:"), std::string::npos);  // this run's
+  EXPECT_NE(slurp(out / "fault-snapshot.json").find("\"fault\": \"overlap"), std::string::npos);  // this run's
   EXPECT_EQ(slurp(out / "notes.txt"), "mine\n");
   EXPECT_EQ(slurp(out / "old.csv"), "mine\n");
   EXPECT_TRUE(fs::exists(out / "checkpoint.h5.tmp.x"));

@@ -2,6 +2,7 @@
 // integer unique ids in range, finite numbers in a [[particle]]'s ranges; each refusal a SceneError
 // naming the file, the line and the column, showing the text as written (non-printable bytes escaped).
 #include "procedure/packing.hpp"
+#include "io/text_output.hpp"
 
 #include <gtest/gtest.h>
 
@@ -42,6 +43,26 @@ TEST(Packing, AWrittenPackingIsReadBack) {
   EXPECT_DOUBLE_EQ(p.state.pos()(0, 1), 0.015);
   EXPECT_DOUBLE_EQ(p.state.vel()(1, 1), -0.2);
   EXPECT_DOUBLE_EQ(p.state.omega()(2, 1), 5.0);
+}
+
+// The header with units in the names (final.csv's, io/text_output.hpp) and the older unitless one with
+// its `# units` line give the same packing bit for bit; the committed thesis packing reads as before.
+TEST(Packing, NewAndOldHeadersReadTheSamePacking) {
+  const std::string rows = kRow0 + "7,0.0095,1.5e-2,3e-2,0.01,0.1,-0.2,0,1e-3,0,5\n";
+  const Packing a = parse(std::string(kFinalCsvHeader) + "\n" + rows);
+  const Packing b = parse(kHeader + "# units: id 1, diameter m, x y z m, vx vy vz m/s, wx wy wz rad/s\n" + rows);
+  ASSERT_EQ(a.particles.size(), 2u);
+  EXPECT_EQ(a.particles.id, b.particles.id);
+  EXPECT_EQ(a.particles.radius, b.particles.radius);
+  EXPECT_EQ(a.state.data(), b.state.data());
+  // A header that is neither is refused naming both.
+  try {
+    parse("id [1],radius [m],x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],wx [rad/s],wy [rad/s],wz [rad/s]\n" + rows);
+    ADD_FAILURE() << "a radius header was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find(kFinalCsvHeader), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(kFinalCsvHeaderUnitless), std::string::npos) << e.what();
+  }
 }
 
 // Each was accepted (or misread) before: the list, and its neighbours.
@@ -113,7 +134,8 @@ TEST(Packing, TheHeaderMustBeExactlyTheColumnsAndIsShownEscaped) {
     ADD_FAILURE();
   } catch (const SceneError& e) {
     const std::string m = e.what();
-    EXPECT_LT(m.size(), 200u) << m;
+    // The line shown cut at 60 characters, plus the two headers allowed (the new one alone is 103).
+    EXPECT_LT(m.size(), 300u) << m;
     EXPECT_NE(m.find("(500 bytes)"), std::string::npos) << m;
   }
 }

@@ -324,9 +324,13 @@ TEST(Watchdog, TheCommandWritesASnapshotBesideTheLastGoodCheckpoint) {
   EXPECT_NE(err.str().find("state at the fault in " + (out / "fault-snapshot.csv").string()), std::string::npos) << err.str();
   EXPECT_NE(err.str().find("last good checkpoint " + (out / "checkpoint.h5").string()), std::string::npos) << err.str();
 
+  // One header row, no comment lines: the fault is in the JSON beside it.
   std::string first;
-  std::getline(std::ifstream(out / "fault-snapshot.csv") >> std::ws, first);
-  EXPECT_EQ(first.rfind("# fault: overlap of particle id 0", 0), 0u) << first;
+  std::getline(std::ifstream(out / "fault-snapshot.csv"), first);
+  EXPECT_EQ(first.rfind("id [1],diameter [m],", 0), 0u) << first;
+  std::stringstream fault;
+  fault << std::ifstream(out / "fault-snapshot.json").rdbuf();
+  EXPECT_NE(fault.str().find("\"fault\": \"overlap of particle id 0"), std::string::npos) << fault.str();
   const Scene sc = load_scene(scene.string());
   const Packing snap = read_packing((out / "fault-snapshot.csv").string(), sc, 0);
   EXPECT_EQ(snap.particles.size(), 2u);

@@ -56,7 +56,7 @@ TEST(SweepIndex, OneRowAndOneDatasetEntryPerCase) {
   write_index(out, s, cases, {done, CaseResult{}});
 
   const std::string csv = t::slurp(out + "/index.csv");
-  EXPECT_NE(csv.find("index [1],name,status,y,z,packing,holdup_start [1],holdup_end [1],flow_rate [1/s]"),
+  EXPECT_NE(csv.find("index [1],name [text],status [text],y [toml],z [toml],packing [text],holdup_start [1],holdup_end [1],flow_rate [1/s]"),
             std::string::npos) << csv;
   EXPECT_NE(csv.find("\n0,y-a_z-0.5,complete,\"\"\"a\"\"\",0.5,,nan,nan,12,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\n1,y-b_z-0.5,missing,\"\"\"b\"\"\",0.5,,nan,"), std::string::npos) << csv;
@@ -79,7 +79,7 @@ TEST(SweepIndex, OneRowAndOneDatasetEntryPerCase) {
     io::Dataset y = io::open_dataset(g.get(), "y", out);
     EXPECT_EQ(io::read_string_attribute(y.get(), "key", out), "x.y");
     io::Dataset rate = io::open_dataset(g.get(), "flow_rate", out);
-    EXPECT_EQ(io::read_string_attribute(rate.get(), "units", out), "1/s");
+    EXPECT_EQ(io::read_string_attribute(rate.get(), "unit", out), "1/s");
   }
 }
 

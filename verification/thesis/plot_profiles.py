@@ -16,6 +16,7 @@ import argparse
 import math
 import os
 import sys
+import tomllib
 import warnings
 
 import numpy as np
@@ -26,7 +27,16 @@ import matplotlib.pyplot as plt
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "python"))
 import sievedem  # noqa: E402
 
-SIGMA, G = 0.01, 9.81
+
+def scene_sigma_g(scene_text):
+    """σ (the pour's diameter, m) and |g| (m/s²) of the scene the run file holds."""
+    scene = tomllib.loads(scene_text or "")
+    g = math.sqrt(sum(c * c for c in scene.get("gravity", [0.0, 0.0, 0.0])))
+    sigma = scene.get("pour", {}).get("diameter")
+    if not sigma or not g:
+        sys.exit("plot_profiles.py: the run's scene has no [pour] diameter or no gravity")
+    return float(sigma), g
+
 warnings.filterwarnings("ignore", category=RuntimeWarning)
 
 
@@ -47,9 +57,11 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     try:
-        p = sievedem.load_run(a.run_dir, allow_incomplete=True).profiles  # complete rows of a running run too
+        run = sievedem.load_run(a.run_dir, allow_incomplete=True)  # complete rows of a running run too
     except sievedem.LoadError as error:
         sys.exit(f"plot_profiles.py: {error}")
+    p = run.profiles
+    SIGMA, G = scene_sigma_g(run.scene)  # W with the scene's |g|, not 9.81 whatever it is
     if p is None:
         sys.exit(f"plot_profiles.py: {a.run_dir}/run.h5 has no /profiles (the scene sets no output.zones)")
     t = p["time"]
@@ -60,7 +72,9 @@ def main():
     rows = np.where(t >= a.skip)[0]
     if len(rows) < a.blocks:
         sys.exit(f"only {len(rows)} profile rows after {a.skip} s: run longer or lower --skip")
-    yc = 0.5 * (lo + up) / SIGMA
+    # Height above the floor in diameters: the zones start at the floor's rest height (Case 1: phase 0,
+    # so also its mean), as profiles_long_term.csv's Y.
+    yc = (0.5 * (lo + up) - lo[0]) / SIGMA
     nu_m, T_m = weighted_profiles(nu, T, rows)
     blocks = np.array_split(rows, a.blocks)
     bnu, bT = zip(*(weighted_profiles(nu, T, b) for b in blocks))
