@@ -31,3 +31,20 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(python.load PROPERTIES LABELS unit
     ENVIRONMENT "SIEVEDEM_BINARY=$<TARGET_FILE:sievedem_cli>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
 endif()
+
+# The viewers (label `long`): LAMMPS's read_dump reads the dump back, ParaView opens the XDMF with its
+# three blocks. Debian's `lmp` (lammps) and `pvpython` (paraview); a missing one fails the test (the
+# command named in its place exits 1 saying what to install), it never passes silently.
+find_program(SIEVEDEM_PVPYTHON pvpython)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME io.lammps_read_dump COMMAND ${SIEVEDEM_PYTEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/lammps_read_dump.py
+           $<TARGET_FILE:sievedem_cli> ${CMAKE_CURRENT_BINARY_DIR}/lammps_read_dump)
+  set_tests_properties(io.lammps_read_dump PROPERTIES LABELS long TIMEOUT 900)
+endif()
+if(SIEVEDEM_PVPYTHON)
+  add_test(NAME io.paraview_xdmf COMMAND ${SIEVEDEM_PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/paraview_xdmf.py
+           $<TARGET_FILE:sievedem_cli> ${CMAKE_CURRENT_BINARY_DIR}/paraview_xdmf)
+else()
+  add_test(NAME io.paraview_xdmf COMMAND sh -c "echo 'io.paraview_xdmf: FAIL: pvpython not found (apt-get install paraview)' >&2; exit 1")
+endif()
+set_tests_properties(io.paraview_xdmf PROPERTIES LABELS long TIMEOUT 900)

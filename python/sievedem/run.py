@@ -3,8 +3,10 @@
 The layout is the writer's, src/io/run_file.cpp: attributes format = "sievedem-run" and
 format_version on /; /scene (the scene text); /series/<column> (rows), /profiles/zone_lower,
 zone_upper (zones), time (outputs) and <field> (outputs x zones); /passage/id, time, velocity
-(one row per particle that passed, id written last); /snapshots/NNNNNN groups with attribute
-time (+ time_unit) and datasets position, velocity, angular_velocity (n x 3), radius, id (n).
+(one row per particle that passed, id written last); /snapshots/NNNNNN groups with attributes
+time, unit (of time) and step, datasets position, velocity, angular_velocity (n x 3), diameter, id,
+material (n), and, where the scene has a sieve or floor, bumps/position (m x 3), bumps/diameter (m)
+and floor/position (4 x 3, the floor quad's corners) where they were at that time.
 Datasets carry their unit in the attribute `unit`. A closed file is sealed: its 512-byte user
 block starts with "sievedem-run\\n" and states the file's size (src/io/seal.hpp); a file still
 being written, or whose writer was killed, has a user block of NUL bytes.
@@ -21,7 +23,7 @@ from .tables import LoadError, Table
 RUN_FORMAT = "sievedem-run"
 USER_BLOCK = 512
 HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
-SNAPSHOT_DATASETS = ("position", "velocity", "angular_velocity", "radius", "id")
+SNAPSHOT_DATASETS = ("position", "velocity", "angular_velocity", "diameter", "id")
 
 
 def text(value):
@@ -39,12 +41,17 @@ def unit_attribute(obj, name="unit"):
 
 @dataclass
 class Snapshot:
-    """One /snapshots/NNNNNN group: `time` (in `time_unit`) and `data`, a Table of its datasets
-    (position, velocity, angular_velocity: n x 3; radius, id: n). snapshot["position"] works too."""
+    """One /snapshots/NNNNNN group: `time` (in `time_unit`, the group's attribute `unit`), `step`
+    (the integrator's step count; -1 unknown), `data`, a Table of its datasets (position, velocity,
+    angular_velocity: n x 3; diameter, id, material: n), snapshot["position"] works too; `bumps`
+    (a Table: position m x 3, diameter m) and `floor` (a Table: position 4 x 3), None where absent."""
     name: str
     time: float
     time_unit: str
     data: Table
+    step: int = -1
+    bumps: Table = None
+    floor: Table = None
 
     def __getitem__(self, key):
         return self.data[key]
@@ -88,8 +95,8 @@ class Run:
             return f"{name} (no sieve)"
         parts = []
         diameter = scene.get("pour", {}).get("diameter")
-        if diameter is None and self.snapshots and len(self.snapshots[0]["radius"]):
-            diameter = 2 * float(np.mean(self.snapshots[0]["radius"]))
+        if diameter is None and self.snapshots and len(self.snapshots[0]["diameter"]):
+            diameter = float(np.mean(self.snapshots[0]["diameter"]))
         if isinstance(sieve, dict) and "aperture" in sieve:
             parts.append(f"S2 = {sieve['aperture'] / diameter:.3g} σ" if diameter else
                          f"S2 = {sieve['aperture']:g} m")
@@ -203,18 +210,21 @@ def read_snapshots(h5, path, complete):
     snapshots = []
     for name in sorted(h5["snapshots"]):
         group = h5["snapshots"][name]
+        if "diameter" not in group and "radius" in group:
+            raise LoadError(f"{path}: /snapshots/{name} stores radius, not diameter: the file was written "
+                            f"before diameters (sievedem's final.csv convention); re-run it, or read "
+                            f"2 * radius with h5py")
         missing = [d for d in SNAPSHOT_DATASETS if d not in group] + (["time"] if "time" not in group.attrs else [])
         if missing:
             if complete:
                 raise LoadError(f"{path}: /snapshots/{name} lacks {', '.join(missing)}")
             break  # the writer was killed while writing this one
-        data = read_group_table(group, SNAPSHOT_DATASETS, path)
-        time_unit = None
-        for key in ("time_unit", "unit"):
-            if key in group.attrs:
-                time_unit = text(group.attrs[key])
-                break
-        snapshots.append(Snapshot(name, float(group.attrs["time"]), time_unit, data))
+        data = read_group_table(group, SNAPSHOT_DATASETS + (("material",) if "material" in group else ()), path)
+        time_unit = text(group.attrs["unit"]) if "unit" in group.attrs else None
+        step = int(group.attrs["step"]) if "step" in group.attrs else -1
+        bumps = read_group_table(group["bumps"], ("position", "diameter"), path) if "bumps" in group else None
+        floor = read_group_table(group["floor"], ("position",), path) if "floor" in group else None
+        snapshots.append(Snapshot(name, float(group.attrs["time"]), time_unit, data, step, bumps, floor))
     return snapshots
 
 

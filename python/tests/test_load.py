@@ -45,7 +45,7 @@ def default_scene(out):
     d = str(out / "default")
     sievedem_cli("run", os.path.join(SCENES, "thesis-sieve.toml"), "--set", "run.duration=0.02",
                  "--set", "output.interval=0.002", "--set", "output.snapshot_interval=0.01",
-                 "-o", d, "--no-plot", "--progress", "none")
+                 "--set", 'output.dump="single"', "-o", d, "--no-plot", "--progress", "none")
     return d
 
 
@@ -101,11 +101,12 @@ def test_two_sphere(two_sphere):
     first = run.snapshots[0]
     assert first.time == 0.0 and first.time_unit == "s"
     # the scene's two spheres: diameter 0.01 m, at x = -/+0.00501 m, approaching at 0.5 m/s
-    np.testing.assert_allclose(first["radius"], [0.005, 0.005])
+    np.testing.assert_allclose(first["diameter"], [0.01, 0.01])
     np.testing.assert_allclose(np.sort(first["position"][:, 0]), [-0.00501, 0.00501])
     np.testing.assert_allclose(np.sort(first["velocity"][:, 0]), [-0.5, 0.5])
-    assert first.units == {"position": "m", "velocity": "m/s", "angular_velocity": "rad/s", "radius": "m",
-                           "id": None}
+    assert first.units == {"position": "m", "velocity": "m/s", "angular_velocity": "rad/s", "diameter": "m",
+                           "id": None, "material": None}
+    assert first.bumps is None and first.floor is None  # no sieve, no wall
     # no gravity, no walls: momentum is kept in every snapshot (equal masses)
     for s in run.snapshots:
         assert s["position"].shape == (2, 3) and s["velocity"].shape == (2, 3)
@@ -138,7 +139,7 @@ def test_default_scene(default_scene):
     for name in shared:
         assert p.units[name] == long_term[name][0], name
     np.testing.assert_array_equal(p["zone_lower"], long_term["zone_lower"][1])
-    # snapshots: in time order, ids unique, radius the scene's 0.005 m
+    # snapshots: in time order, ids unique, diameter the scene's 0.01 m
     times = [s.time for s in run.snapshots]
     assert len(times) >= 2 and times == sorted(times) and times[0] == 0.0
     first_ids = run.snapshots[0]["id"]
@@ -146,7 +147,7 @@ def test_default_scene(default_scene):
         n = len(s["id"])
         assert len(np.unique(s["id"])) == n
         assert s["position"].shape == (n, 3) and s["angular_velocity"].shape == (n, 3)
-        np.testing.assert_allclose(s["radius"], 0.005)
+        np.testing.assert_allclose(s["diameter"], 0.01)
         assert set(s["id"]) <= set(first_ids)
     # passages: one record per particle that passed; the run removes them, so the count is the
     # first snapshot's particles less the summary's

@@ -156,7 +156,7 @@ void RunFile::append_profiles(double t, const std::vector<std::vector<double>>& 
 }
 
 void RunFile::write_snapshot(double t, const std::vector<int64_t>& id, const double* pos, const double* vel,
-                             const double* omega, const std::vector<double>& radius) {
+                             const double* omega, const std::vector<double>& radius, const SnapshotScene& b) {
   require_open("write_snapshot");
   const hsize_t n = id.size();
   if (radius.size() != n)
@@ -165,10 +165,21 @@ void RunFile::write_snapshot(double t, const std::vector<int64_t>& id, const dou
     throw IoError(fmt::format(
         "{}: snapshot of {} particles is missing position, velocity or angular velocity", path_, n));
 
+  const std::size_t m = b.bump_diameter.size();
+  if (b.bump_position.size() != 3 * m)
+    throw IoError(fmt::format("{}: snapshot has {} bump diameters but {} bump coordinates", path_, m,
+                              b.bump_position.size()));
+  if (!b.floor_corners.empty() && b.floor_corners.size() != 4 * kVector3)
+    throw IoError(fmt::format("{}: snapshot floor has {} coordinates, not 4 corners × 3", path_,
+                              b.floor_corners.size()));
+  if (!b.material.empty() && b.material.size() != n)
+    throw IoError(fmt::format("{}: snapshot has {} ids but {} materials", path_, n, b.material.size()));
+
   const std::string name = fmt::format("{:0{}d}", snapshots_.size(), kSnapshotDigits);
   Group group = create_group(snapshots_group_.get(), name, path_);
   write_double_attribute(group.get(), "time", t, path_);
-  write_string_attribute(group.get(), "time_unit", kUnitTime, path_);
+  write_string_attribute(group.get(), "unit", kUnitTime, path_);  // of the attribute time
+  write_int64_attribute(group.get(), "step", b.step, path_);
   const std::vector<hsize_t> vectors{n, kVector3}, scalars{n};
   write_string_attribute(write_double_array(group.get(), "position", vectors, pos, path_).get(), "unit",
                          kUnitLength, path_);
@@ -176,10 +187,33 @@ void RunFile::write_snapshot(double t, const std::vector<int64_t>& id, const dou
                          kUnitVelocity, path_);
   write_string_attribute(write_double_array(group.get(), "angular_velocity", vectors, omega, path_).get(),
                          "unit", kUnitAngularVelocity, path_);
-  write_string_attribute(write_double_array(group.get(), "radius", scalars, radius.data(), path_).get(),
+  std::vector<double> diameter(radius.size());
+  for (std::size_t i = 0; i < radius.size(); ++i) diameter[i] = 2 * radius[i];  // exact (a power of 2)
+  write_string_attribute(write_double_array(group.get(), "diameter", scalars, diameter.data(), path_).get(),
                          "unit", kUnitLength, path_);
   write_int64_array(group.get(), "id", scalars, id.data(), path_);
-  snapshots_.push_back({name, t, static_cast<std::size_t>(n)});
+  // Material indices (0-based), 0 for all when the caller gave none.
+  std::vector<int64_t> material(n, 0);
+  std::copy(b.material.begin(), b.material.end(), material.begin());
+  write_int64_array(group.get(), "material", scalars, material.data(), path_);
+  if (m > 0) {
+    Group bumps = create_group(group.get(), "bumps", path_);
+    const std::vector<hsize_t> bump_vectors{m, kVector3}, bump_scalars{m};
+    write_string_attribute(
+        write_double_array(bumps.get(), "position", bump_vectors, b.bump_position.data(), path_).get(), "unit",
+        kUnitLength, path_);
+    write_string_attribute(
+        write_double_array(bumps.get(), "diameter", bump_scalars, b.bump_diameter.data(), path_).get(), "unit",
+        kUnitLength, path_);
+  }
+  if (!b.floor_corners.empty()) {
+    Group floor = create_group(group.get(), "floor", path_);
+    const std::vector<hsize_t> corners{4, kVector3};
+    write_string_attribute(
+        write_double_array(floor.get(), "position", corners, b.floor_corners.data(), path_).get(), "unit",
+        kUnitLength, path_);
+  }
+  snapshots_.push_back({name, t, static_cast<std::size_t>(n), m, !b.floor_corners.empty()});
 
   flush();  // the sidecar must never refer to a snapshot that is not on disk
   xdmf_stale_ = true;
@@ -256,7 +290,8 @@ void RunFile::append_history(const RunFileHistory& h) {
     }
   }
   for (const RunFileHistory::Snapshot& s : h.snapshots)
-    write_snapshot(s.time, s.id, s.position.data(), s.velocity.data(), s.angular_velocity.data(), s.radius);
+    write_snapshot(s.time, s.id, s.position.data(), s.velocity.data(), s.angular_velocity.data(), s.radius,
+                   s.scene);
   flush();
 }
 
@@ -336,8 +371,9 @@ RunFileHistory read_run_history(const std::string& path, const std::vector<doubl
       Group snap = open_group(group.get(), name, path);
       RunFileHistory::Snapshot s;
       s.time = read_double_attribute(snap.get(), "time", path);
+      s.scene.step = H5Aexists(snap.get(), "step") > 0 ? read_int64_attribute(snap.get(), "step", path) : -1;
       const std::string at = "snapshots/" + name + "/";
-      for (const char* d : {"position", "velocity", "angular_velocity", "radius", "id"}) need(snap.get(), at, d);
+      for (const char* d : {"position", "velocity", "angular_velocity", "diameter", "id"}) need(snap.get(), at, d);
       std::vector<hsize_t> dims;
       s.id = read_int64_array(snap.get(), "id", path, &dims);
       const std::size_t n = s.id.size();
@@ -349,7 +385,19 @@ RunFileHistory read_run_history(const std::string& path, const std::vector<doubl
       vectors("position", s.position, kVector3);
       vectors("velocity", s.velocity, kVector3);
       vectors("angular_velocity", s.angular_velocity, kVector3);
-      vectors("radius", s.radius, 1);
+      vectors("diameter", s.radius, 1);
+      for (double& r : s.radius) r *= 0.5;  // exact
+      if (link_exists(snap.get(), "material", path))
+        for (int64_t v : read_int64_array(snap.get(), "material", path)) s.scene.material.push_back(static_cast<int>(v));
+      if (link_exists(snap.get(), "bumps", path)) {
+        Group bumps = open_group(snap.get(), "bumps", path);
+        s.scene.bump_position = read_double_array(bumps.get(), "position", path);
+        s.scene.bump_diameter = read_double_array(bumps.get(), "diameter", path);
+      }
+      if (link_exists(snap.get(), "floor", path)) {
+        Group floor = open_group(snap.get(), "floor", path);
+        s.scene.floor_corners = read_double_array(floor.get(), "position", path);
+      }
       h.snapshots.push_back(std::move(s));
     }
   }
@@ -358,46 +406,65 @@ RunFileHistory read_run_history(const std::string& path, const std::vector<doubl
 
 void RunFile::write_xdmf() const {
   const std::string h5_name = xml_escape(std::filesystem::path(path_).filename().string());
+  auto data_item = [&](const std::string& dataset, std::size_t n, bool vector, bool integer) {
+    return fmt::format(
+        "          <DataItem Dimensions=\"{}{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">"
+        "{}:/snapshots/{}</DataItem>\n",
+        n, vector ? " 3" : "", integer ? "Int" : "Float", h5_name, dataset);
+  };
+  struct AttributeItem {
+    const char* name;
+    bool vector;
+    bool integer;
+  };
+  // One uniform grid of one snapshot: a Polyvertex of n points, or one Quadrilateral of 4.
+  auto grid = [&](const SnapshotRecord& s, const std::string& prefix, std::size_t n, bool quad,
+                  std::initializer_list<AttributeItem> attributes) {
+    std::string g = fmt::format("      <Grid Name=\"{}\" GridType=\"Uniform\">\n", s.name);
+    g += fmt::format("        <Time Value=\"{}\"/>\n", s.time);
+    if (quad)  // the connectivity spelled out: ParaView's Xdmf3 readers make no cell without it
+      g += "        <Topology TopologyType=\"Quadrilateral\" NumberOfElements=\"1\" NodesPerElement=\"4\">\n"
+           "          <DataItem Dimensions=\"1 4\" NumberType=\"Int\" Format=\"XML\">0 1 2 3</DataItem>\n"
+           "        </Topology>\n";
+    else
+      g += fmt::format(
+          "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", n);
+    g += "        <Geometry GeometryType=\"XYZ\">\n";
+    g += data_item(prefix + "position", n, true, false);
+    g += "        </Geometry>\n";
+    for (const AttributeItem& a : attributes) {
+      g += fmt::format("        <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n", a.name,
+                       a.vector ? "Vector" : "Scalar");
+      g += data_item(prefix + a.name, n, a.vector, a.integer);
+      g += "        </Attribute>\n";
+    }
+    return g + "      </Grid>\n";
+  };
+  std::string particles, bumps, floor;
+  // A grid without points breaks ParaView's reader: such a snapshot is left out (the .h5 keeps it).
+  for (const SnapshotRecord& s : snapshots_) {
+    if (s.particles > 0)
+      particles += grid(s, s.name + "/", s.particles, false,
+                        {{"diameter", false, false},
+                         {"velocity", true, false},
+                         {"angular_velocity", true, false},
+                         {"id", false, true},
+                         {"material", false, true}});
+    if (s.bumps > 0) bumps += grid(s, s.name + "/bumps/", s.bumps, false, {{"diameter", false, false}});
+    if (s.floor) floor += grid(s, s.name + "/floor/", 4, true, {});
+  }
   std::string xml =
       "<?xml version=\"1.0\" ?>\n"
       "<Xdmf Version=\"3.0\">\n"
-      "  <Domain>\n"
-      "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  auto data_item = [&](const std::string& snapshot, const char* dataset, std::size_t n, bool vector,
-                       bool integer) {
-    return fmt::format(
-        "          <DataItem Dimensions=\"{}{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">"
-        "{}:/snapshots/{}/{}</DataItem>\n",
-        n, vector ? " 3" : "", integer ? "Int" : "Float", h5_name, snapshot, dataset);
-  };
-  for (const SnapshotRecord& s : snapshots_) {
-    if (s.particles == 0) continue;  // a grid without points breaks ParaView's reader; the .h5 keeps it
-    xml += fmt::format("      <Grid Name=\"{}\" GridType=\"Uniform\">\n", s.name);
-    xml += fmt::format("        <Time Value=\"{}\"/>\n", s.time);
-    xml += fmt::format(
-        "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n",
-        s.particles);
-    xml += "        <Geometry GeometryType=\"XYZ\">\n";
-    xml += data_item(s.name, "position", s.particles, true, false);
-    xml += "        </Geometry>\n";
-    const struct {
-      const char* name;
-      bool vector;
-      bool integer;
-    } attributes[] = {{"radius", false, false},
-                      {"velocity", true, false},
-                      {"angular_velocity", true, false},
-                      {"id", false, true}};
-    for (const auto& a : attributes) {
-      xml += fmt::format("        <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n", a.name,
-                         a.vector ? "Vector" : "Scalar");
-      xml += data_item(s.name, a.name, s.particles, a.vector, a.integer);
-      xml += "        </Attribute>\n";
-    }
-    xml += "      </Grid>\n";
+      "  <Domain>\n";
+  for (const auto& [name, grids] :
+       {std::pair<const char*, const std::string*>{"particles", &particles}, {"bumps", &bumps}, {"floor", &floor}}) {
+    if (grids->empty()) continue;
+    xml += fmt::format("    <Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Temporal\">\n", name);
+    xml += *grids;
+    xml += "    </Grid>\n";
   }
   xml +=
-      "    </Grid>\n"
       "  </Domain>\n"
       "</Xdmf>\n";
   try {

@@ -7,14 +7,22 @@
 //   /profiles/zone_upper
 //   /profiles/time         1-D extendible [s]
 //   /profiles/<field>      2-D extendible, n_outputs × n_zones
-//   /snapshots/<k>         k = 000000, 000001, ...; attributes time, time_unit = "s"; datasets
-//                          position, velocity, angular_velocity (N×3), radius (N), id (N, int64)
+//   /snapshots/<k>         k = 000000, 000001, ...; attributes time and unit = "s" (the unit of time);
+//                          step (int64, the integrator's step count; -1 unknown); datasets
+//                          position, velocity, angular_velocity (N×3), diameter (N), id and material
+//                          (N, int64); where the scene has a sieve or floor: bumps/position (M×3),
+//                          bumps/diameter (M), the bumps where they are at that time (they move with
+//                          the floor), and floor/position (4×3), the corners of the floor plane over
+//                          the cell (a quad, moving likewise)
 //   /passage/id            1-D extendible int64, one row per particle that passed the sieve
 //   /passage/time          1-D extendible [s]
 //   /passage/velocity      n×3 extendible [m/s]
 //
-// and the XDMF 3 sidecar <stem>.xdmf next to it, rewritten (atomically) after each snapshot, a temporal
-// collection of Polyvertex grids that refers to the snapshot datasets, so ParaView opens the snapshots.
+// and the XDMF 3 sidecar <stem>.xdmf next to it, rewritten (atomically) after each snapshot: three
+// temporal collections that refer to the snapshot datasets, so ParaView opens the snapshots as three
+// blocks: "particles" (Polyvertex, attributes diameter, velocity, angular_velocity, id), "bumps"
+// (Polyvertex, attribute diameter) and "floor" (one Quadrilateral). Diameters, not radii: ParaView's
+// Sphere glyph has radius 0.5, so "Scale Array = diameter" draws the spheres to size.
 //
 // A run killed between flushes leaves a file readable up to the last flush(); write_snapshot flushes.
 // The writer takes no HDF5 file lock, so a reader (h5py, scripts/plot_run.py) may open a running run.
@@ -51,6 +59,16 @@ inline constexpr SealFormat kRunFileSeal{"sievedem-run", "run file", 1};
 // broken seal throws IoError naming the file.
 File open_run_file(const std::string& path, bool* sealed);
 
+// What a snapshot holds besides the particles' state: the integrator's step count, the particles'
+// materials, and the sieve or floor where it is at that time, for the viewers (empty: none).
+struct SnapshotScene {
+  int64_t step = -1;                  // -1: not known
+  std::vector<int> material;          // N, or empty
+  std::vector<double> bump_position;  // M*3 (x0, y0, z0, x1, ...), m
+  std::vector<double> bump_diameter;  // M, m
+  std::vector<double> floor_corners;  // 4*3 (a quad, corners in order around it) or empty, m
+};
+
 // What a restart carries over from the run file of the run it continues: the first profile rows and
 // snapshots, bit for bit.
 struct RunFileHistory {
@@ -63,7 +81,8 @@ struct RunFileHistory {
   struct Snapshot {
     double time;
     std::vector<int64_t> id;
-    std::vector<double> position, velocity, angular_velocity, radius;
+    std::vector<double> position, velocity, angular_velocity, radius;  // radius = diameter / 2 (exact)
+    SnapshotScene scene;
   };
   std::vector<Snapshot> snapshots;
 };
@@ -97,10 +116,12 @@ class RunFile {
   void append_profiles(double t, const std::vector<std::vector<double>>& per_field_values);
 
   // Writes /snapshots/<k> for the N = id.size() particles: pos, vel and omega point to N*3 doubles
-  // (x0, y0, z0, x1, ...); radius has N values. N may differ from one snapshot to the next. Then
-  // flushes; the XDMF sidecar follows within a few seconds (and at close).
+  // (x0, y0, z0, x1, ...); radius has N values (stored as diameter = 2·radius, exact). N may differ
+  // from one snapshot to the next. Then flushes; the XDMF sidecar follows within a few seconds (and at
+  // close).
   void write_snapshot(double t, const std::vector<int64_t>& id, const double* pos, const double* vel,
-                      const double* omega, const std::vector<double>& radius);
+                      const double* omega, const std::vector<double>& radius,
+                      const SnapshotScene& scene = {});
 
   // One particle that passed the sieve at time t with velocity v (m/s).
   void append_passage(int64_t id, double t, const double v[3]);
@@ -128,6 +149,8 @@ class RunFile {
     std::string name;  // zero-padded index, e.g. "000003"
     double time;
     std::size_t particles;
+    std::size_t bumps;
+    bool floor;
   };
 
   void require_open(const char* operation) const;

@@ -5,8 +5,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <filesystem>
+
 #include "io/csv_series.hpp"
+#include "io/lammps_dump.hpp"
 #include "io/run_file.hpp"
+#include "io/snapshot_scene.hpp"
 
 namespace sievedem {
 
@@ -41,6 +45,8 @@ SieveMonitor::SieveMonitor(const Scene& scene, double sigma, double area, double
       gravity_(scene.model.gravity ? scene.model.gravity->norm() : 0.0), scene_text_(scene.text), scene_path_(scene.path) {
   for (const auto& m : scene.model.materials) density_.push_back(m.density);
   const OutputSettings& o = scene.output;
+  dump_mode_ = o.dump;
+  box_ = scene.model.box;
   if (o.zones > 0) {
     const double h = o.zone_height > 0 ? o.zone_height : sigma;
     const double y0 = scene.model.sieve ? scene.model.sieve->floor_y
@@ -58,6 +64,11 @@ void SieveMonitor::attach_output(const std::string& h5_path, const std::string& 
   h5_ = std::make_unique<io::RunFile>(h5_path, scene_text_, kSeries);
   csv_ = std::make_unique<io::CsvSeries>(csv_path, kSeries);
   if (profiles_.zones() > 0) h5_->define_profiles(profiles_.lower(), profiles_.upper(), kProfiles);
+  const io::DumpMode dump = io::parse_dump_mode(dump_mode_);
+  if (dump != io::DumpMode::none) {
+    const std::filesystem::path dir = std::filesystem::path(h5_path).parent_path();
+    dump_ = std::make_unique<io::LammpsDump>(dir.empty() ? "." : dir.string(), dump);
+  }
   snapshot_interval_ = snapshot_interval;
 }
 
@@ -147,6 +158,10 @@ void SieveMonitor::restore_run_file(const io::RunFileHistory& history) {
   if (!h5_) return;
   h5_->append_history(history);
   if (h5_->snapshots() > 0) last_snapshot_time_ = h5_->last_snapshot_time();
+  if (dump_)  // the dump holds every snapshot of the run file, the carried-over ones too
+    for (const auto& s : history.snapshots)
+      dump_->write(io::dump_frame(box_, s.scene.step, s.id, s.scene.material, s.position.data(), s.velocity.data(),
+                                  s.radius));
 }
 
 void SieveMonitor::write_snapshot(const Simulation& sim) {
@@ -154,7 +169,12 @@ void SieveMonitor::write_snapshot(const Simulation& sim) {
   if (!h5_ || sim.time() == last_snapshot_time_) return;
   last_snapshot_time_ = sim.time();
   const auto& p = sim.dynamics().particles();
-  h5_->write_snapshot(sim.time(), p.id, sim.state().pos_ptr(), sim.state().vel_ptr(), sim.state().omega_ptr(), p.radius);
+  const Model& model = sim.setup().model;
+  const int64_t step = sim.integrator().counters().steps;
+  h5_->write_snapshot(sim.time(), p.id, sim.state().pos_ptr(), sim.state().vel_ptr(), sim.state().omega_ptr(), p.radius,
+                      io::snapshot_scene(model, p, sim.time(), step));
+  if (dump_)
+    dump_->write(io::dump_frame(model.box, step, p.id, p.material, sim.state().pos_ptr(), sim.state().vel_ptr(), p.radius));
   // The next multiple of snapshot_interval after the one this output stands for (t = time + interval
   // would drift by the output's offset from its grid point and skip snapshots).
   if (snapshot_interval_ > 0)

@@ -30,6 +30,7 @@ namespace sievedem {
 namespace io {
 class RunFile;
 class CsvSeries;
+class LammpsDump;
 struct RunFileHistory;
 struct Column;
 }  // namespace io
@@ -47,6 +48,7 @@ class SieveMonitor : public Observer {
   SieveMonitor(const Scene& scene, double sigma, double area, double interval);
   ~SieveMonitor() override;
 
+  // Also the LAMMPS dump ([output] dump) in h5_path's folder.
   void attach_output(const std::string& h5_path, const std::string& csv_path, double snapshot_interval);
   void on_step(const Simulation& sim, const EvaluationStats& stats) override;
   void on_output(const Simulation& sim) override;
@@ -93,6 +95,9 @@ class SieveMonitor : public Observer {
   std::vector<SeriesRow> rows_;
   std::unique_ptr<io::RunFile> h5_;
   std::unique_ptr<io::CsvSeries> csv_;
+  std::string dump_mode_;                 // [output] dump
+  PeriodicBox box_;                       // the cell, for the dump's box
+  std::unique_ptr<io::LammpsDump> dump_;  // beside the run file, each snapshot as a LAMMPS dump frame
   double snapshot_interval_ = 0, next_snapshot_ = 0;
   double last_snapshot_time_ = std::nan("");  // s; no snapshot twice of one state
   double sample_dt_ = 0;      // profiles are sampled once per sample_dt (s), not every step

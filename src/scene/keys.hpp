@@ -29,7 +29,7 @@ inline const std::vector<std::string> pour = {"count", "diameter", "material", "
 inline const std::vector<std::string> motion = {"velocity_amplitude", "frequency", "phase"};
 inline const std::vector<std::string> motion_thesis = {"alpha", "vn2", "gamma", "g", "phase"};
 inline const std::vector<std::string> output = {"interval", "checkpoint_interval", "snapshot_interval", "zones",
-                                                "zone_height", "samples_per_interval", "progress"};
+                                                "zone_height", "samples_per_interval", "progress", "dump"};
 // [watchdog]: the limits at which a run stops as numerically broken.
 inline const std::vector<std::string> watchdog = {"max_overlap", "max_energy_rise"};
 

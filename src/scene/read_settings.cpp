@@ -96,6 +96,10 @@ void read_output(Table& top, Scene& sc) {
     o.progress = t.string("progress", "\"auto\" | \"bar\" | \"lines\" | \"none\"", "auto");
     if (o.progress != "auto" && o.progress != "bar" && o.progress != "lines" && o.progress != "none")
       t.fail("progress", "\"" + o.progress + "\"", "\"auto\" | \"bar\" | \"lines\" | \"none\"");
+    // LAMMPS-style text dump of each snapshot (io/lammps_dump.hpp): none, one file, or one per snapshot.
+    o.dump = t.string("dump", "\"none\" | \"single\" | \"per_snapshot\"", "none");
+    if (o.dump != "none" && o.dump != "single" && o.dump != "per_snapshot")
+      t.fail("dump", "\"" + o.dump + "\"", "\"none\" | \"single\" | \"per_snapshot\"");
     t.finish(keys::output);
   }
 }

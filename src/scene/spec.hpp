@@ -24,6 +24,7 @@ struct OutputSettings {
   double zone_height = 0;          // m; 0 = one diameter
   int samples_per_interval = 50;   // profile samples per output interval
   std::string progress = "auto";   // auto | bar | lines | none
+  std::string dump = "none";       // none | single (DIR/dump.lammpstrj) | per_snapshot (DIR/dump/NNNNNN.lammpstrj)
 };
 
 struct PourSettings {

@@ -144,7 +144,7 @@ TEST_F(RunFileTest, SnapshotsWithChangingParticleCountAndXdmf) {
   const double times[] = {0.0, 0.25, 0.5, 1.0 / 3.0};
   struct Expected {
     std::vector<int64_t> id;
-    std::vector<double> pos, vel, omega, radius;
+    std::vector<double> pos, vel, omega, radius, bumps, floor;
   } expected[4];
   {
     RunFile run(path_, kScene, kSeries);
@@ -156,7 +156,17 @@ TEST_F(RunFileTest, SnapshotsWithChangingParticleCountAndXdmf) {
       e.vel = random_doubles(rng, 3 * n);
       e.omega = random_doubles(rng, 3 * n);
       e.radius = random_doubles(rng, n);
-      run.write_snapshot(times[k], e.id, e.pos.data(), e.vel.data(), e.omega.data(), e.radius);
+      SnapshotScene scene;
+      scene.step = 100 * k;
+      for (std::size_t i = 0; i < n; ++i) scene.material.push_back(static_cast<int>(i % 2));
+      if (k != 3) {  // bumps and floor move: each snapshot has its own (none in the last)
+        e.bumps = random_doubles(rng, 3 * 5);
+        scene.bump_position = e.bumps;
+        scene.bump_diameter.assign(5, 0.002 * (k + 1));
+        e.floor = random_doubles(rng, 12);
+        scene.floor_corners = e.floor;
+      }
+      run.write_snapshot(times[k], e.id, e.pos.data(), e.vel.data(), e.omega.data(), e.radius, scene);
     }
     EXPECT_EQ(run.snapshots(), 4u);
     EXPECT_EQ(run.xdmf_path(), (dir_ / "run.xdmf").string());
@@ -171,7 +181,9 @@ TEST_F(RunFileTest, SnapshotsWithChangingParticleCountAndXdmf) {
     const hsize_t n = counts[k];
     const double t = read_double_attribute(g.get(), "time", path_);
     EXPECT_EQ(std::memcmp(&t, &times[k], sizeof t), 0);
-    EXPECT_EQ(read_string_attribute(g.get(), "time_unit", path_), "s");
+    EXPECT_EQ(read_string_attribute(g.get(), "unit", path_), "s");  // one attribute name, as datasets
+    EXPECT_EQ(H5Aexists(g.get(), "time_unit"), 0);
+    EXPECT_EQ(read_int64_attribute(g.get(), "step", path_), 100 * k);
     std::vector<hsize_t> dims;
     EXPECT_TRUE(bitwise_equal(read_double_array(g.get(), "position", path_, &dims), expected[k].pos));
     EXPECT_EQ(dims, (std::vector<hsize_t>{n, 3}));
@@ -180,24 +192,61 @@ TEST_F(RunFileTest, SnapshotsWithChangingParticleCountAndXdmf) {
     EXPECT_TRUE(
         bitwise_equal(read_double_array(g.get(), "angular_velocity", path_, &dims), expected[k].omega));
     EXPECT_EQ(dims, (std::vector<hsize_t>{n, 3}));
-    EXPECT_TRUE(bitwise_equal(read_double_array(g.get(), "radius", path_, &dims), expected[k].radius));
+    // Diameters, as final.csv and packing.csv: 2r, exact in binary floating point.
+    std::vector<double> diameter;
+    for (double r : expected[k].radius) diameter.push_back(2 * r);
+    EXPECT_TRUE(bitwise_equal(read_double_array(g.get(), "diameter", path_, &dims), diameter));
     EXPECT_EQ(dims, (std::vector<hsize_t>{n}));
+    EXPECT_FALSE(link_exists(g.get(), "radius", path_));
+    std::vector<int64_t> material;
+    for (std::size_t i = 0; i < n; ++i) material.push_back(static_cast<int64_t>(i % 2));
+    EXPECT_EQ(read_int64_array(g.get(), "material", path_), material);
+    EXPECT_EQ(link_exists(g.get(), "bumps", path_), k != 3);
+    EXPECT_EQ(link_exists(g.get(), "floor", path_), k != 3);
+    if (k != 3) {
+      Group bumps = open_group(g.get(), "bumps", path_);
+      EXPECT_TRUE(bitwise_equal(read_double_array(bumps.get(), "position", path_, &dims), expected[k].bumps));
+      EXPECT_EQ(dims, (std::vector<hsize_t>{5, 3}));
+      EXPECT_EQ(read_double_array(bumps.get(), "diameter", path_), std::vector<double>(5, 0.002 * (k + 1)));
+      EXPECT_EQ(unit_of(bumps.get(), "position", path_), "m");
+      EXPECT_EQ(unit_of(bumps.get(), "diameter", path_), "m");
+      Group floor = open_group(g.get(), "floor", path_);
+      EXPECT_TRUE(bitwise_equal(read_double_array(floor.get(), "position", path_, &dims), expected[k].floor));
+      EXPECT_EQ(dims, (std::vector<hsize_t>{4, 3}));
+      EXPECT_EQ(unit_of(floor.get(), "position", path_), "m");
+    }
     EXPECT_EQ(read_int64_array(g.get(), "id", path_, &dims), expected[k].id);
     EXPECT_EQ(unit_of(g.get(), "position", path_), "m");
     EXPECT_EQ(unit_of(g.get(), "velocity", path_), "m/s");
     EXPECT_EQ(unit_of(g.get(), "angular_velocity", path_), "rad/s");
-    EXPECT_EQ(unit_of(g.get(), "radius", path_), "m");
+    EXPECT_EQ(unit_of(g.get(), "diameter", path_), "m");
   }
 
   const std::string xdmf = slurp((dir_ / "run.xdmf").string());
   EXPECT_NE(xdmf.find("<Xdmf Version=\"3.0\""), std::string::npos);
   EXPECT_NE(xdmf.find("CollectionType=\"Temporal\""), std::string::npos);
   for (const char* name : {"000000", "000001", "000003"}) {
-    for (const char* dataset : {"position", "radius", "velocity", "id"})
+    for (const char* dataset : {"position", "diameter", "velocity", "id", "material"})
       EXPECT_NE(xdmf.find(std::string("run.h5:/snapshots/") + name + "/" + dataset + "<"), std::string::npos)
           << name << "/" << dataset;
   }
-  EXPECT_EQ(xdmf.find("/snapshots/000002/"), std::string::npos) << "a grid without particles is left out";
+  // Three temporal collections: the particles, the bumps and the floor, each grid its snapshot's.
+  for (const char* collection : {"particles", "bumps", "floor"})
+    EXPECT_NE(xdmf.find(fmt::format("<Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Temporal\">",
+                                    collection)),
+              std::string::npos)
+        << collection;
+  for (const char* name : {"000000", "000001", "000002"}) {
+    for (const char* dataset : {"bumps/position", "bumps/diameter", "floor/position"})
+      EXPECT_NE(xdmf.find(std::string("run.h5:/snapshots/") + name + "/" + dataset + "<"), std::string::npos)
+          << name << "/" << dataset;
+  }
+  EXPECT_EQ(xdmf.find("/snapshots/000003/bumps"), std::string::npos);
+  EXPECT_NE(xdmf.find("TopologyType=\"Quadrilateral\" NumberOfElements=\"1\" NodesPerElement=\"4\">\n"
+                      "          <DataItem Dimensions=\"1 4\" NumberType=\"Int\" Format=\"XML\">0 1 2 3</DataItem>"),
+            std::string::npos);
+  EXPECT_EQ(xdmf.find("/snapshots/000002/position"), std::string::npos) << "a grid without particles is left out";
+  EXPECT_EQ(xdmf.find("radius"), std::string::npos);
   EXPECT_NE(xdmf.find("<Time Value=\"0.3333333333333333\"/>"), std::string::npos);
   EXPECT_NE(xdmf.find("NumberOfElements=\"7\""), std::string::npos);
   EXPECT_NE(xdmf.find("Dimensions=\"4 3\""), std::string::npos);
@@ -335,7 +384,7 @@ TEST_F(RunFileTest, KilledRunIsReadableUpToLastFlush) {
   }
   Group snapshots = open_group(file.get(), "snapshots", path_);
   Group snapshot = open_group(snapshots.get(), "000000", path_);
-  EXPECT_EQ(read_double_array(snapshot.get(), "radius", path_).size(), 2u);
+  EXPECT_EQ(read_double_array(snapshot.get(), "diameter", path_).size(), 2u);
 }
 
 // Issue 12 item 13: the run file is sealed at close as the checkpoint is (size and FNV-1a 64 in the
@@ -412,7 +461,13 @@ TEST_F(RunFileTest, HistoryCarriesProfilesAndSnapshotsBitForBit) {
       run.append_profiles(times.back(), {{rows.back().begin(), rows.back().begin() + 3},
                                           {rows.back().begin() + 3, rows.back().end()}});
       const std::vector<double> xyz = random_doubles(rng, 6);
-      run.write_snapshot(times.back(), {7, 9}, xyz.data(), xyz.data(), xyz.data(), {0.005, 0.004});
+      SnapshotScene scene;
+      scene.step = 10 * r + 1;
+      scene.material = {1, 0};
+      scene.bump_position = random_doubles(rng, 3);
+      scene.bump_diameter = {0.003};
+      scene.floor_corners = random_doubles(rng, 12);
+      run.write_snapshot(times.back(), {7, 9}, xyz.data(), xyz.data(), xyz.data(), {0.005, 0.004}, scene);
     }
     run.close();
   }
@@ -443,6 +498,15 @@ TEST_F(RunFileTest, HistoryCarriesProfilesAndSnapshotsBitForBit) {
   EXPECT_TRUE(bitwise_equal(back.profiles[0], h.profiles[0]));
   EXPECT_TRUE(bitwise_equal(back.profiles[1], h.profiles[1]));
   EXPECT_TRUE(bitwise_equal(back.snapshots[1].position, h.snapshots[1].position));
+  // Radii come back from the stored diameters exactly, with the step, materials, bumps and floor.
+  EXPECT_EQ(h.snapshots[1].radius, (std::vector<double>{0.005, 0.004}));
+  EXPECT_EQ(h.snapshots[1].scene.step, 11);
+  EXPECT_EQ(h.snapshots[1].scene.material, (std::vector<int>{1, 0}));
+  EXPECT_EQ(h.snapshots[1].scene.bump_diameter, std::vector<double>{0.003});
+  EXPECT_EQ(h.snapshots[1].scene.floor_corners.size(), 12u);
+  EXPECT_TRUE(bitwise_equal(back.snapshots[1].scene.bump_position, h.snapshots[1].scene.bump_position));
+  EXPECT_TRUE(bitwise_equal(back.snapshots[1].scene.floor_corners, h.snapshots[1].scene.floor_corners));
+  EXPECT_EQ(back.snapshots[1].radius, h.snapshots[1].radius);
 
   // Another run's file, or one shorter than the checkpoint says, is refused naming the file.
   auto refused = [&](auto&& read, const std::string& needle) {

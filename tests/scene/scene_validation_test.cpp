@@ -470,6 +470,8 @@ const std::vector<Case>& cases() {
       {"particles", "output", Kind::range, "[output]", "samples_per_interval", "0", "output.samples_per_interval", "integer 1 <= value"},
       {"particles", "output", Kind::type, "[output]", "progress", "1", "output.progress", kNotString},
       {"particles", "output", Kind::range, "[output]", "progress", "\"fancy\"", "output.progress", "\"auto\" | \"bar\" | \"lines\" | \"none\""},
+      {"particles", "output", Kind::type, "[output]", "dump", "1", "output.dump", kNotString},
+      {"particles", "output", Kind::range, "[output]", "dump", "\"one\"", "output.dump", "\"none\" | \"single\" | \"per_snapshot\""},
       {"particles", "output", Kind::unknown, "[output]", "intervall", "0.001", "output.intervall", "did you mean 'interval'"},
       {"particles", "watchdog", Kind::type, "[watchdog]", "max_overlap", "\"small\"", "watchdog.max_overlap", kNotNumber},
       {"particles", "watchdog", Kind::range, "[watchdog]", "max_overlap", "0.6", "watchdog.max_overlap", "0 < value <= 0.5 (of the sphere diameter, the smaller of a pair)"},
