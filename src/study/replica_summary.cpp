@@ -71,7 +71,7 @@ void write_cells(const std::string& out, const Spec& spec, const std::vector<Cel
   auto num = [](double x) { return std::isfinite(x) ? fmt::format("{}", x) : std::string("nan"); };
   std::string csv;
   for (const Axis& a : spec.axes)
-    if (!a.replica) csv += a.name + ",";
+    if (!a.replica) csv += a.name + " [toml],";  // index.csv's convention for axis columns
   csv += "replicas [1],complete [1]";
   const std::pair<const char*, const char*> stats[] = {
       {"flow_rate", "1/s"}, {"flow_rate_kg_s", "kg/s"}, {"t_half", "s"}, {"holdup_end", "1"}};

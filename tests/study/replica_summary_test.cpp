@@ -59,7 +59,7 @@ TEST(ReplicaCells, OneCellPerCombinationOnlyCompleteReplicasCount) {
   write_cells(tmp.path.string(), s, cells);
   const std::string csv = t::slurp((tmp.path / "cells.csv").string());
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "vn2,replicas [1],complete [1],flow_rate_mean [1/s],flow_rate_sd [1/s],flow_rate_se [1/s],"
+            "vn2 [toml],replicas [1],complete [1],flow_rate_mean [1/s],flow_rate_sd [1/s],flow_rate_se [1/s],"
             "flow_rate_ci95 [1/s],flow_rate_kg_s_mean [kg/s],flow_rate_kg_s_sd [kg/s],flow_rate_kg_s_se [kg/s],"
             "flow_rate_kg_s_ci95 [kg/s],t_half_mean [s],t_half_sd [s],t_half_se [s],t_half_ci95 [s],"
             "holdup_end_mean [1],holdup_end_sd [1],holdup_end_se [1],holdup_end_ci95 [1]");

@@ -16,9 +16,9 @@ cmp -s "$D/packings/seed-1/packing.csv" "$D/packings/seed-2/packing.csv" && fail
 # Column numbers by name, then the mean and sample sd per vn2 value from index.csv.
 awk -F, -v OFS=, '
   FNR == 1 { for (i = 1; i <= NF; ++i) col[FILENAME, $i] = i; next }
-  FILENAME ~ /index.csv$/ { v = $col[FILENAME, "vn2"]; x = $col[FILENAME, "holdup_end [1]"];
+  FILENAME ~ /index.csv$/ { v = $col[FILENAME, "vn2 [toml]"]; x = $col[FILENAME, "holdup_end [1]"];
                             n[v]++; s[v] += x; ss[v] += x * x; next }
-  { v = $col[FILENAME, "vn2"]; m = $col[FILENAME, "holdup_end_mean [1]"]; sd = $col[FILENAME, "holdup_end_sd [1]"];
+  { v = $col[FILENAME, "vn2 [toml]"]; m = $col[FILENAME, "holdup_end_mean [1]"]; sd = $col[FILENAME, "holdup_end_sd [1]"];
     mean = s[v] / n[v]; var = (ss[v] - n[v] * mean * mean) / (n[v] - 1); if (var < 0) var = 0;
     # 1e-12 relative: two ways of summing the same 2 doubles, and the one-pass variance loses digits
     # to the mean^2 term (|mean| < 1 here, so 1e-12 absolute on sd is far above that loss).
