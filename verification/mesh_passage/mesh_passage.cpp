@@ -206,7 +206,7 @@ int main(int argc, char** argv) {
       }
     }
     std::ofstream f(out + "/mesh_passage.csv");
-    f << "lattice,d [m],d_over_S2 [1],bump_diameter [m],S2 [m],drops [1],clean [1],p_dem [1],ci999_low [1],"
+    f << "lattice [text],d [m],d_over_S2 [1],bump_diameter [m],S2 [m],drops [1],clean [1],p_dem [1],ci999_low [1],"
          "ci999_high [1],p_theory [1],p_geometric_mc [1],p_gaudin [1],witness_disagreements [1]\n";
     for (const Row& r : rows)
       f << fmt::format("{},{:.17g},{},{:.17g},{:.17g},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n",

@@ -36,7 +36,7 @@ def main():
         rows = list(csv.DictReader(f))
     fig, ax = plt.subplots(figsize=(7, 4.6))
     for lattice, color in (("rectangular", "tab:blue"), ("triangular", "tab:orange")):
-        rs = [r for r in rows if r["lattice"] == lattice]
+        rs = [r for r in rows if r["lattice [text]"] == lattice]
         if not rs:
             continue
         s2 = float(rs[0]["S2 [m]"])
