@@ -208,9 +208,10 @@ void register_run_commands(CLI::App& app) {
   auto restart_args = std::make_shared<RunArgs>();
   auto* restart = app.add_subcommand(
       "restart",
-      "continue a run from its checkpoint, bit for bit for the fixed step (the run file too: profiles and "
+      "continue a run from its checkpoint, bit for bit (the run file too: profiles and "
       "snapshots up to the checkpoint are copied from run.h5 beside the checkpoint, which must be there; -o may "
-      "be its folder); a CVODE run restarts its solver at order 1, so it is not bit for bit");
+      "be its folder); CVODE too, as it starts afresh at every checkpoint time; except a CVODE restart from a checkpoint "
+      "written at a signal, which continues to the tolerances, not bit for bit (the restart says so)");
   restart->add_option("checkpoint", restart_args->scene, "checkpoint file (DIR/checkpoint.h5)")->required();
   add_common(restart, *restart_args, false);
   restart->add_option("--set", restart_args->sets,

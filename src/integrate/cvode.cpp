@@ -41,5 +41,10 @@ const CvodeCounters& CvodeIntegrator::cvode_counters() const { return impl_->cc;
 void CvodeIntegrator::log_events(bool on) { impl_->logging = on; }
 void CvodeIntegrator::stall_budget(long steps) { impl_->stall_steps = steps; }
 const std::vector<CvodeEvent>& CvodeIntegrator::events() const { return impl_->log; }
+CvodeIntegrator::Saved CvodeIntegrator::save() const { return impl_->save(); }
+void CvodeIntegrator::resume(Saved saved) {
+  impl_->resume_from = std::move(saved);
+  impl_->resume_pending = true;
+}
 
 }  // namespace sievedem

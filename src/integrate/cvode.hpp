@@ -101,6 +101,20 @@ class CvodeIntegrator : public TimeIntegrator {
   void stall_budget(long steps);
   const std::vector<CvodeEvent>& events() const;
 
+  // Restarts bit for bit (checkpoints, procedure/checkpointing.cpp). save() is everything the
+  // continuation depends on beyond the State and ForceField: the candidate table with each
+  // contact's frozen mode, α_max, τ*, ŝ_ref, masks, root scales and stored tangential force, the
+  // error-weight scales, the counters, the stall watch and the last step. resume() makes the next
+  // advance() start CVODE afresh (new memory, order 1) from a save taken at the state's time, the
+  // same way in the run that wrote it and in a new process that read it back, so that both
+  // continue identically. A save of an integrator that never stepped resumes as a fresh setup.
+  struct Saved {
+    std::vector<double> real;
+    std::vector<int64_t> integer;
+  };
+  Saved save() const;
+  void resume(Saved saved);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "integrate/cvode.hpp"
 #include "io/run_file.hpp"
 #include "procedure/packing.hpp"
 
@@ -80,6 +81,14 @@ io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& mon) {
     c.real["fixed_force"] = fs->last_forces().force;
     c.real["fixed_torque"] = fs->last_forces().torque;
   }
+  if (const auto* cv = dynamic_cast<const CvodeIntegrator*>(&sim.integrator())) {
+    CvodeIntegrator::Saved saved = cv->save();
+    c.real["cvode_real"] = std::move(saved.real);
+    c.integer["cvode_integer"] = std::move(saved.integer);
+    // 1: the run that wrote it restarts CVODE here too (take_checkpoint), so a restart from it is
+    // bit for bit; 0: written at a signal between checkpoint times, where the run did not.
+    c.scalar["cvode_exact"] = sim.stopped() ? 0 : 1;
+  }
   c.real["x_at_build"] = dyn.positions_at_build();
   c.scalar["last_build_time"] = dyn.last_rebuild_time();
   c.integer["pair_keys"] = keys(dyn.pairs());
@@ -119,6 +128,19 @@ io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& mon) {
   c.scalar["run_file_profile_rows"] = static_cast<double>(mon.profile_rows_written());
   c.scalar["run_file_snapshots"] = static_cast<double>(mon.snapshots_written());
   return c;
+}
+
+io::Checkpoint take_checkpoint(Simulation& sim, const SieveMonitor& mon) {
+  io::Checkpoint c = make_checkpoint(sim, mon);
+  if (auto* cv = dynamic_cast<CvodeIntegrator*>(&sim.integrator()); cv && !sim.stopped())
+    cv->resume({need(c.real, "cvode_real", "checkpoint"), need(c.integer, "cvode_integer", "checkpoint")});
+  return c;
+}
+
+bool cvode_restart_is_exact(const io::Checkpoint& c) {
+  if (!c.integer.count("cvode_integer") || !c.real.count("cvode_real")) return false;
+  auto it = c.scalar.find("cvode_exact");
+  return it != c.scalar.end() && it->second == 1;
 }
 
 Scene scene_from_checkpoint(const io::Checkpoint& c, const std::string& path, const std::vector<std::string>& sets) {
@@ -229,6 +251,13 @@ void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simula
     ic.steps = k[0];
     ic.force_evaluations = k[1];
     ic.neighbor_rebuilds = k[2];
+  }
+  if (auto* cv = dynamic_cast<CvodeIntegrator*>(&sim.integrator())) {
+    // A checkpoint without the CVODE save (written by a fixed-step run, or by an older build):
+    // CVODE is set up afresh from the state and the histories, to its tolerances only.
+    auto r = c.real.find("cvode_real");
+    auto i = c.integer.find("cvode_integer");
+    if (r != c.real.end() && i != c.integer.end()) cv->resume({r->second, i->second});
   }
   const std::vector<double>& overlaps =
       sized(need(c.real, "overlap_summary", path), 3 * (2 + OverlapKindStats::kBins), "overlap_summary");

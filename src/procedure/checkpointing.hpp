@@ -1,5 +1,5 @@
 // Checkpoints of a shaking run: everything the run needs to continue bit for bit — the state
-// vector, the particles' constants, the integrator's carried forces, the neighbour list's build
+// vector, the particles' constants, the integrator's carried forces (CVODE: its save), the neighbour list's build
 // positions and every contact history (by key), the diagnostics' accumulators and the series so far.
 #pragma once
 #include <string>
@@ -12,6 +12,17 @@
 namespace sievedem {
 
 io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& monitor);
+
+// make_checkpoint, and the run goes on from it as a restart from it would: a CVODE integrator starts
+// afresh (order 1) from the checkpoint's CVODE save (integrate/cvode/resume.cpp), so that a run
+// restarted from this checkpoint continues bit for bit. Not at a signal (the run stops there).
+// A fixed-step run is not touched.
+io::Checkpoint take_checkpoint(Simulation& sim, const SieveMonitor& monitor);
+
+// Whether a CVODE run restarted from c continues bit for bit: c holds the CVODE save and was taken
+// at a checkpoint time, where the run that wrote it restarted CVODE too (not at a signal, not by an
+// older build without the save).
+bool cvode_restart_is_exact(const io::Checkpoint& c);
 
 // Rebuilds the scene a checkpoint was taken from (its particles included).
 // `sets` may change what does not alter the trajectory so far (run.duration, output.*), except what

@@ -184,7 +184,7 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
     });
     // Spheres that fell since the last output row go into the log the checkpoint saves.
     mon.collect_passages(sim);
-    if (ck > 0 || sim.stopped()) io::write_checkpoint(dir + "/checkpoint.h5", make_checkpoint(sim, mon));
+    if (ck > 0 || sim.stopped()) io::write_checkpoint(dir + "/checkpoint.h5", take_checkpoint(sim, mon));
     if (sim.stopped()) {
       rep.interrupted = true;
       break;
@@ -274,9 +274,10 @@ RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   restore_checkpoint(c, path, sim, mon, &history);
   RunReport rep;
   rep.text = fmt::format("restart: from {} at t = {:.6g} s\n", path, sim.time());
-  if (sc.integrator.kind == IntegratorKind::cvode)
-    rep.text += "restart: CVODE starts again at order 1 from the checkpointed state: the run continues to its "
-                "tolerances, not bit for bit with an uninterrupted one\n";
+  if (sc.integrator.kind == IntegratorKind::cvode && !cvode_restart_is_exact(c))
+    rep.text += "restart: this checkpoint was written at a signal (or by a build without the CVODE save), not at a "
+                "checkpoint time, where the uninterrupted run did not restart CVODE: the run continues to its "
+                "tolerances from here, not bit for bit with an uninterrupted one\n";
   if (sim.time() >= sc.duration - 0.5 * sim.dt())
     rep.text += fmt::format("restart: the checkpoint is at the end of the run (t = {:.6g} s = run.duration): no step "
                             "to run, the outputs are written again from it; to extend the run pass --set "

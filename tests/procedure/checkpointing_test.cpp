@@ -62,6 +62,59 @@ TEST(Checkpointing, RestartFromACheckpointContinuesBitForBit) {
   for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_EQ(pr[k], pa[k]);
 }
 
+// Issue 14 item 8: CVODE restarts bit for bit. The uninterrupted run takes its checkpoint as shake()
+// does (take_checkpoint: CVODE starts afresh there, at order 1, from the checkpoint's own save); a
+// run restored from the file in a new Simulation then continues identically: the same state, bit for
+// bit, and the same counters. Before, a restart re-initialised CVODE where the uninterrupted run did
+// not, and the states differed at the first step (the last check shows that this one still does).
+const std::string kCvodeScene = std::string(SIEVEDEM_SOURCE_DIR) + "/verification/crash_safety/cvode-bed.toml";
+const std::string kCvodePacking = std::string(SIEVEDEM_SOURCE_DIR) + "/verification/crash_safety/cvode-bed-packing.csv";
+
+void expect_cvode_restart_bit_for_bit(const std::string& method) {
+  const std::vector<std::string> sets = {"run.duration=0.1", "output.interval=0.01", "output.zones=5",
+                                         "integrator.method=\"" + method + "\""};
+  Scene sc = load_scene(kCvodeScene, sets);
+  install_packing(sc, read_packing(kCvodePacking, sc, 0));
+  const double t_c = 0.05, t_end = 0.1, dt_out = 0.01;  // s; contacts with the mesh start at ~0.03 s
+  Simulation a(sc);
+  SieveMonitor ma(sc, 0.01, 0.0016, dt_out);
+  a.run_until(t_c, dt_out, &ma);
+  const std::string path = ::testing::TempDir() + "/restart_test_cvode_" + method + ".h5";
+  io::write_checkpoint(path, take_checkpoint(a, ma));
+  a.run_until(t_end, dt_out, &ma);
+
+  const io::Checkpoint c = io::read_checkpoint(path);
+  std::remove(path.c_str());
+  EXPECT_TRUE(cvode_restart_is_exact(c));
+  const Scene sc2 = scene_from_checkpoint(c, path);
+  Simulation r(sc2);
+  SieveMonitor mr(sc2, 0.01, 0.0016, dt_out);
+  restore_checkpoint(c, path, r, mr);
+  r.run_until(t_end, dt_out, &mr);
+
+  ASSERT_EQ(r.state().size(), a.state().size());
+  EXPECT_EQ(r.time(), a.time());
+  for (std::size_t k = 0; k < a.state().data().size(); ++k)
+    ASSERT_EQ(r.state().data()[k], a.state().data()[k]) << method << ", component " << k;
+  EXPECT_EQ(r.integrator().counters().steps, a.integrator().counters().steps);
+  EXPECT_EQ(r.integrator().counters().force_evaluations, a.integrator().counters().force_evaluations);
+  ASSERT_EQ(mr.rows().size(), ma.rows().size());
+  for (std::size_t k = 0; k < ma.rows().size(); ++k) EXPECT_EQ(mr.rows()[k].kinetic_energy, ma.rows()[k].kinetic_energy);
+
+  // The test can fail: a run that never restarts CVODE (the uninterrupted run before this change)
+  // is not bit for bit with the restarted one.
+  Simulation b(sc);
+  SieveMonitor mb(sc, 0.01, 0.0016, dt_out);
+  b.run_until(t_c, dt_out, &mb);
+  b.run_until(t_end, dt_out, &mb);
+  bool differs = b.state().size() != r.state().size();
+  for (std::size_t k = 0; !differs && k < b.state().data().size(); ++k) differs = b.state().data()[k] != r.state().data()[k];
+  EXPECT_TRUE(differs) << method << ": the restart at t_c changed nothing, so this test shows nothing";
+}
+
+TEST(Checkpointing, CvodeAdamsRestartsBitForBit) { expect_cvode_restart_bit_for_bit("adams"); }
+TEST(Checkpointing, CvodeBdfRestartsBitForBit) { expect_cvode_restart_bit_for_bit("bdf"); }
+
 // Issue 12 item 5: a restarted run.h5 lacked the profiles and snapshots from before the checkpoint
 // (compare refused it). The restart copies them from the run file beside the checkpoint: the
 // continued run file holds what the uninterrupted one holds, bit for bit.

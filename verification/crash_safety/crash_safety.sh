@@ -13,7 +13,9 @@
 #      and `compare` (run file, sealed at close: issue 12 item 13) exit 1 with a message naming the
 #      file, create no output folder, and never crash (a signal, exit >= 128) or go on with part of
 #      the data; a restart beside a missing or damaged run.h5 is refused naming it; settings that
-#      shape the checkpointed state are refused with exit 2 naming the key (issue 12 item 2).
+#      shape the checkpointed state are refused with exit 2 naming the key (issue 12 item 2);
+#   5. the SIGKILL test of 2 for a CVODE run (issue 14 item 8), and a SIGTERM one whose restart says
+#      that it is not bit for bit (its checkpoint lies between checkpoint times).
 # Usage: crash_safety.sh SIEVEDEM SOURCE_DIR WORK_DIR H5_DIGEST
 #   CRASH_SEED=n repeats a run's random moments; CRASH_KILLS=n sets the number of SIGKILLs (default 3).
 set -uo pipefail
@@ -57,15 +59,16 @@ echo "  reference: $(wc -l < "$work/ref.digest") datasets, groups and attributes
 
 # Every output of $2 equals the reference's: run.h5's datasets and attributes (values bit for bit),
 # series.csv, final.csv, profiles_long_term.csv, run.xdmf (bytes); and run.h5 is sealed.
+ref=$work/ref  # the reference run the comparisons use (section 5: the CVODE one)
 same_outputs() {
   local label=$1 dir=$2 bad="" f
   if ! "$digest" "$dir/run.h5" > "$dir.digest" 2> "$dir.digest.err"; then
     bad+=" run.h5 unreadable ($(tail -1 "$dir.digest.err"))"
-  elif ! cmp -s "$work/ref.digest" "$dir.digest"; then
-    bad+=" run.h5 [$(diff "$work/ref.digest" "$dir.digest" | grep '^[<>]' | cut -d' ' -f2 | sort -u | head -4 | tr '\n' ' ')]"
+  elif ! cmp -s "$ref.digest" "$dir.digest"; then
+    bad+=" run.h5 [$(diff "$ref.digest" "$dir.digest" | grep '^[<>]' | cut -d' ' -f2 | sort -u | head -4 | tr '\n' ' ')]"
   fi
   [ "$(head -c 13 "$dir/run.h5" 2> /dev/null)" = "sievedem-run" ] || bad+=" run.h5 not sealed"
-  for f in series.csv final.csv profiles_long_term.csv run.xdmf; do cmp -s "$work/ref/$f" "$dir/$f" || bad+=" $f"; done
+  for f in series.csv final.csv profiles_long_term.csv run.xdmf; do cmp -s "$ref/$f" "$dir/$f" || bad+=" $f"; done
   if [ -z "$bad" ]; then
     pass "$label: every output equals the uninterrupted run's (run.h5 $(wc -l < "$dir.digest") entries, series, final, profiles, xdmf)"
   else
@@ -276,6 +279,59 @@ for k in $(seq 1 $((kills < 3 ? kills : 3))); do
   elif grep -q "error: .*killed-run-$k.h5" "$work/dmg.log"; then pass "killed run $k's run file (compare): exit $rc, refused by name"
   else fail "killed run $k's run file (compare): exit $rc, $(tail -1 "$work/dmg.log")"; fi
 done
+
+# 5. A CVODE run (issue 14 item 8): CVODE starts afresh at every checkpoint time in the uninterrupted
+# run too, from the checkpoint's own save, so a SIGKILLed run restarted from its last checkpoint writes
+# the same outputs bit for bit. Six spheres dropped on the shaken mesh for 0.3 s (about 1 s of wall
+# time), a checkpoint every 0.03 s. A SIGTERM checkpoint is taken between checkpoint times, where the
+# uninterrupted run did not restart CVODE: its restart must say that it is not bit for bit.
+echo "  ($((SECONDS - start)) s)"
+echo "  CVODE (adams, rtol 1e-6):"
+scene=$src/verification/crash_safety/cvode-bed.toml
+packing=$src/verification/crash_safety/cvode-bed-packing.csv
+duration=0.3
+sets=(--set run.duration=$duration --progress none --no-plot)
+ref=$work/cvode-ref
+if "$bin" shake "$scene" --from "$packing" -o "$ref" "${sets[@]}" > "$ref.log" 2>&1 && "$digest" "$ref/run.h5" > "$ref.digest"; then
+  pass "CVODE reference run to t = $duration s ($(grep -c . "$ref/series.csv") series lines)"
+  for k in $(seq 1 "$kills"); do
+    dir=$work/cvode-kill$k
+    start_and_wait "$dir"
+    kill -KILL "$pid" 2> /dev/null
+    wait "$pid" 2> /dev/null
+    rc=$?
+    faults=$((faults + 1))
+    if [ "$rc" -eq 137 ]; then pass "CVODE kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  CVODE kill $k: the run had ended (exit $rc)"; fi
+    if [ $((k % 2)) -eq 1 ]; then restart_and_compare "CVODE kill $k" "$dir" "$dir-restart"
+    else restart_and_compare "CVODE kill $k" "$dir" "$dir"; fi
+    grep -q "not bit for bit" "$dir"*.restart.log && fail "CVODE kill $k: the restart from a periodic checkpoint says it is not bit for bit"
+  done
+  dir=$work/cvode-sigTERM
+  start_and_wait "$dir"
+  kill -TERM "$pid" 2> /dev/null
+  wait "$pid" 2> /dev/null
+  rc=$?
+  faults=$((faults + 1))
+  if [ "$rc" -eq 1 ]; then
+    # Between checkpoint times the restart must say that it is not bit for bit; a signal that came
+    # just after a checkpoint time was written leaves that checkpoint, which is exact: then the
+    # restart must say nothing and be bit for bit.
+    "$bin" restart "$dir/checkpoint.h5" -o "$dir" --progress none --no-plot > "$dir.restart.log" 2>&1
+    restart_rc=$?
+    restart_from=$(grep -o 'at t = [0-9.e+-]* s' "$dir.restart.log" | head -1 | cut -d' ' -f4)
+    if [ $restart_rc -ne 0 ]; then
+      fail "CVODE SIGTERM: restart failed: $(tail -1 "$dir.restart.log")"
+    elif grep -q "not bit for bit" "$dir.restart.log"; then
+      pass "CVODE SIGTERM: the restart from the signal's checkpoint (t = $restart_from s) says it is not bit for bit"
+    else
+      same_outputs "CVODE SIGTERM (checkpoint at t = $restart_from s, exact: the restart says nothing)" "$dir"
+    fi
+  else
+    echo "  note  CVODE SIGTERM: the run had ended (exit $rc)"
+  fi
+else
+  fail "CVODE reference run: $(tail -1 "$ref.log")"
+fi
 
 echo "crash_safety: $checks checks, $faults faults injected, $failures failed, $((SECONDS - start)) s"
 [ "$failures" -eq 0 ]

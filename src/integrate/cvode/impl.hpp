@@ -107,6 +107,9 @@ struct CvodeIntegrator::Impl {
   bool stale = false;  // the problem changed outside (particle removed)
   long rebuilds_seen = -1;
   std::vector<ContactEvent> started;
+  // A save to resume from at the next advance() (resume(), solver.cpp).
+  bool resume_pending = false;
+  CvodeIntegrator::Saved resume_from;
 
   template <class P>
   P check_ptr(P p, const char* call) {
@@ -214,6 +217,8 @@ struct CvodeIntegrator::Impl {
   void step_once(State& s, double t_stop);
   void advance(ForceField& d, State& s, double& t, double t_stop, EvaluationStats& stats);
   void fill_stats(EvaluationStats& stats) const;
+  CvodeIntegrator::Saved save() const;
+  void apply_resume(State& s, double t);
 
   // ---- contacts.cpp ----
   void boundaries_at(double t) const;

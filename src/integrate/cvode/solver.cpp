@@ -374,7 +374,8 @@ void CvodeIntegrator::Impl::advance(ForceField& d, State& s, double& t, double t
   const auto wall0 = std::chrono::steady_clock::now();
   dyn = &d;
   started.clear();
-  if (needs_setup(s, t)) setup(s, t);
+  if (resume_pending) apply_resume(s, t);  // resume.cpp
+  else if (needs_setup(s, t)) setup(s, t);
   for (;;) {
     step_once(s, t_stop);
     if (!(t_cur < t_stop) || t_stop - t_cur > kLandShare * h_last) break;
