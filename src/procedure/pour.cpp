@@ -113,7 +113,8 @@ Packing pour(const Scene& scene_in, PourReport& rep,
   const double chunk = 0.005;
   if (progress) progress("pour: settling", -1, "");
   double ke = 0;
-  while (sim.time() < t_max - 1e-12) {
+  // run_until ends within half a step of its target: a tighter test never ends at t_max.
+  while (sim.time() < t_max - 0.5 * sim.dt()) {
     sim.run_until(std::min(t_max, sim.time() + chunk), 0.0, nullptr);
     if (stopped()) {
       rep.interrupted = true;
