@@ -46,7 +46,7 @@ mkdir -p "$corpus"/{fuzz_scene,fuzz_checkpoint,fuzz_checkpoint_sealed,fuzz_run_f
 cp scenes/*.toml scenes/sweeps/*.toml fuzz/corpus/scene/* "$corpus/fuzz_scene/" 2> /dev/null || true
 cp fuzz/corpus/packing/* "$corpus/fuzz_packing/"
 head -c 16000 scenes/thesis-sieve-packing.csv > "$corpus/fuzz_packing/thesis-sieve-packing-head.csv"
-cp scenes/sweeps/*.toml scenes/thesis-matrix.toml fuzz/corpus/sweep/* "$corpus/fuzz_sweep/"
+cp scenes/sweeps/*.toml fuzz/corpus/sweep/* "$corpus/fuzz_sweep/"
 "$bin/fuzz_make_seeds" build-fuzz/seeds > /dev/null
 cp build-fuzz/seeds/checkpoint/* "$corpus/fuzz_checkpoint/"
 cp build-fuzz/seeds/sealed/* "$corpus/fuzz_checkpoint_sealed/"

@@ -3,7 +3,7 @@
 
     plot_matrix.py SWEEP_DIR [-o FIG_DIR] [--sievedem BIN]
 
-SWEEP_DIR is the output of `sievedem sweep scenes/thesis-matrix.toml`. Writes FIG_DIR/A3.<k>.png (one
+SWEEP_DIR is the output of `sievedem sweep scenes/sweeps/thesis-matrix.toml`. Writes FIG_DIR/A3.<k>.png (one
 PNG per figure group, one panel per thesis sub-figure), FIG_DIR/matrix_flow_rates.md (flow rate of the
 hold-up falling to half, or over the whole run, -dm_t/dt in 1/s, per case) and, for the mu = 0.8, Vn^2 = 3 cases (Case 5,
 Figures A3.9-A3.13), the Richman-Wang comparison through `sievedem compare` when that command exists.

@@ -35,7 +35,7 @@ esac
 launch=${SIEVEDEM_LAUNCH:-}
 mkdir -p "$out"
 # A case the numerical watchdog stops is a finding (the report lists it), not the end of the study.
-$launch "$bin" sweep "$root/scenes/thesis-matrix.toml" -j "$jobs" -o "$out/matrix" --set run.duration=$dur \
+$launch "$bin" sweep "$root/scenes/sweeps/thesis-matrix.toml" -j "$jobs" -o "$out/matrix" --set run.duration=$dur \
   || echo "run_study: some matrix cases did not complete (see $out/matrix/index.csv)"
 $launch "$bin" sweep "$root/scenes/sweeps/thesis-case5.toml" -j "$jobs" -o "$out/case5" --set run.duration=$dur \
   || echo "run_study: some Case 5 runs did not complete (see $out/case5/index.csv)"
