@@ -38,6 +38,8 @@ struct SweepArgs {
   bool list = false;
   std::string mpi = "auto";
   std::vector<std::string> sets;
+  std::string progress = "auto";
+  double heartbeat = 30;
 };
 
 // Launched by an MPI launcher (OpenMPI, or a PMI-based one)?
@@ -101,6 +103,12 @@ void execute_sweep(const SweepArgs& a) {
     else fmt::print("{}\n", s);
     std::fflush(stdout);
   };
+  if (a.progress != "auto" && a.progress != "lines" && a.progress != "none")
+    throw SceneError("command line", 0, "--progress", a.progress, "auto | lines | none");
+  if (a.progress != "none") {
+    opt.progress = opt.log;
+    opt.heartbeat_seconds = a.heartbeat;
+  }
   // Threads per case when the user has not chosen: the cores shared by the concurrent cases.
   if (!std::getenv("OMP_NUM_THREADS")) {
     int local = 1;
@@ -166,6 +174,11 @@ void register_sweep_command(CLI::App& app) {
   c->add_flag("--list", a->list, "list the cases and pours and exit");
   c->add_flag("--index-only", a->index_only, "rebuild DIR/index.csv and index.h5 from what is on disk");
   c->add_option("--mpi", a->mpi, "auto (when started by mpirun) | on | off");
+  c->add_option("--progress", a->progress,
+                "auto | lines | none: a line per pour and case start and finish with \"k of K done, ~T left\", "
+                "and a heartbeat naming the running ones (none: only failures and the summary)");
+  c->add_option("--heartbeat", a->heartbeat, "seconds between heartbeat lines (0: none)")
+      ->check(CLI::Range(0.0, 86400.0));
   c->callback([a] { execute_sweep(*a); });
 }
 

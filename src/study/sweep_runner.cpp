@@ -74,7 +74,8 @@ pid_t wait_for_free_folder(const fs::path& dir, std::chrono::milliseconds patien
 
 std::vector<int> run_processes(const std::vector<std::vector<std::string>>& commands,
                                const std::vector<std::string>& logs, int jobs,
-                               const std::function<void(std::size_t, int)>& on_exit, const volatile bool* stop) {
+                               const std::function<void(std::size_t, int)>& on_exit, const volatile bool* stop,
+                               const std::function<void(std::size_t)>& on_start, const std::function<void()>& on_idle) {
   std::vector<int> codes(commands.size(), -1);
   jobs = std::max(1, jobs);
   // The children's environment: ours without the MPI launcher's variables (a case is not an MPI rank).
@@ -126,6 +127,7 @@ std::vector<int> run_processes(const std::vector<std::vector<std::string>>& comm
         continue;
       }
       running.emplace(pid, i);
+      if (on_start) on_start(i);
     }
     if (stopping && next < commands.size()) next = commands.size();  // the rest stay -1 (not run)
     if (running.empty()) break;
@@ -143,10 +145,69 @@ std::vector<int> run_processes(const std::vector<std::vector<std::string>>& comm
         ++it;
       }
     }
+    if (on_idle) on_idle();
     if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return codes;
 }
+
+std::string eta_text(std::size_t finished, std::size_t total, double wall_seconds, int jobs) {
+  if (finished == 0 || finished >= total) return "";
+  // Each of the remaining runs takes the mean of the finished ones; `jobs` of them run at once.
+  const double t = wall_seconds / finished * static_cast<double>(total - finished) / std::max(1, jobs);
+  if (t < 90) return fmt::format(", ~{:.0f} s left", t);
+  if (t < 5400) return fmt::format(", ~{:.0f} min left", t / 60);
+  return fmt::format(", ~{:.1f} h left", t / 3600);
+}
+
+namespace {
+
+// Progress of one run_processes batch: start and finish lines with "k of K" and the estimate, and a
+// heartbeat naming the running processes.
+class BatchProgress {
+ public:
+  BatchProgress(const Options& opt, std::string what, std::vector<std::string> names)
+      : opt_(opt), what_(std::move(what)), names_(std::move(names)), started_(names_.size()) {}
+  void start(std::size_t k) {
+    started_[k] = Clock::now();
+    running_.push_back(k);
+    say(fmt::format("{} {}: started ({} of {})", what_, names_[k], k + 1, names_.size()));
+  }
+  // The finish line's tail: "case k of K done, ~T left".
+  std::string finish(std::size_t k) {
+    running_.erase(std::remove(running_.begin(), running_.end(), k), running_.end());
+    wall_ += seconds_since(started_[k]);
+    ++finished_;
+    return fmt::format("{} of {} {}s done{}", finished_, names_.size(), what_, eta());
+  }
+  void idle() {
+    if (!opt_.progress || opt_.heartbeat_seconds <= 0 || running_.empty()) return;
+    if (seconds_since(last_beat_) < opt_.heartbeat_seconds) return;
+    last_beat_ = Clock::now();
+    std::string list;
+    for (std::size_t k : running_) list += fmt::format("{}{} ({:.0f} s)", list.empty() ? "" : ", ", names_[k], seconds_since(started_[k]));
+    say(fmt::format("running {}: {}; {} of {} done{}", what_ + (running_.size() > 1 ? "s" : ""), list, finished_,
+                    names_.size(), eta()));
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+  std::string eta() const { return eta_text(finished_, names_.size(), wall_, opt_.jobs); }
+  void say(const std::string& s) const {
+    if (opt_.progress) opt_.progress(s);
+  }
+  const Options& opt_;
+  std::string what_;
+  std::vector<std::string> names_;
+  std::vector<Clock::time_point> started_;
+  std::vector<std::size_t> running_;
+  std::size_t finished_ = 0;
+  double wall_ = 0;
+  Clock::time_point last_beat_ = Clock::now();
+};
+
+}  // namespace
 
 Summary run(const Spec& spec, const Options& opt) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -241,7 +302,11 @@ Summary run(const Spec& spec, const Options& opt) {
     }
     if (!cmds.empty()) {
       log(fmt::format("pouring {} packing(s), {} at a time", cmds.size(), opt.jobs));
+      std::vector<std::string> names;
+      for (std::size_t j : which) names.push_back(pours[j].name);
+      BatchProgress progress(opt, "pour", names);
       run_processes(cmds, logs, opt.jobs, [&](std::size_t k, int code) {
+        const std::string tail = progress.finish(k);
         const std::size_t j = which[k];
         const fs::path tmp = out / "packings" / (pours[j].name + ".partial");
         const fs::path dir = out / "packings" / pours[j].name;
@@ -249,11 +314,11 @@ Summary run(const Spec& spec, const Options& opt) {
           std::error_code ec;
           fs::remove_all(dir, ec);
           fs::rename(tmp, dir);
-          log(fmt::format("pour {}: done", pours[j].name));
+          if (opt.progress) opt.progress(fmt::format("pour {}: done; {}", pours[j].name, tail));
         } else {
           log(fmt::format("pour {}: FAILED (exit {}; see {}/sweep.log)", pours[j].name, code, tmp.string()));
         }
-      }, opt.stop);
+      }, opt.stop, [&](std::size_t k) { progress.start(k); }, [&] { progress.idle(); });
     }
   }
   if (opt.barrier) opt.barrier();
@@ -304,19 +369,26 @@ Summary run(const Spec& spec, const Options& opt) {
       log(fmt::format("running {} case(s), {} at a time{}", cmds.size(), opt.jobs,
                       opt.ranks > 1 ? fmt::format(" (rank {} of {})", opt.rank, opt.ranks) : std::string()));
       std::size_t done = 0;
+      std::vector<std::string> names;
+      for (std::size_t i : which) names.push_back(cases[i].name);
+      BatchProgress progress(opt, "case", names);
       run_processes(cmds, logs, opt.jobs, [&](std::size_t k, int code) {
         const Case& c = cases[which[k]];
         const fs::path dir = out / "cases" / c.name;
         write_file_atomically((dir / "sweep-exit").string(), fmt::format("{}\n", code));
         ++done;
+        const std::string tail = progress.finish(k);
         const bool ok = code == 0 && case_complete(dir.string());
         if (ok) ++sum.ran;
         else ++sum.failed;
-        log(fmt::format("[{}/{}] {}: {}", done, cmds.size(), c.name,
-                        ok                        ? std::string("done")
+        const std::string line =
+            fmt::format("[{}/{}] {}: {}", done, cmds.size(), c.name,
+                        ok                        ? "done; " + tail
                         : (opt.stop && *opt.stop) ? std::string("stopped (run the sweep again to resume)")
-                                                  : fmt::format("FAILED (exit {}; see {}/sweep.log)", code, dir.string())));
-      }, opt.stop);
+                                                  : fmt::format("FAILED (exit {}; see {}/sweep.log)", code, dir.string()));
+        if (!ok) log(line);
+        else if (opt.progress) opt.progress(line);
+      }, opt.stop, [&](std::size_t k) { progress.start(k); }, [&] { progress.idle(); });
     }
   }
   if (opt.barrier) opt.barrier();

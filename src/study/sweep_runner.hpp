@@ -22,9 +22,18 @@ struct Options {
   bool dry_run = false;             // print the commands, run nothing
   std::vector<std::string> extra_args;  // appended to every case's command line
   std::function<void()> barrier;    // called after this rank's cases, before rank 0 writes the index
-  std::function<void(const std::string&)> log;  // progress lines
+  std::function<void(const std::string&)> log;  // what happened: pours and cases that failed, the index
+  // Progress lines (none when unset): a line per pour and case start and finish with the overall
+  // "case k of K, ~T left" (T from the finished cases' mean wall time), and every heartbeat_seconds
+  // a line naming the running processes and how long each has run.
+  std::function<void(const std::string&)> progress;
+  double heartbeat_seconds = 30;
   const volatile bool* stop = nullptr;          // set by a signal: start no new process
 };
+
+// "~T left" of a sweep: the remaining processes at the finished ones' mean wall time, `jobs` at a
+// time; "" before any has finished (no estimate).
+std::string eta_text(std::size_t finished, std::size_t total, double wall_seconds, int jobs);
 
 struct Summary {
   int cases = 0, skipped = 0, ran = 0, failed = 0;
@@ -37,9 +46,12 @@ Summary run(const Spec& spec, const Options& opt);
 
 // Runs the argument vectors (argv[0] the program), at most `jobs` at a time, each with stdout and
 // stderr to its log file; returns the exit codes (128+signal when killed; 127 when it cannot start).
+// on_start(i) is called when command i starts, on_idle() between polls (every 20 ms or so).
 std::vector<int> run_processes(const std::vector<std::vector<std::string>>& commands,
                                const std::vector<std::string>& logs, int jobs,
                                const std::function<void(std::size_t, int)>& on_exit = {},
-                               const volatile bool* stop = nullptr);
+                               const volatile bool* stop = nullptr,
+                               const std::function<void(std::size_t)>& on_start = {},
+                               const std::function<void()>& on_idle = {});
 
 }  // namespace sievedem::sweep

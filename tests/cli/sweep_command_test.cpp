@@ -78,6 +78,35 @@ TEST(SweepCommand, TwoCaseSweepRunsAndResumes) {
   EXPECT_NE(t::slurp(out + "/log").find("2 case(s) already complete, skipped"), std::string::npos) << t::slurp(out + "/log");
 }
 
+// Issue 17 item 4: a sweep shows its progress: each case's start and finish with the overall "k of K
+// done, ~T left" (from the finished cases' wall time), and a heartbeat naming the running cases;
+// --progress none keeps to failures and the summary.
+TEST(SweepCommand, ShowsEachCaseAndTheOverallProgressAndNoneIsQuiet) {
+  const std::string bin = SIEVEDEM_BINARY;
+  t::TempDir tmp("sweep-progress");
+  const std::string out = tmp.path.string();
+  const std::string sweep = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/sweeps/ci-two-case.toml";
+  // One at a time: the second case's start comes after the first's finish, which gives the estimate.
+  const std::string cmd = "\"" + bin + "\" sweep \"" + sweep + "\" -j 1 --heartbeat 0.05 -o \"" + out + "/a\" > \"" + out +
+                          "/log\" 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << t::slurp(out + "/log");
+  const std::string log = t::slurp(out + "/log");
+  EXPECT_NE(log.find("case vn2-1.0: started (1 of 2)"), std::string::npos) << log;
+  EXPECT_NE(log.find("case vn2-3.0: started (2 of 2)"), std::string::npos) << log;
+  EXPECT_NE(log.find("vn2-1.0: done; 1 of 2 cases done, ~"), std::string::npos) << log;
+  EXPECT_NE(log.find("s left"), std::string::npos) << log;
+  EXPECT_NE(log.find("running case: vn2-"), std::string::npos) << log;  // the heartbeat (every 0.05 s)
+  EXPECT_NE(log.find("vn2-3.0: done; 2 of 2 cases done"), std::string::npos) << log;
+  const std::string quiet = "\"" + bin + "\" sweep \"" + sweep + "\" -j 1 --progress none -o \"" + out + "/b\" > \"" + out +
+                            "/log-none\" 2>&1";
+  ASSERT_EQ(std::system(quiet.c_str()), 0) << t::slurp(out + "/log-none");
+  const std::string none = t::slurp(out + "/log-none");
+  EXPECT_EQ(none.find("started"), std::string::npos) << none;
+  EXPECT_EQ(none.find("running case"), std::string::npos) << none;
+  EXPECT_EQ(none.find(": done"), std::string::npos) << none;
+  EXPECT_NE(none.find("sweep ci-two-case: 2 case(s)"), std::string::npos) << none;  // the summary stays
+}
+
 // A sweep folder has one writer, and a sweep killed by SIGKILL takes its running
 // cases with it (they held their folders, which a resumed sweep would start them in again).
 TEST(SweepCommand, ASecondSweepIsRefusedAndAKilledSweepsCasesDieWithIt) {
