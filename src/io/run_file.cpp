@@ -95,6 +95,21 @@ RunFile::RunFile(const std::string& path, const std::string& scene_text, std::ve
   flush();
 }
 
+void RunFile::write_provenance(const Provenance& p) {
+  require_open("write_provenance");
+  if (link_exists(file_.get(), "provenance", path_))
+    throw IoError(fmt::format("{}: /provenance written twice", path_));
+  Group g = create_group(file_.get(), "provenance", path_);
+  const std::pair<const char*, const std::string*> attributes[] = {
+      {"version", &p.version},           {"commit", &p.commit},           {"build_type", &p.build_type},
+      {"compiler", &p.compiler},         {"command_line", &p.command_line}, {"started_utc", &p.started_utc},
+      {"host", &p.host},                 {"scene_file", &p.scene_file}};
+  for (const auto& [name, value] : attributes) write_string_attribute(g.get(), name, *value, path_);
+  write_string_dataset(g.get(), "scene_as_given", p.scene_as_given, path_);
+  write_string_dataset(g.get(), "scene_resolved", p.scene_resolved, path_);
+  flush();
+}
+
 void RunFile::require_open(const char* operation) const {
   if (!file_) throw IoError(fmt::format("{}: {} after the run file was closed", path_, operation));
 }

@@ -12,6 +12,11 @@
 //   /passage/id            1-D extendible int64, one row per particle that passed the sieve
 //   /passage/time          1-D extendible [s]
 //   /passage/velocity      n×3 extendible [m/s]
+//   /provenance            attributes version, commit, build_type, compiler, command_line,
+//                          started_utc, host, scene_file (strings); datasets scene_as_given (the scene
+//                          file's text byte for byte) and scene_resolved (overrides applied, paths
+//                          absolute); written by write_provenance. A restarted run writes its own:
+//                          this group is the part of the file that differs from an uninterrupted run.
 //
 // and the XDMF 3 sidecar <stem>.xdmf next to it, rewritten (atomically) after each snapshot, a temporal
 // collection of Polyvertex grids that refers to the snapshot datasets, so ParaView opens the snapshots.
@@ -32,6 +37,7 @@
 #include <vector>
 
 #include "io/hdf5_util.hpp"
+#include "io/provenance.hpp"
 #include "io/seal.hpp"
 
 namespace sievedem::io {
@@ -86,6 +92,9 @@ class RunFile {
   // Closes the file (and brings the XDMF sidecar up to date); a failure here cannot be reported:
   // call close() to see it.
   ~RunFile();
+
+  // Writes /provenance (once per file; a second call throws IoError).
+  void write_provenance(const Provenance& provenance);
 
   // One row: one value per series column, in the order they were declared.
   void append_series(const std::vector<double>& row);

@@ -1,7 +1,8 @@
 // h5_digest FILE: one line per dataset and attribute of an HDF5 file, in name order:
 //   <object path>[@<attribute>] <type class> dims=<d0>x<d1>... fnv1a64=<hash of the values' bytes>
 // Numbers are read in their native type, so two files' lines are equal exactly when every value is equal
-// bit for bit (the file layout, chunking and free space aside). Strings are hashed as text. The crash
+// bit for bit (the file layout, chunking and free space aside). Strings are hashed as text. The
+// group /provenance is skipped (it names the writing process, which a restart changes). The crash
 // test compares a restarted run's run.h5 with the uninterrupted run's with it (no h5dump or h5py needed).
 #include <fmt/format.h>
 
@@ -76,6 +77,9 @@ herr_t on_attribute(hid_t obj, const char* name, const H5A_info_t*, void* data) 
 
 herr_t on_object(hid_t root, const char* name, const H5O_info_t* info, void*) {
   const std::string where = std::string("/") + (std::string(name) == "." ? "" : name);
+  // /provenance (command line, start date, host of the run that wrote the file) differs between an
+  // uninterrupted and a restarted run by design: not an output to compare.
+  if (where == "/provenance" || where.rfind("/provenance/", 0) == 0) return 0;
   io::Handle<H5Oclose> obj(H5Oopen(root, name, H5P_DEFAULT));
   std::string w = where;
   H5Aiterate2(obj.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, on_attribute, &w);
