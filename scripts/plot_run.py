@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Plot a sievedem run file: mass hold-up against time, and time-averaged y-zone profiles.
 
-    python3 scripts/plot_run.py RUN.h5 -o OUTDIR [--average-from T]
+    python3 scripts/plot_run.py RUN.h5 -o OUTDIR [--average-from T] [--no-holdup]
 
 Draws OUTDIR/holdup.png (series `mass_holdup` against series `time`, titled by the run's folder
 name and the scene's sieve parameters S2/σ, α, Vn², Γ as /scene gives them) and, when the file has
 /profiles, OUTDIR/profiles.png: the time averages of `solid_fraction` and `granular_temperature`
 over the profile outputs at t >= T (all of them by default), against the zone centre height
-(zone_lower + zone_upper) / 2. Axis labels carry the units stored with the datasets.
+(zone_lower + zone_upper) / 2. --no-holdup draws no holdup.png (a run without a sieve has no
+hold-up). Axis labels carry the units stored with the datasets.
 Exits with status 2 and one line on stderr when the file or a dataset it needs is missing.
 Works on a run still being written (the writer takes no file lock): it uses the complete rows.
 Reads the file with the package python/sievedem (found beside this script).
@@ -114,6 +115,8 @@ def main(argv=None):
     parser.add_argument("-o", "--outdir", required=True, help="folder for holdup.png and profiles.png")
     parser.add_argument("--average-from", type=float, default=-np.inf, metavar="T",
                         help="average the profiles over outputs at t >= T seconds (default: all)")
+    parser.add_argument("--no-holdup", action="store_true",
+                        help="draw no holdup.png (a run without a sieve)")
     args = parser.parse_args(argv)
 
     try:
@@ -122,12 +125,13 @@ def main(argv=None):
             run = sievedem.load_run(args.run, allow_incomplete=True)
         except sievedem.LoadError as error:
             raise RunFileError(str(error)) from None
-        holdup = read_holdup(run)
+        holdup = None if args.no_holdup else read_holdup(run)
         profiles = read_profiles(run, args.average_from) if run.profiles is not None else None
         title = run.case_title()
         try:
             os.makedirs(args.outdir, exist_ok=True)
-            plot_holdup(os.path.join(args.outdir, "holdup.png"), holdup, title)
+            if holdup is not None:
+                plot_holdup(os.path.join(args.outdir, "holdup.png"), holdup, title)
             if profiles is not None:
                 plot_profiles(os.path.join(args.outdir, "profiles.png"), profiles, title)
         except OSError as error:

@@ -2,7 +2,14 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include <string>
+#include <vector>
+
 namespace sievedem::cli {
+
+// The command line as main() received it, for the outputs' provenance (run_command.cpp).
+void set_command_line(const std::vector<std::string>& argv);
+const std::vector<std::string>& command_line();
 
 void register_run_commands(CLI::App& app);    // run, info (run_command.cpp)
 void register_theory_command(CLI::App& app);  // theory ... (theory_command.cpp)

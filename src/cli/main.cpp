@@ -4,11 +4,13 @@
 
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "cli/commands.hpp"
 #include "core/errors.hpp"
 
 int main(int argc, char** argv) {
+  sievedem::cli::set_command_line(std::vector<std::string>(argv, argv + argc));
   CLI::App app{"sievedem: soft-sphere DEM of spheres on a vibrating sieve mesh, and the theory it is compared with"};
   app.require_subcommand(1);
   // Every option's help shows its default (-j, --progress, ...); set before the commands add them.

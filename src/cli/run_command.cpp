@@ -4,14 +4,25 @@
 #include <atomic>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
 #include "io/folder_lock.hpp"
+#include "io/provenance.hpp"
 #include "scene/scene.hpp"
 #include "procedure/run_scene.hpp"
+#include "study/sweep_spec.hpp"
 
 namespace sievedem::cli {
+
+namespace {
+std::vector<std::string> g_command_line;
+}  // namespace
+
+void set_command_line(const std::vector<std::string>& argv) { g_command_line = argv; }
+const std::vector<std::string>& command_line() { return g_command_line; }
 
 namespace {
 
@@ -25,6 +36,7 @@ struct RunArgs {
   std::string progress;
   std::string from;
   bool no_plot = false;
+  bool overwrite = false;
 };
 
 void add_common(CLI::App* c, RunArgs& a, bool with_scene = true) {
@@ -32,6 +44,8 @@ void add_common(CLI::App* c, RunArgs& a, bool with_scene = true) {
   if (with_scene) {
     c->add_option("scene", a.scene, "scene file (TOML)")->required();
     c->add_option("--set", a.sets, "override a scene key: key.path=TOML value (repeatable)");
+    c->add_flag("--overwrite", a.overwrite,
+                "without -o: replace the results of an earlier run in out/<scene name> (refused otherwise)");
   }
   c->add_option("-o,--output", a.out,
                  "output folder (default: " + out_default + "); locked while this command writes it. A new run "
@@ -62,6 +76,17 @@ bool is_temporary_of(const std::string& file, const std::string& name) {
   const std::string prefix = name + ".tmp.";
   if (file.size() <= prefix.size() || file.compare(0, prefix.size(), prefix) != 0) return false;
   return std::all_of(file.begin() + prefix.size(), file.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// The results of an earlier run that dir holds (kRunResults and packing.csv), by name.
+std::vector<std::string> earlier_results(const std::string& dir) {
+  std::vector<std::string> names = kRunResults, held;
+  names.push_back("packing.csv");
+  for (const auto& n : names) {
+    std::error_code ec;
+    if (fs::is_regular_file(fs::symlink_status(fs::path(dir) / n, ec))) held.push_back(n);
+  }
+  return held;
 }
 
 // Removes the earlier run's results from dir (see kRunResults), or only the temporaries; returns the
@@ -98,6 +123,29 @@ std::vector<std::string> clear_old_results(const std::string& dir, bool restart,
   return removed;
 }
 
+// A sweep file given where a scene is expected is named as one, with the command that runs it
+// (exit 2; the scene reader alone answers "axis: unknown key").
+Scene load_scene_not_sweep(const std::string& path, const std::vector<std::string>& sets) {
+  try {
+    return load_scene(path, sets);
+  } catch (const SceneError&) {
+    bool sweep_file = false;
+    try {
+      sweep::load_spec(path);
+      sweep_file = true;
+    } catch (const std::exception&) {  // not a valid sweep file: perhaps one whose base scene is gone
+      std::ifstream in(path);
+      std::string line;
+      while (!sweep_file && std::getline(in, line))
+        sweep_file = line.find_first_not_of(" \t") != std::string::npos &&
+                     line.compare(line.find_first_not_of(" \t"), 8, "[[axis]]") == 0;
+    }
+    if (!sweep_file) throw;
+    throw SceneError(path, 0, "(scene file)", "is a sweep file (it has [[axis]] tables), not a scene",
+                     "a scene file; run the sweep with: sievedem sweep " + path + " -o DIR");
+  }
+}
+
 // Runs one procedure: validates everything first, creates the output folder only then.
 void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "") {
   Scene scene;
@@ -106,9 +154,23 @@ void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "
     throw SceneError("command line", 0, "--progress", a.progress, "auto | bar | lines | none");
   std::string out = a.out;
   if (checkpoint.empty()) {
-    scene = load_scene(a.scene, a.sets);
+    scene = load_scene_not_sweep(a.scene, a.sets);
     if (a.progress.empty()) progress_mode = scene.output.progress;
-    if (out.empty()) out = "out/" + std::filesystem::path(a.scene).stem().string();
+    if (out.empty()) {
+      out = "out/" + std::filesystem::path(a.scene).stem().string();
+      // The default folder is shared by every run of the scene: an earlier run's results there are
+      // replaced only when asked (an explicit -o DIR names the folder, so it is asked).
+      if (!a.overwrite) {
+        const std::vector<std::string> held = earlier_results(out);
+        if (!held.empty()) {
+          std::string list;
+          for (const auto& h : held) list += (list.empty() ? "" : ", ") + h;
+          throw std::invalid_argument(fmt::format(
+              "{} already holds a run ({}): pass -o DIR for another folder, or --overwrite to replace its results",
+              out, list));
+        }
+      }
+    }
   } else {
     // A checkpoint that is not there is bad input (exit 2), as a scene that is not there.
     std::error_code ec;
@@ -122,6 +184,14 @@ void execute(const RunArgs& a, RunOptions opt, const std::string& checkpoint = "
     if (out.empty()) out = ".";
   }
   opt.output_dir = out;
+  opt.provenance = io::process_provenance(command_line());
+  if (checkpoint.empty()) {
+    opt.provenance.scene_file = fs::absolute(a.scene).lexically_normal().string();
+    std::ifstream in(a.scene, std::ios::binary);  // read as the scene reader read it: byte for byte
+    std::ostringstream text;
+    text << in.rdbuf();
+    opt.provenance.scene_as_given = text.str();
+  }
   io::FolderLock lock;  // held until the run is over (and released by the kernel however it ends)
   // What this run reads (kept even in the folder) and whether it pours (then packing.csv is its own).
   std::vector<std::string> inputs = {a.scene, opt.packing, checkpoint};
@@ -227,7 +297,8 @@ void register_run_commands(CLI::App& app) {
   info->add_option("scene", info_args->scene, "scene file (TOML)")->required();
   info->add_option("--set", info_args->sets, "override a scene key: key.path=TOML value (repeatable)");
   info->callback([info_args] {
-    const Scene scene = load_scene(info_args->scene, info_args->sets);
+    // The packing a shake starts from is read as `run` reads it: dt and n for its spheres.
+    const Scene scene = with_run_packing(load_scene_not_sweep(info_args->scene, info_args->sets));
     fmt::print("{}", describe(scene));
   });
 }

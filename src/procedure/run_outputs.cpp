@@ -61,6 +61,10 @@ void SieveMonitor::attach_output(const std::string& h5_path, const std::string& 
   snapshot_interval_ = snapshot_interval;
 }
 
+void SieveMonitor::write_provenance(const io::Provenance& provenance) {
+  if (h5_) h5_->write_provenance(provenance);
+}
+
 double SieveMonitor::holdup(const Simulation& sim) const {
   const double fy = floor_height(sim.setup().model, sim.time());
   return count_holdup(sim.state(), sim.dynamics().particles(), fy).volume_on / (area_ * sigma_);

@@ -28,6 +28,7 @@
 namespace sievedem {
 
 namespace io {
+struct Provenance;
 class RunFile;
 class CsvSeries;
 struct RunFileHistory;
@@ -48,6 +49,8 @@ class SieveMonitor : public Observer {
   ~SieveMonitor() override;
 
   void attach_output(const std::string& h5_path, const std::string& csv_path, double snapshot_interval);
+  // Writes the run file's /provenance (after attach_output; nothing without a run file).
+  void write_provenance(const io::Provenance& provenance);
   void on_step(const Simulation& sim, const EvaluationStats& stats) override;
   void on_output(const Simulation& sim) override;
   void write_snapshot(const Simulation& sim);  // also called by the run for the first/last states

@@ -1,6 +1,7 @@
 #include "procedure/run_scene.hpp"
 
 #include <fmt/format.h>
+#include <toml.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -42,8 +43,8 @@ double floor_area(const Scene& sc) {
   return (b.periodic[0] ? b.length(0) : 1.0) * (b.periodic[2] ? b.length(2) : 1.0);
 }
 
-void write_summary(const std::string& dir, const Simulation& sim, const std::string& procedure, double holdup0,
-                   double holdup1, bool interrupted) {
+void write_summary(const std::string& dir, const Simulation& sim, const std::string& procedure, const ReportKind& kind,
+                   double holdup0, double holdup1, bool interrupted, const io::Provenance& provenance) {
   const auto& c = sim.integrator().counters();
   nlohmann::ordered_json fields = {
                       {"procedure", procedure},
@@ -63,10 +64,14 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
                       {"dt", io::summary_number(sim.dt())},
                       {"steps_per_collision", io::summary_number(sim.setup().integrator.steps_per_collision)},
                       {"contact_time", io::summary_number(sim.setup().integrator.contact_time)},
-                      {"particles", io::summary_number(sim.state().size())},
-                      {"mass_holdup_start", io::summary_number(holdup0)},
-                      {"mass_holdup_end", io::summary_number(holdup1)},
-                      {"interrupted", interrupted ? "yes" : "no"}};
+                      {"particles", io::summary_number(sim.state().size())}};
+  // The hold-up is the sieve's (thesis eq. 2-8-1/2-8-2): reported only where there is one.
+  if (kind.sieve) {
+    fields["mass_holdup_start"] = io::summary_number(holdup0);
+    fields["mass_holdup_end"] = io::summary_number(holdup1);
+  }
+  fields["interrupted"] = interrupted ? "yes" : "no";
+  fields["provenance"] = io::provenance_json(provenance);
   // Overlaps per contact kind over the run's steps (Simulation::overlap_summary): the largest,
   // the 99th percentile over contact-steps (upper edge of its quarter-octave bin) and the time with
   // any contact deeper than 1 % of the sphere diameter.
@@ -78,12 +83,54 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
     fields["overlap_p99_" + name] = io::summary_number(o.quantile(0.99));
     fields["overlap_time_above_1pct_" + name] = io::summary_number(o.time_above);
   }
-  fields["units"] = "seconds s, dt s, contact_time s; mass hold-up dimensionless; overlap_max_*, overlap_p99_* "
+  fields["units"] = std::string("seconds s, dt s, contact_time s; ") + (kind.sieve ? "mass hold-up dimensionless; " : "") + "overlap_max_*, overlap_p99_* "
                     "fractions of the sphere diameter (sphere_sphere: the smaller of the pair), overlap_time_above_1pct_* s";
   io::write_summary_json(dir + "/summary.json", fields);
 }
 
 }  // namespace
+
+ReportKind report_kind(const Scene& sc) {
+  ReportKind k;
+  k.sieve = sc.model.sieve.has_value();
+  k.floor = !k.sieve && !sc.model.walls.empty();
+  k.phase = shaking_phase(sc);
+  return k;
+}
+
+std::string resolved_scene_text(const Scene& sc, const std::string& packing) {
+  std::istringstream in(sc.text);
+  toml::value root = toml::parse(in, sc.path);
+  const std::string given = !packing.empty() ? packing : sc.packing;
+  if (!given.empty()) {
+    if (!root.as_table().count("run")) root.as_table()["run"] = toml::table{};
+    root.as_table()["run"].as_table()["packing"] =
+        std::filesystem::absolute(packing.empty() ? resolve_relative(sc.path, given) : given).lexically_normal().string();
+  }
+  std::ostringstream os;
+  os << root;
+  return os.str();
+}
+
+Scene with_run_packing(const Scene& scene) {
+  if (scene.packing.empty() || !scene.shake || scene.particles.size() > 0) return scene;
+  Scene sc = scene;
+  sc.packing = std::filesystem::absolute(resolve_relative(sc.path, sc.packing)).lexically_normal().string();
+  install_packing(sc, read_packing(sc.packing, sc, sc.pour ? sc.pour->material : 0));
+  check_start(sc, sc.packing);
+  return sc;
+}
+
+// The printed table of a run without a sieve: time and the energies, every 20th row and the last.
+static std::string energy_table(const std::vector<SeriesRow>& rows) {
+  std::string t = fmt::format("{:>10} {:>14} {:>14} {:>14}\n", "t [s]", "kinetic [J]", "rotational [J]", "elastic [J]");
+  const std::size_t every = std::max<std::size_t>(1, rows.size() / 20);
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (k % every == 0 || k + 1 == rows.size())
+      t += fmt::format("{:10.4g} {:14.6e} {:14.6e} {:14.6e}\n", rows[k].time, rows[k].kinetic_energy,
+                       rows[k].rotational_energy, rows[k].elastic_energy);
+  return t;
+}
 
 // Flow of a printed row: the remaining hold-up mass ρ_p·σ·A·m_t,remaining (kg; it only falls, one
 // sphere at a time, unlike the flickering m_t) fitted by least squares over the rows from the
@@ -135,8 +182,9 @@ void write_long_term_profiles(const std::string& path, const SieveMonitor& mon, 
   write_file_atomically(path, out);
 }
 
-void plot(const std::string& dir, const RunOptions& opt, std::string& text) {
-  if (!opt.plot) return;
+void plot(const std::string& dir, const RunOptions& opt, const ReportKind& kind, bool profiles, std::string& text) {
+  // holdup.png needs a sieve; profiles.png needs zones. A run with neither draws nothing.
+  if (!opt.plot || (!kind.sieve && !profiles)) return;
   // The plotting script sits beside the binary's source tree; find it from the binary or the cwd.
   std::string script;
   for (const char* c : {"scripts/plot_run.py", SIEVEDEM_SOURCE_DIR "/scripts/plot_run.py"})
@@ -145,8 +193,12 @@ void plot(const std::string& dir, const RunOptions& opt, std::string& text) {
       break;
     }
   if (script.empty()) return;
-  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}/run.h5' -o '{}' > '{}/plot.log' 2>&1", script, dir, dir, dir);
-  if (std::system(cmd.c_str()) == 0) text += fmt::format("plot: {}/holdup.png\n", dir);
+  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}/run.h5' -o '{}'{} > '{}/plot.log' 2>&1", script, dir, dir,
+                                      kind.sieve ? "" : " --no-holdup", dir);
+  std::string drawn;
+  if (kind.sieve) drawn = dir + "/holdup.png";
+  if (profiles) drawn += (drawn.empty() ? "" : ", ") + dir + "/profiles.png";
+  if (std::system(cmd.c_str()) == 0) text += fmt::format("plot: {}\n", drawn);
   else text += fmt::format("plot: not drawn (see {}/plot.log)\n", dir);
 }
 
@@ -169,18 +221,25 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
     mon.on_output(sim);  // the t = 0 row
     mon.write_snapshot(sim);
   }
-  if (opt.progress) opt.progress("shake", -1, "");
+  const ReportKind kind = report_kind(sc);
+  if (opt.progress) opt.progress(kind.phase, -1, "");
   const double t0 = sim.time();
   while (sim.time() < sc.duration - 0.5 * sim.dt()) {
     double t_next = sc.duration;
     if (ck > 0) t_next = std::min(t_next, ck * (std::floor((sim.time() + 0.5 * sim.dt()) / ck) + 1));
     sim.run_until(t_next, interval, &mon, [&](double) {
-      if (opt.progress)
-        opt.progress("shake", (sim.time() - t0) / (sc.duration - t0),
+      if (!opt.progress) return;
+      const double f = (sim.time() - t0) / (sc.duration - t0);
+      if (kind.sieve)  // verification/crash_safety/crash_safety.sh parses "N_on X, Y left"
+        opt.progress(kind.phase, f,
                      fmt::format("t = {:.4f} s, m_t = {:.2f}, N_on {:.0f}, {} left", sim.time(),
                                  mon.rows().empty() ? 0.0 : mon.rows().back().mass_holdup,
                                  mon.rows().empty() ? 0.0 : mon.rows().back().particles_on_sieve,
                                  sim.state().size()));
+      else
+        opt.progress(kind.phase, f,
+                     fmt::format("t = {:.4g} s, kinetic energy {:.3g} J", sim.time(),
+                                 mon.rows().empty() ? 0.0 : mon.rows().back().kinetic_energy));
     });
     // Spheres that fell since the last output row go into the log the checkpoint saves.
     mon.collect_passages(sim);
@@ -196,17 +255,23 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
   write_final_csv(dir + "/final.csv", sim.dynamics().particles(), sim.state());
   write_long_term_profiles(dir + "/profiles_long_term.csv", mon, reference_diameter(sc));
   const double h1 = mon.holdup(sim);
-  write_summary(dir, sim, procedure, h0, h1, rep.interrupted);
+  write_summary(dir, sim, procedure, kind, h0, h1, rep.interrupted, opt.provenance);
   const auto& c = sim.integrator().counters();
-  rep.text += fmt::format("shake: {} steps of dt = {:.4g} s (n = {:.3g} steps per collision) to t = {:.4g} s in {:.1f} s wall ({:.3g} particle-steps/s)\n",
-                          c.steps, sim.dt(), sc.integrator.steps_per_collision, sim.time(), sim.wall_seconds(),
+  rep.text += fmt::format("{}: {} steps of dt = {:.4g} s (n = {:.3g} steps per collision) to t = {:.4g} s in {:.1f} s wall ({:.3g} particle-steps/s)\n",
+                          kind.phase, c.steps, sim.dt(), sc.integrator.steps_per_collision, sim.time(), sim.wall_seconds(),
                           sim.wall_seconds() > 0 ? double(c.steps) * sim.state().size() / sim.wall_seconds() : 0.0);
-  rep.text += "mass hold-up m_t(t):\n" + holdup_table(mon.rows(), kg_per_holdup);
-  rep.text += fmt::format("{} of {} particles passed the sieve\n", mon.passages().size(),
-                          mon.passages().size() + sim.state().size());
+  // Only what the scene builds is reported: the hold-up, its flow and the passages need a sieve.
+  if (kind.sieve) {
+    rep.text += "mass hold-up m_t(t):\n" + holdup_table(mon.rows(), kg_per_holdup);
+    rep.text += fmt::format("{} of {} particles passed the sieve\n", mon.passages().size(),
+                            mon.passages().size() + sim.state().size());
+  } else {
+    rep.text += "energies:\n" + energy_table(mon.rows());
+  }
   if (rep.interrupted) rep.text += fmt::format("interrupted: checkpoint written to {}/checkpoint.h5\n", dir);
-  rep.text += fmt::format("outputs: {0}/run.h5 (+ .xdmf for ParaView), {0}/series.csv, {0}/final.csv, {0}/summary.json\n", dir);
-  plot(dir, opt, rep.text);
+  rep.text += fmt::format("outputs: {0}/run.h5 (+ .xdmf for ParaView), {0}/series.csv, {0}/final.csv, {0}/summary.json{1}\n",
+                          dir, mon.profiles().zones() > 0 ? fmt::format(", {}/profiles_long_term.csv", dir) : "");
+  plot(dir, opt, kind, mon.profiles().zones() > 0, rep.text);
   return rep;
 }
 
@@ -236,6 +301,8 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
     const std::string big = output_size_warning(sc, do_pour ? std::size_t(sc.pour->count) : sc.particles.size());
     if (!big.empty()) fmt::print(stderr, "warning: {}\n", big);
   }
+  RunOptions run_opt = opt;
+  run_opt.provenance.scene_resolved = resolved_scene_text(sc, do_pour ? "" : opt.packing);
   if (opt.prepare_output) opt.prepare_output();
 
   if (do_pour) {
@@ -258,7 +325,9 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
   SieveMonitor mon(sc, reference_diameter(sc), floor_area(sc),
                    sc.output.interval > 0 ? sc.output.interval : sc.duration / 100);
   mon.attach_output(dir + "/run.h5", dir + "/series.csv", sc.output.snapshot_interval);
-  return shake(sim, mon, sc, opt, do_pour ? "pour_and_shake" : "shake", rep);
+  mon.write_provenance(run_opt.provenance);
+  const std::string phase = report_kind(sc).phase;
+  return shake(sim, mon, sc, run_opt, do_pour ? "pour_and_" + phase : phase, rep);
 }
 
 RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
@@ -266,27 +335,40 @@ RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   const Scene sc = scene_from_checkpoint(c, path, opt.restart_sets);
   // The run file so far, read before the continued one replaces it (a restart into the same folder).
   const io::RunFileHistory history = run_file_history(c, path);
+  // A checkpoint at the end of its run has no step left: refused before the folder is touched (it
+  // would rewrite the finished run's outputs from it). Finished as the shake loop ends: within half
+  // a fixed step of run.duration (CVODE stops at run.duration itself).
+  const double t_ck = c.scalar.count("time") ? c.scalar.at("time") : 0.0;
+  const double half_step = sc.integrator.kind == IntegratorKind::fixed ? 0.5 * sc.integrator.dt : 0.0;
+  if (t_ck >= sc.duration - half_step) {
+    throw SceneError(path, 0, "run.duration",
+                     fmt::format("{:.6g} s: the checkpoint is at the end of its run (t = {:.6g} s), no step is left "
+                                 "to run and the finished run's outputs stay as they are",
+                                 sc.duration, t_ck),
+                     fmt::format("a longer run: sievedem restart {} --set run.duration=T with T > {:.6g} s", path, t_ck));
+  }
   if (opt.prepare_output) opt.prepare_output();
   Simulation sim(sc);
   SieveMonitor mon(sc, reference_diameter(sc), floor_area(sc),
                    sc.output.interval > 0 ? sc.output.interval : sc.duration / 100);
   mon.attach_output(opt.output_dir + "/run.h5", opt.output_dir + "/series.csv", sc.output.snapshot_interval);
+  // A restart's scene is the checkpoint's (after --set): the scene file is not read again.
+  RunOptions run_opt = opt;
+  run_opt.provenance.scene_file = std::filesystem::absolute(path).lexically_normal().string();
+  run_opt.provenance.scene_as_given = sc.text;
+  run_opt.provenance.scene_resolved = resolved_scene_text(sc);
+  mon.write_provenance(run_opt.provenance);
   restore_checkpoint(c, path, sim, mon, &history);
   RunReport rep;
   rep.text = fmt::format("restart: from {} at t = {:.6g} s\n", path, sim.time());
   if (sc.integrator.kind == IntegratorKind::cvode)
     rep.text += "restart: CVODE starts again at order 1 from the checkpointed state: the run continues to its "
                 "tolerances, not bit for bit with an uninterrupted one\n";
-  if (sim.time() >= sc.duration - 0.5 * sim.dt())
-    rep.text += fmt::format("restart: the checkpoint is at the end of the run (t = {:.6g} s = run.duration): no step "
-                            "to run, the outputs are written again from it; to extend the run pass --set "
-                            "run.duration=<longer, s>\n",
-                            sim.time());
   if (!history.path.empty())
     rep.text += fmt::format("restart: {} profile rows and {} snapshots copied from {}{}\n", history.profile_time.size(),
                             history.snapshots.size(), history.path,
                             history.sealed ? "" : " (it has no seal: the run was killed; read without a checksum)");
-  return shake(sim, mon, sc, opt, "restart", rep);
+  return shake(sim, mon, sc, run_opt, "restart", rep);
 }
 
 // A numerical fault stops the run: the state it reached goes to DIR/fault-snapshot.csv (a packing

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "io/provenance.hpp"
 #include "scene/scene.hpp"
 
 namespace sievedem {
@@ -23,6 +24,9 @@ struct RunOptions {
   std::vector<std::string> restart_sets;  // `sievedem restart --set run.duration=...`
   const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM
   bool plot = true;
+  // Written to run.h5 /provenance and summary.json "provenance"; the run fills in scene_resolved
+  // (and, for a restart, scene_file and scene_as_given from the checkpoint).
+  io::Provenance provenance;
 };
 
 struct RunReport {
@@ -31,6 +35,27 @@ struct RunReport {
 };
 
 RunReport run_scene(const Scene& scene, const RunOptions& options);
+
+// The scene as `run` starts its shake from run.packing: the packing (its path relative to the scene
+// file, made absolute in the result) read and installed as the run does, so dt and n are resolved
+// for its spheres. A scene without run.packing, or one that pours, comes back unchanged. Throws
+// SceneError as the run would.
+Scene with_run_packing(const Scene& scene);
+
+// The scene as run, as TOML: its text after --set with run.packing (or `packing`, when given: the
+// packing a shake starts from) made absolute.
+std::string resolved_scene_text(const Scene& scene, const std::string& packing = "");
+
+// What a scene builds decides what a run reports (issue 17 item 3). With a sieve: the hold-up table
+// (m_t, N_on, flow, p_w), the passages, holdup.png and the hold-up in summary.json. Without one (a
+// plane floor, free space): none of these, an energy table instead; depth profiles wherever there
+// are zones.
+struct ReportKind {
+  bool sieve = false;   // a sieve mesh
+  bool floor = false;   // a plane floor and no sieve
+  std::string phase;    // shaking_phase(): the progress words and summary.json's procedure
+};
+ReportKind report_kind(const Scene& scene);
 
 // The printed hold-up table: every 20th of the rows and the last; its flow column (kg/s) is the
 // negated least-squares slope of the remaining hold-up mass kg_per_holdup·m_t,remaining over the

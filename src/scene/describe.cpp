@@ -2,22 +2,71 @@
 
 #include <cmath>
 
+#include "contact/time_step.hpp"
+#include "integrate/fixed_step.hpp"
 #include "scene/scene.hpp"
 
 namespace sievedem {
+
+std::string shaking_phase(const Scene& sc) {
+  if (sc.model.sieve) return "shake";
+  for (const auto& w : sc.model.walls)
+    if (w.motion.moving()) return "vibrate";
+  return "run";
+}
+
+namespace {
+
+// The procedure `run` carries out (run_scene.cpp decides the same way): a run.packing is shaken
+// without pouring, even when the scene has a [pour] table.
+std::string procedure_text(const Scene& sc) {
+  if (sc.pour && !sc.shake) return "pour only";
+  if (!sc.packing.empty() && sc.shake) return shaking_phase(sc) + " from packing " + sc.packing;
+  if (sc.pour) return "pour then " + shaking_phase(sc);
+  return shaking_phase(sc);
+}
+
+// The time-step lines of a fixed step whose dt is resolved (ig.dt > 0 for the particles in sc).
+std::string time_step_text(const Scene& sc) {
+  const Model& m = sc.model;
+  const auto& ig = sc.integrator;
+  std::string o = fmt::format("time step: dt = {:.6g} s, n = {:.4g} steps per collision (exact Walton t_c = {:.6g} s)\n",
+                              ig.dt, ig.steps_per_collision, ig.contact_time);
+  const Material& mat = m.materials[sc.particles.size() ? sc.particles.material[0] : 0];
+  const double d = 2 * sc.particles.min_radius();
+  o += fmt::format("thesis eq. 2-3-1 would call this dt n = {:.4g} (d the diameter) or {:.4g} (d the radius)\n",
+                   thesis_steps_per_collision(ig.dt, mat.restitution, d, mat.density, mat.stiffness),
+                   thesis_steps_per_collision(ig.dt, mat.restitution, d / 2, mat.density, mat.stiffness));
+  const StabilityBound b = stability_bound(m, sc.particles);
+  o += fmt::format("stability bound: dt < {:.6g} s (2/omega of the {})\n", b.dt_max, b.which);
+  if (mat.normal_model == NormalModel::walton) {
+    // The accuracy bound build_scene refuses past: |de|/e <= (w1 dt)^2/4 (1 + 1/e^2), w1 dt = pi (1+e)/(2n).
+    const double e = mat.restitution;
+    o += fmt::format("accuracy bound: predicted restitution error {:.3g} % at n = {:.4g} (refused above {:g} %: "
+                     "n >= {:.4g}, dt <= {:.6g} s)\n",
+                     100 * walton_restitution_error(e, ig.steps_per_collision), ig.steps_per_collision,
+                     100 * kMaxRestitutionError, walton_min_steps(e, kMaxRestitutionError),
+                     ig.contact_time / walton_min_steps(e, kMaxRestitutionError));
+  }
+  return o;
+}
+
+}  // namespace
 
 std::string describe(const Scene& sc) {
   const Model& m = sc.model;
   std::string o;
   o += fmt::format("scene {}\n", sc.path);
-  o += fmt::format("particles: {} explicit", sc.particles.size());
+  const bool from_packing = !sc.packing.empty() && sc.shake;
+  o += fmt::format("particles: {} {}", sc.particles.size(), from_packing ? "from the packing" : "explicit");
   if (sc.particles.size() > 0)
     o += fmt::format(", diameters {:.6g} .. {:.6g} m", 2 * sc.particles.min_radius(), 2 * sc.particles.max_radius());
   o += "\n";
-  if (sc.pour)
+  if (sc.pour && from_packing)
+    o += "pour: the [pour] table is not run: the shake starts from run.packing\n";
+  else if (sc.pour)
     o += fmt::format("pour: {} spheres of {:.6g} m, seed {}, pouring aperture {:.6g} m\n", sc.pour->count,
                      sc.pour->diameter, sc.pour->seed, sc.pour->aperture);
-  if (!sc.packing.empty()) o += fmt::format("packing: {}\n", sc.packing);
   for (const auto& mat : m.materials)
     if (mat.normal_model == NormalModel::walton || mat.normal_model == NormalModel::walton_thesis_reset)
     o += fmt::format("material {}: density {} kg/m^3, K1 {} N/m, K2 {:.6g} N/m (e = {}), mu {}, K0 {:.6g} N/m (ratk {:.4g}), normal model {}\n",
@@ -69,17 +118,17 @@ std::string describe(const Scene& sc) {
   if (ig.kind == IntegratorKind::fixed) {
     o += fmt::format("integrator: fixed step, {}\n", to_string(ig.scheme));
     if (ig.dt > 0) {
-      o += fmt::format("time step: dt = {:.6g} s, n = {:.4g} steps per collision (exact Walton t_c = {:.6g} s)\n", ig.dt,
-                       ig.steps_per_collision, ig.contact_time);
-      const Material& mat = m.materials[sc.particles.size() ? sc.particles.material[0] : 0];
-      const double d = 2 * sc.particles.min_radius();
-      o += fmt::format("thesis eq. 2-3-1 would call this dt n = {:.4g} (d the diameter) or {:.4g} (d the radius)\n",
-                       thesis_steps_per_collision(ig.dt, mat.restitution, d, mat.density, mat.stiffness),
-                       thesis_steps_per_collision(ig.dt, mat.restitution, d / 2, mat.density, mat.stiffness));
-      const StabilityBound b = stability_bound(m, sc.particles);
-      o += fmt::format("stability bound: dt < {:.6g} s (2/omega of the {})\n", b.dt_max, b.which);
+      o += time_step_text(sc);
+    } else if (sc.pour) {
+      // The pour's spheres exist only once it runs; their dt is resolved as the run will resolve it,
+      // by install_particles on one of them (diameter and material known).
+      Scene trial = sc;
+      Particles one;
+      one.add(0, sc.pour->material, sc.pour->diameter, m.materials[sc.pour->material].density);
+      install_particles(trial, one, State(1));
+      o += time_step_text(trial);
     } else {
-      o += fmt::format("time step: n = {:.4g} steps per collision (dt fixed once the pour has made the particles)\n",
+      o += fmt::format("time step: n = {:.4g} steps per collision (dt fixed once the particles are known)\n",
                        ig.steps_per_collision);
     }
   } else {
@@ -88,9 +137,12 @@ std::string describe(const Scene& sc) {
   }
   o += fmt::format("neighbour search: {}, rule {}\n", sc.neighbor.brute_force ? "all pairs" : "cell list + Verlet skin",
                    sc.neighbor.rule == NeighborRule::safe ? "safe (half the skin)" : "thesis (dtup = search/(2 vmax), <= 200 dt)");
-  o += fmt::format("procedure: {}{}, duration {} s\n", sc.pour ? "pour" : "", sc.shake ? (sc.pour ? " then shake" : "run") : "",
-                   sc.duration);
-  for (const auto& n : sc.notes) o += n + "\n";
+  o += fmt::format("procedure: {}", procedure_text(sc));
+  if (sc.shake) o += fmt::format(", duration {} s", sc.duration);
+  o += "\n";
+  // The sieve line above already gives db2 and S2: the reader's "S2 gives db2" note would repeat it.
+  for (const auto& n : sc.notes)
+    if (!(m.sieve && n.rfind("sieve: ", 0) == 0 && n.find(" gives ") != std::string::npos)) o += n + "\n";
   return o;
 }
 

@@ -20,6 +20,9 @@ Scene parse_scene(const std::string& text, const std::string& name,
 
 // A human-readable account of what the scene builds (for `sievedem info`).
 std::string describe(const Scene& scene);
+// The word for the scene's shaking phase, as `info`, the progress and summary.json use it: "shake"
+// on a sieve, "vibrate" on a moving plane floor, "run" otherwise (describe.cpp).
+std::string shaking_phase(const Scene& scene);
 
 // The nearest of `valid` to `key` by edit distance, or "" when none is close.
 std::string nearest_name(const std::string& key, const std::vector<std::string>& valid);

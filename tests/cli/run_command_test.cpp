@@ -177,7 +177,7 @@ TEST(RunCommandOutputFolder, InputsInTheFolderAreKeptAndARestartIntoItsOwnFolder
   // A restart into another folder clears the temporaries a kill left beside its checkpoint, nothing else.
   plant(out, "checkpoint.h5.tmp.888888", "left by a kill\n");
   r = run_cli("restart '" + (out / "checkpoint.h5").string() + "' -o '" + (tmp.path / "o2").string() +
-                  "' --set run.duration=0.0004" + kQuiet,
+                  "' --set run.duration=0.0005" + kQuiet,
               tmp.path);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_FALSE(fs::exists(out / "checkpoint.h5.tmp.888888"));
@@ -213,10 +213,51 @@ TEST(RunCommandRestart, ContinuesInTheCheckpointsFolderAndSaysWhenTheRunIsComple
   // The run reached the new duration, to within a step (dt = t_c/100 = 1.34e-6 s).
   EXPECT_NEAR(std::stod(json.substr(at + 20)), 0.0004, 1.4e-6) << json;
   EXPECT_EQ(r.out.find("end of the run"), std::string::npos) << r.out;
+  // Issue 17 item 6: restarting the finished run without a longer duration is refused (exit 2, was 0
+  // with 0 steps run and every output rewritten), naming the command that extends it; the outputs stay.
+  const std::string summary = slurp(out / "summary.json"), series = slurp(out / "series.csv");
+  const auto h5_time = fs::last_write_time(out / "run.h5");
   r = run_cli("restart '" + (out / "checkpoint.h5").string() + "'" + kQuiet, tmp.path);
+  EXPECT_EQ(r.rc, 2) << r.err << r.out;
+  EXPECT_NE(r.err.find("the checkpoint is at the end of its run"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sievedem restart " + (out / "checkpoint.h5").string() + " --set run.duration=T with T > 0.0004"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
+  EXPECT_EQ(slurp(out / "series.csv"), series);
+  EXPECT_EQ(fs::last_write_time(out / "run.h5"), h5_time);
+  // The same duration given again is no extension either.
+  r = run_cli("restart '" + (out / "checkpoint.h5").string() + "' --set run.duration=0.0004" + kQuiet, tmp.path);
+  EXPECT_EQ(r.rc, 2) << r.err;
+}
+
+// Issue 17 item 6: without -o a run goes to out/<scene name>, shared by every run of the scene; one
+// that holds an earlier run's results is refused (exit 2, was silently replaced) naming the folder,
+// -o and --overwrite; --overwrite replaces them, and an explicit -o is asked for.
+TEST(RunCommandOutputFolder, TheDefaultFolderIsNotOverwrittenUnlessAsked) {
+  TempDir tmp("default-folder");
+  const std::string cd = "cd '" + tmp.path.string() + "' && ";
+  const fs::path out = tmp.path / "out" / "two-sphere";
+  auto run_here = [&](const std::string& args) {
+    const std::string cmd = cd + "'" + std::string(SIEVEDEM_BINARY) + "' " + args + " > cli-stdout.txt 2> cli-stderr.txt";
+    const int status = std::system(cmd.c_str());
+    return Result{decode(status), slurp(tmp.path / "cli-stderr.txt"), slurp(tmp.path / "cli-stdout.txt")};
+  };
+  Result r = run_here("run '" + kTwo + "'" + kQuiet);
   ASSERT_EQ(r.rc, 0) << r.err;
-  EXPECT_NE(r.out.find("the checkpoint is at the end of the run"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("--set run.duration="), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::exists(out / "summary.json"));
+  const std::string summary = slurp(out / "summary.json");
+  r = run_here("run '" + kTwo + "' --set run.duration=0.0002" + kQuiet);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("out/two-sphere already holds a run"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("-o DIR"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--overwrite"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
+  r = run_here("run '" + kTwo + "' --set run.duration=0.0002 --overwrite" + kQuiet);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(slurp(out / "summary.json"), summary);
+  r = run_here("run '" + kTwo + "' -o out/two-sphere" + kQuiet);
+  EXPECT_EQ(r.rc, 0) << r.err;
 }
 
 }  // namespace

@@ -65,3 +65,41 @@ TEST(HoldupTable, FlowIsTheLeastSquaresRateOfTheRemainingMassOverThePrintedInter
 
 }  // namespace
 }  // namespace sievedem
+
+namespace sievedem {
+namespace {
+
+// Issue 17 item 3: what a run reports follows from what its scene builds.
+TEST(ReportKind, FollowsWhatTheSceneBuilds) {
+  const std::string dir = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/";
+  const ReportKind two = report_kind(load_scene(dir + "two-sphere.toml"));
+  EXPECT_FALSE(two.sieve);
+  EXPECT_FALSE(two.floor);
+  EXPECT_EQ(two.phase, "run");
+  const ReportKind floor = report_kind(load_scene(dir + "thesis-case1-profiles.toml"));
+  EXPECT_FALSE(floor.sieve);
+  EXPECT_TRUE(floor.floor);
+  EXPECT_EQ(floor.phase, "vibrate");
+  const ReportKind still = report_kind(
+      load_scene(dir + "thesis-case1-profiles.toml", {"wall.0.motion={ velocity_amplitude = [0.0, 0.0, 0.0] }"}));
+  EXPECT_EQ(still.phase, "run");
+  const ReportKind sieve = report_kind(load_scene(dir + "thesis-sieve.toml"));
+  EXPECT_TRUE(sieve.sieve);
+  EXPECT_EQ(sieve.phase, "shake");
+}
+
+// The resolved scene names the packing by its absolute path and keeps the overrides.
+TEST(ResolvedScene, PackingAbsoluteAndOverridesApplied) {
+  const std::string dir = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/";
+  const Scene sc = load_scene(dir + "thesis-sieve.toml", {"run.duration=0.25"});
+  const std::string text = resolved_scene_text(sc);
+  EXPECT_NE(text.find(dir + "thesis-sieve-packing.csv"), std::string::npos) << text;
+  EXPECT_NE(text.find("duration = 0.25"), std::string::npos) << text;
+  // It reads back as the same scene.
+  const Scene back = parse_scene(text, "/elsewhere/resolved.toml");
+  EXPECT_EQ(back.duration, 0.25);
+  EXPECT_EQ(with_run_packing(back).particles.size(), 611u);
+}
+
+}  // namespace
+}  // namespace sievedem
