@@ -85,10 +85,24 @@ start_and_wait() {
 }
 
 # Restarts from $2/checkpoint.h5 into $3 and compares every output with the reference.
+# A run the kill came too late for (it had ended, exit 0) leaves its final checkpoint: restarting a
+# finished run is refused (exit 2, naming the longer run.duration it needs) and must leave the
+# finished outputs as they are, equal to the uninterrupted run's.
 restart_and_compare() {
-  local label=$1 dir=$2 out=$3
-  if ! "$bin" restart "$dir/checkpoint.h5" -o "$out" --set run.duration=$duration --progress none --no-plot \
-      > "$out.restart.log" 2>&1; then
+  local label=$1 dir=$2 out=$3 ended=${4:-0}
+  "$bin" restart "$dir/checkpoint.h5" -o "$out" --set run.duration=$duration --progress none --no-plot \
+      > "$out.restart.log" 2>&1
+  local rc=$?
+  if [ "$ended" = 1 ]; then
+    if [ $rc -eq 2 ] && grep -q "at the end of its run" "$out.restart.log"; then
+      pass "$label: the restart of the finished run is refused (exit 2)"
+    else
+      fail "$label: the restart of a finished run exited $rc: $(tail -1 "$out.restart.log")"
+    fi
+    same_outputs "$label (finished run, its outputs after the refused restart)" "$dir"
+    return
+  fi
+  if [ $rc -ne 0 ]; then
     fail "$label: restart failed: $(tail -1 "$out.restart.log")"
     return
   fi
@@ -108,8 +122,9 @@ for k in $(seq 1 "$kills"); do
   if [ "$rc" -eq 137 ]; then pass "kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  kill $k: the run had ended (exit $rc)"; fi
   ls "$dir"/checkpoint.h5.tmp.* > /dev/null 2>&1 && echo "  note  kill $k: a temporary checkpoint was left (the rename never happened)"
   [ $k -le 3 ] && cp "$dir/run.h5" "$work/killed-run-$k.h5"  # the killed run's own file, for section 4
-  if [ $((k % 2)) -eq 1 ]; then restart_and_compare "kill $k" "$dir" "$dir-restart"
-  else restart_and_compare "kill $k" "$dir" "$dir"; fi
+  ended=0; [ "$rc" -eq 0 ] && ended=1
+  if [ $((k % 2)) -eq 1 ]; then restart_and_compare "kill $k" "$dir" "$dir-restart" $ended
+  else restart_and_compare "kill $k" "$dir" "$dir" $ended; fi
 done
 
 echo "  ($((SECONDS - start)) s)"
@@ -302,8 +317,9 @@ if "$bin" shake "$scene" --from "$packing" -o "$ref" "${sets[@]}" > "$ref.log" 2
     rc=$?
     faults=$((faults + 1))
     if [ "$rc" -eq 137 ]; then pass "CVODE kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  CVODE kill $k: the run had ended (exit $rc)"; fi
-    if [ $((k % 2)) -eq 1 ]; then restart_and_compare "CVODE kill $k" "$dir" "$dir-restart"
-    else restart_and_compare "CVODE kill $k" "$dir" "$dir"; fi
+    ended=0; [ "$rc" -eq 0 ] && ended=1
+    if [ $((k % 2)) -eq 1 ]; then restart_and_compare "CVODE kill $k" "$dir" "$dir-restart" $ended
+    else restart_and_compare "CVODE kill $k" "$dir" "$dir" $ended; fi
     grep -q "not bit for bit" "$dir"*.restart.log && fail "CVODE kill $k: the restart from a periodic checkpoint says it is not bit for bit"
   done
   dir=$work/cvode-sigTERM

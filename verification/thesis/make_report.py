@@ -36,8 +36,8 @@ def key(r):
 
 
 # Provenance fields that differ between runs of one build (when, where, how it was called).
-PER_RUN = {"date", "start_time", "start_utc", "time", "host", "hostname", "command_line", "command", "argv", "pid",
-           "working_directory", "cwd"}
+PER_RUN = {"started_utc", "date", "time", "host", "command_line", "pid",
+           "working_directory"}  # src/io/provenance.hpp writes started_utc, host, command_line
 
 
 def one_build(sweep_dir, rows):

@@ -68,7 +68,7 @@ def test_no_effect_does_not_agree_and_a_reversed_one_disagrees(tmp_path):
 
 def test_two_builds_are_refused(tmp_path):
     matrix(tmp_path, lambda *k: 10.0, replicas=1,
-           provenance=lambda i: {"commit": "abc" if i < 10 else "def", "host": f"h{i}", "date": str(i)})
+           provenance=lambda i: {"commit": "abc" if i < 10 else "def", "host": f"h{i}", "started_utc": str(i)})
     rc, err = report(tmp_path)
     assert rc == 2 and "2 different builds" in err and "commit" in err, err
     one = tmp_path / "one"
