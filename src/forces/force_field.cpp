@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #if defined(SIEVEDEM_HAVE_OPENMP)
 #include <omp.h>
@@ -234,26 +235,91 @@ bool ForceField::maintain_neighbors(State& s, double t, double dt) {
   }
   bool rebuild = false;
   if (settings_.rule == NeighborRule::safe) {
-    // Two particles approach by at most twice the largest displacement; a bump moves with the
-    // mesh, whose whole excursion is already in the bump list's margin.
-    const double limit = 0.25 * skin_ * skin_;
+    // Displacements since the build, Δ_i, are measured against references that move no contact
+    // closer (issue 15, item 2: a bed shaken as a whole keeps its lists).
+    // Pairs: a common translation c changes no pair distance, and |Δ_i − Δ_j| ≤ |Δ_i − c| +
+    // |Δ_j − c| ≤ a1 + a2, the two largest |Δ_k − c|; the pair list (gap < skin at the build)
+    // holds while a1 + a2 ≤ skin (one fast sphere among slow ones may use most of the skin, as a
+    // sphere falling through the mesh does). c = the bed's mean Δ.
+    // Bumps: listed against their rest centres c_b with skin + M, M ≥ |u(t)| the mesh's largest
+    // excursion; an unlisted sphere has |x_i(t_b) − c_b| ≥ R_i + r_b + skin + M, and
+    // |x_i(t_b) − c_b| ≤ |x_i(t) − c_b − u(t)| + |Δ_i − u(t)|, so it cannot touch while
+    // |Δ_i − u(t)| ≤ skin + M (a sphere riding on the mesh has |Δ_i − u(t)| = |u(t_b)| ≤ M).
     const double* x = s.pos_ptr();
     const double* x0 = x_at_build_.data();
-    if (threads_ > 1) {
-      int moved = 0;  // every particle is looked at: the answer does not depend on the threads
-#if defined(SIEVEDEM_HAVE_OPENMP)
-#pragma omp parallel for schedule(static) reduction(| : moved) num_threads(threads_)
-#endif
-      for (int k = 0; k < 3 * n; k += 3) {
-        const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
-        moved |= dx * dx + dy * dy + dz * dz > limit;
+    // Small beds scan on one thread (a parallel region costs more than 2000 spheres' scan).
+    const int T = std::min(threads_ > 1 && n >= 4000 ? threads_ : 1, 64);
+    auto share = [&](int t, int parts) {
+      return std::pair<int, int>(static_cast<int>(int64_t(n) * t / parts), static_cast<int>(int64_t(n) * (t + 1) / parts));
+    };
+    // The mean from fixed per-thread shares summed in order: the same thread count, the same bits.
+    double part[64][3] = {};
+    auto share_sum = [&](int t) {
+      const auto [a, b] = share(t, T);
+      double sx = 0, sy = 0, sz = 0;
+      for (int i = a; i < b; ++i) sx += x[3 * i] - x0[3 * i], sy += x[3 * i + 1] - x0[3 * i + 1], sz += x[3 * i + 2] - x0[3 * i + 2];
+      part[t][0] = sx, part[t][1] = sy, part[t][2] = sz;
+    };
+    const bool check_bumps = !bump_centre_.empty();
+    const Vec3 u = check_bumps ? model_.sieve->motion.displacement(t) : Vec3::Zero();
+    const double bump_limit = (skin_ + bump_margin_) * (skin_ + bump_margin_);
+    double c[3] = {0, 0, 0};
+    // Per share: the two largest |Δ_i − c|² and whether a sphere left the bump list's reach.
+    struct Scan {
+      double a1 = 0, a2 = 0;
+      bool bump = false;
+    } scan[64];
+    auto share_scan = [&](int t) {
+      const auto [a, b] = share(t, T);
+      Scan sc;
+      for (int i = a; i < b; ++i) {
+        const double dx = x[3 * i] - x0[3 * i], dy = x[3 * i + 1] - x0[3 * i + 1], dz = x[3 * i + 2] - x0[3 * i + 2];
+        const double px = dx - c[0], py = dy - c[1], pz = dz - c[2];
+        const double q = px * px + py * py + pz * pz;
+        if (q > sc.a2) {
+          if (q > sc.a1) sc.a2 = sc.a1, sc.a1 = q;
+          else sc.a2 = q;
+        }
+        if (check_bumps) {
+          const double bx = dx - u[0], by = dy - u[1], bz = dz - u[2];
+          sc.bump = sc.bump || bx * bx + by * by + bz * bz > bump_limit;
+        }
       }
-      rebuild = moved != 0;
+      scan[t] = sc;
+    };
+#if defined(SIEVEDEM_HAVE_OPENMP)
+    if (T > 1) {
+#pragma omp parallel num_threads(T)
+      {
+        const int t = omp_get_thread_num();
+        share_sum(t);
+#pragma omp barrier
+#pragma omp single
+        {
+          for (int q = 0; q < T; ++q)
+            for (int k = 0; k < 3; ++k) c[k] += part[q][k];
+          for (int k = 0; k < 3; ++k) c[k] /= n;
+        }
+        share_scan(t);
+      }
+    } else
+#endif
+    {
+      share_sum(0);
+      for (int k = 0; k < 3; ++k) c[k] = n > 0 ? part[0][k] / n : 0.0;
+      share_scan(0);
     }
-    for (int k = 0; k < 3 * n && !rebuild && threads_ == 1; k += 3) {
-      const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
-      rebuild = dx * dx + dy * dy + dz * dz > limit;
+    // The two largest over the shares (max is exact: the answer does not depend on the threads).
+    double a1 = 0, a2 = 0;
+    for (int q = 0; q < T; ++q) {
+      for (double v : {scan[q].a1, scan[q].a2})
+        if (v > a2) {
+          if (v > a1) a2 = a1, a1 = v;
+          else a2 = v;
+        }
+      rebuild = rebuild || scan[q].bump;
     }
+    rebuild = rebuild || std::sqrt(a1) + std::sqrt(a2) > skin_;
   } else {
     // Thesis eq. 2-6-4: dtup = search/(2·vmax), vmax the rms deviatoric speed, at most 200·dt.
     // Not safe: the fastest particle outruns the rms one; kept to measure what it costs.

@@ -9,6 +9,9 @@
 #include <random>
 
 #include "integrate/fixed_step.hpp"
+#include "procedure/packing.hpp"
+#include "run/simulation.hpp"
+#include "scene/scene.hpp"
 
 namespace sievedem {
 namespace {
@@ -61,8 +64,10 @@ Bed make_bed(bool hooke, int n = 400) {
   return b;
 }
 
-// Forces from every candidate pair and bump through evaluate_contact, fresh histories, dt = 0.
-Forces reference(const Bed& b, double t) {
+// Forces from every touching pair and bump through evaluate_contact, fresh histories, dt = 0; with
+// `pairs` and `bumps`, from those listed only (a list that misses a touching contact differs).
+Forces reference(const Bed& b, double t, const std::vector<IndexPair>* pairs = nullptr,
+                 const std::vector<IndexPair>* bumps = nullptr) {
   const int n = static_cast<int>(b.state.size());
   Forces f;
   f.force.assign(3 * n, 0.0);
@@ -83,9 +88,10 @@ Forces reference(const Bed& b, double t) {
       if (j >= 0) f.force[3 * j + c] -= r.force[c], f.torque[3 * j + c] += arm_j * tq[c];
     }
   };
-  for (const IndexPair& p : brute_force_pairs(b.state, b.particles, b.model.box, 0.0)) {
+  for (const IndexPair& p : pairs ? *pairs : brute_force_pairs(b.state, b.particles, b.model.box, 0.0)) {
     Vec3 d = x.col(p.j) - x.col(p.i);
     b.model.box.min_image(d);
+    if (d.norm() >= R[p.i] + R[p.j]) continue;
     ContactGeometry g;
     g.n = d.normalized();
     g.overlap = R[p.i] + R[p.j] - d.norm();
@@ -93,10 +99,16 @@ Forces reference(const Bed& b, double t) {
     g.m_eff = m[p.i] * m[p.j] / (m[p.i] + m[p.j]);
     add(p.i, g, R[p.i], p.j, R[p.j]);
   }
-  const SieveMesh& sv = *b.model.sieve;
+  const SieveMesh sv = b.model.sieve ? *b.model.sieve : SieveMesh{};
   const double rb = 0.5 * sv.bump_diameter;
+  const std::vector<Vec3> centres = b.model.sieve ? sv.centres() : std::vector<Vec3>{};
+  std::vector<IndexPair> all_bumps;
   for (int i = 0; i < n; ++i)
-    for (const Vec3& c : sv.centres()) {
+    for (int c = 0; c < static_cast<int>(centres.size()); ++c) all_bumps.push_back({i, c, 0});
+  for (const IndexPair& ib : bumps ? *bumps : all_bumps) {
+    const int i = ib.i;
+    const Vec3& c = centres[ib.j];
+    {
       Vec3 d = c + sv.motion.displacement(t) - x.col(i);
       b.model.box.min_image(d);
       if (d.norm() >= R[i] + rb) continue;
@@ -107,6 +119,7 @@ Forces reference(const Bed& b, double t) {
       g.m_eff = m[i];
       add(i, g, R[i], -1, 0.0);
     }
+  }
   for (int i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) f.force[3 * i + c] += m[i] * (*b.model.gravity)[c];
   return f;
@@ -163,6 +176,138 @@ TEST(ForceField, SameThreadCountSameBits) {
     for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - c[k]));
     EXPECT_LT(worst, 1e-6);  // summation order only, grown over the steps of a chaotic bed
   }
+}
+
+// The same forces bit for bit: a list that holds every touching pair sums them in key order, as
+// the all-pairs reference does; a missed contact would be off by its whole force.
+void expect_same(const Forces& a, const Forces& b) {
+  ASSERT_EQ(a.force.size(), b.force.size());
+  for (std::size_t k = 0; k < a.force.size(); ++k) {
+    EXPECT_EQ(a.force[k], b.force[k]) << k;
+    EXPECT_EQ(a.torque[k], b.torque[k]) << k;
+  }
+}
+
+void translate(State& s, const Vec3& by) {
+  for (std::size_t i = 0; i < s.size(); ++i) s.pos().col(i) += by;
+}
+
+// Issue 15, item 2: a uniform translation moves no pair closer, so it does not invalidate the
+// pair list (the old rule rebuilt once any sphere had moved skin/2).
+TEST(ForceField, TranslatedBedKeepsItsLists) {
+  Bed b = make_bed(true);
+  b.model.sieve.reset();
+  ForceField dyn(b.model, b.particles, NeighborSettings{});
+  dyn.rebuild_neighbors(b.state, 0.0);
+  ASSERT_EQ(dyn.rebuilds(), 1);
+  const double skin = dyn.skin();
+  for (int k = 1; k <= 5; ++k) {
+    translate(b.state, Vec3(3.0, -5.0, 2.0) * skin);  // 6.2 skin each time
+    EXPECT_FALSE(dyn.maintain_neighbors(b.state, 0.0, 1e-6)) << k;
+    expect_same(reference(b, 0.0, &dyn.pairs()), reference(b, 0.0));
+  }
+  EXPECT_EQ(dyn.rebuilds(), 1);
+  // One sphere may use the whole skin while the others stay (a1 + a2 = its displacement); beyond
+  // it, or with two spheres each a little over skin/2 (in any directions), a pair may close.
+  auto rebuilds_after = [&](const std::vector<std::pair<int, Vec3>>& moves) {
+    ForceField f(b.model, b.particles, NeighborSettings{});
+    State s = b.state;
+    f.rebuild_neighbors(s, 0.0);
+    for (const auto& [i, by] : moves) s.pos().col(i) += by;
+    return f.maintain_neighbors(s, 0.0, 1e-6);
+  };
+  EXPECT_FALSE(rebuilds_after({{7, Vec3(0.99 * skin, 0, 0)}}));
+  EXPECT_TRUE(rebuilds_after({{7, Vec3(1.01 * skin, 0, 0)}}));
+  EXPECT_TRUE(rebuilds_after({{7, Vec3(0.51 * skin, 0, 0)}, {9, Vec3(0, 0, -0.51 * skin)}}));
+}
+
+// A bed riding the vibrating mesh (every sphere moved by the mesh's displacement) keeps both
+// lists over a period; the same bed shifted against a resting mesh by more than the bump list's
+// margin (skin + the mesh's excursion) rebuilds.
+TEST(ForceField, BedRidingTheMeshKeepsItsLists) {
+  Bed b = make_bed(true);
+  ForceField dyn(b.model, b.particles, NeighborSettings{});
+  dyn.rebuild_neighbors(b.state, 0.0);
+  const State start = b.state;
+  const BoundaryMotion& m = b.model.sieve->motion;
+  ASSERT_GT(m.max_excursion(), dyn.skin());  // the old rule rebuilt here: 2 A > skin/2
+  for (int k = 1; k <= 20; ++k) {
+    const double t = k * 0.05 / 100.0;  // 20 points of the 100 Hz period
+    b.state = start;
+    translate(b.state, m.displacement(t));
+    EXPECT_FALSE(dyn.maintain_neighbors(b.state, t, 1e-6)) << t;
+    expect_same(reference(b, t, &dyn.pairs(), &dyn.bumps()), reference(b, t));
+  }
+  EXPECT_EQ(dyn.rebuilds(), 1);
+  b.state = start;
+  translate(b.state, Vec3(0, 1.01 * (dyn.skin() + m.max_excursion()), 0));
+  EXPECT_TRUE(dyn.maintain_neighbors(b.state, 0.0, 1e-6));
+}
+
+// The relative criterion keeps the lists valid: a dense bed over the vibrating mesh, stepped
+// through a period of it, has at every check the same touching pairs and bumps in its lists as
+// the all-pairs search finds (forces equal bit for bit), while its lists outlive many steps.
+TEST(ForceField, ListsStayValidOnAVibratedBed) {
+  // make_bed's spheres on a jittered lattice (gaps 0.2–3.5 mm, speeds ±0.6 m/s): they collide
+  // with each other and the mesh within the period, without make_bed's explosive overlaps.
+  Bed b = make_bed(true, 320);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 320; ++i) {
+    const int a = i % 4, c = (i / 4) % 4, layer = i / 16;
+    b.state.pos().col(i) = Vec3(0.0125 * (a + 0.5), 0.008 + 0.0112 * layer, 0.0125 * (c + 0.5)) +
+                           0.0004 * Vec3(u(rng), u(rng), u(rng));
+    b.state.vel().col(i) = 0.6 * Vec3(u(rng), u(rng), u(rng));
+  }
+  ForceField dyn(b.model, b.particles, NeighborSettings{});
+  dyn.rebuild_neighbors(b.state, 0.0);
+  FixedStep fs(Scheme::velocity_verlet, 2e-6);
+  double t = 0;
+  EvaluationStats st;
+  constexpr int kSteps = 5000;  // 0.01 s: one period of the 100 Hz mesh
+  int checks = 0, stale = 0, touching = 0;
+  for (int k = 1; k <= kSteps; ++k) {
+    fs.step(dyn, b.state, t, st);
+    if (k % 100 != 0) continue;
+    ++checks;
+    touching += st.contacts;
+    stale += dyn.last_rebuild_time() < t - 10 * fs.dt();  // a list kept over 10 steps or more
+    expect_same(reference(b, t, &dyn.pairs(), &dyn.bumps()), reference(b, t));
+  }
+  EXPECT_GT(touching, 5 * checks);   // contacts to miss: pairs and bumps
+  EXPECT_GT(dyn.rebuilds(), 2);     // lists rebuilt, then checked again
+  EXPECT_GT(stale, checks / 2);     // most checks saw a list that had outlived many steps
+}
+
+// Issue 15, item 4: the thesis bed (611 spheres) on two threads, run twice: the same bits.
+TEST(ForceField, ThreadedThesisBedSameBits) {
+#if !defined(SIEVEDEM_HAVE_OPENMP)
+  GTEST_SKIP() << "built without OpenMP: every thread count runs one thread";
+#endif
+  auto run_bed = [](int threads) {
+    const std::string scene = std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/thesis-sieve.toml";
+    Scene sc = load_scene(scene);
+    install_packing(sc, read_packing(std::string(SIEVEDEM_SOURCE_DIR) + "/scenes/" + sc.packing, sc, 0));
+    Simulation sim(sc);
+    sim.dynamics().set_threads(threads);
+    sim.dynamics().rebuild_neighbors(sim.state(), sim.time());
+    EXPECT_EQ(sim.dynamics().threads(), threads);
+    // 600 steps from the packing at rest, rebuilt halfway (as a sphere's removal rebuilds): the
+    // plan of a rebuilt list is part of the claim (a bed at rest keeps its first list longer).
+    sim.run_until(300 * sim.dt(), 0.0, nullptr);
+    sim.dynamics().rebuild_neighbors(sim.state(), sim.time());
+    sim.run_until(600 * sim.dt(), 0.0, nullptr);
+    return sim.state().data();
+  };
+  const auto a = run_bed(2), b = run_bed(2);
+  EXPECT_TRUE(a == b);
+  const auto c = run_bed(1);
+  double worst = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - c[k]));
+  // Summation order only: one reordered sum differs in the last bits (1e-16 relative), grown by the
+  // bed's chaos over the steps; different physics would differ at the scale of the state itself
+  // (positions 1e-2 m, speeds 1 m/s, spins 1e2 rad/s).
+  EXPECT_LT(worst, 1e-6);
 }
 
 }  // namespace
