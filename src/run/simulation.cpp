@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "integrate/make_integrator.hpp"
 
@@ -129,11 +131,31 @@ double Simulation::energy(const EvaluationStats& stats, double* scale) const {
   return motion + potential;
 }
 
+namespace {
+
+// Whether all m values are finite: a non-finite double has all exponent bits set (IEEE 754), and
+// adding one exponent step to its exponent field then carries into bit 63; an integer OR over
+// the array, which the compiler vectorises (the per-element std::isfinite with its branch was
+// 4 % of the thesis bed's step, issue 15).
+bool all_finite(const double* y, std::size_t m) {
+  constexpr uint64_t kExp = 0x7ff0000000000000ull, kOne = 0x0010000000000000ull;
+  uint64_t any = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    uint64_t b;
+    std::memcpy(&b, y + k, sizeof b);
+    any |= (b & kExp) + kOne;
+  }
+  return (any >> 63) == 0;
+}
+
+}  // namespace
+
 void Simulation::check(const EvaluationStats& stats) {
   const Particles& p = dyn_->particles();
   const long step = integrator_->counters().steps;
   const auto& y = state_.data();
-  for (std::size_t k = 0; k < 9 * state_.size(); ++k)
+  const bool finite = all_finite(y.data(), 9 * state_.size());
+  for (std::size_t k = 0; !finite && k < 9 * state_.size(); ++k)
     if (!std::isfinite(y[k])) {
       const std::size_t i = (k % (3 * state_.size())) / 3;
       const char* what[] = {"position", "velocity", "angular velocity"};

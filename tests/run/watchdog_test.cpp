@@ -78,6 +78,16 @@ TEST(Watchdog, NonFiniteStateStops) {
   EXPECT_GT(f.time, 1e-5);
 }
 
+// The scan reads exponent bits: −∞ (sign bit set) in an angular velocity stops the run too.
+TEST(Watchdog, NegativeInfinityStops) {
+  Simulation sim(parse_scene(two_spheres(0.5), "two.toml"));
+  sim.run_until(1e-5, 0.0, nullptr);
+  sim.state().omega()(2, 0) = -HUGE_VAL;
+  const NumericalFault f = run_to_fault(sim, 2e-5);
+  EXPECT_EQ(f.kind, NumericalFault::Kind::non_finite);
+  expect_names(f, {"non-finite angular velocity", "(-inf)"});
+}
+
 TEST(Watchdog, OverlapBeyondTheFractionStops) {
   // At 15 m/s each the Walton spring lets the spheres overlap by ≈ 2v·√(m*/K1) ≈ 0.13 d > 0.1 d.
   Simulation sim(parse_scene(two_spheres(15.0), "two.toml"));
