@@ -245,47 +245,47 @@ bool ForceField::maintain_neighbors(State& s, double t, double dt) {
     // excursion; an unlisted sphere has |x_i(t_b) − c_b| ≥ R_i + r_b + skin + M, and
     // |x_i(t_b) − c_b| ≤ |x_i(t) − c_b − u(t)| + |Δ_i − u(t)|, so it cannot touch while
     // |Δ_i − u(t)| ≤ skin + M (a sphere riding on the mesh has |Δ_i − u(t)| = |u(t_b)| ≤ M).
+    // c depends on the state and the build positions only (a restarted run decides as an
+    // uninterrupted one): a first pass sums Δ, a second takes the maxima.
     const double* x = s.pos_ptr();
     const double* x0 = x_at_build_.data();
     // Small beds scan on one thread (a parallel region costs more than 2000 spheres' scan).
     const int T = std::min(threads_ > 1 && n >= 4000 ? threads_ : 1, 64);
-    auto share = [&](int t, int parts) {
-      return std::pair<int, int>(static_cast<int>(int64_t(n) * t / parts), static_cast<int>(int64_t(n) * (t + 1) / parts));
-    };
-    // The mean from fixed per-thread shares summed in order: the same thread count, the same bits.
-    double part[64][3] = {};
-    auto share_sum = [&](int t) {
-      const auto [a, b] = share(t, T);
-      double sx = 0, sy = 0, sz = 0;
-      for (int i = a; i < b; ++i) sx += x[3 * i] - x0[3 * i], sy += x[3 * i + 1] - x0[3 * i + 1], sz += x[3 * i + 2] - x0[3 * i + 2];
-      part[t][0] = sx, part[t][1] = sy, part[t][2] = sz;
-    };
     const bool check_bumps = !bump_centre_.empty();
     const Vec3 u = check_bumps ? model_.sieve->motion.displacement(t) : Vec3::Zero();
-    const double bump_limit = (skin_ + bump_margin_) * (skin_ + bump_margin_);
-    double c[3] = {0, 0, 0};
-    // Per share: the two largest |Δ_i − c|² and whether a sphere left the bump list's reach.
+    // Per share (fixed, summed in order: the same thread count, the same bits): the sum of Δ, the
+    // two largest |Δ_i − c|², the largest |Δ_i − u|².
     struct Scan {
-      double a1 = 0, a2 = 0;
-      bool bump = false;
+      double sum[3] = {0, 0, 0};
+      double a1 = 0, a2 = 0, b = 0;
     } scan[64];
+    double c[3] = {0, 0, 0};
+    auto share_sum = [&](int t) {
+      const int i0 = static_cast<int>(int64_t(n) * t / T), i1 = static_cast<int>(int64_t(n) * (t + 1) / T);
+      double sx = 0, sy = 0, sz = 0;
+      for (int i = i0; i < i1; ++i) sx += x[3 * i] - x0[3 * i], sy += x[3 * i + 1] - x0[3 * i + 1], sz += x[3 * i + 2] - x0[3 * i + 2];
+      scan[t].sum[0] = sx, scan[t].sum[1] = sy, scan[t].sum[2] = sz;
+    };
+    auto mean = [&] {
+      for (int q = 0; q < T; ++q)
+        for (int k = 0; k < 3; ++k) c[k] += scan[q].sum[k];
+      for (int k = 0; k < 3; ++k) c[k] = n > 0 ? c[k] / n : 0.0;
+    };
     auto share_scan = [&](int t) {
-      const auto [a, b] = share(t, T);
-      Scan sc;
-      for (int i = a; i < b; ++i) {
+      const int i0 = static_cast<int>(int64_t(n) * t / T), i1 = static_cast<int>(int64_t(n) * (t + 1) / T);
+      double a1 = 0, a2 = 0, bmax = 0;
+      for (int i = i0; i < i1; ++i) {
         const double dx = x[3 * i] - x0[3 * i], dy = x[3 * i + 1] - x0[3 * i + 1], dz = x[3 * i + 2] - x0[3 * i + 2];
         const double px = dx - c[0], py = dy - c[1], pz = dz - c[2];
         const double q = px * px + py * py + pz * pz;
-        if (q > sc.a2) {
-          if (q > sc.a1) sc.a2 = sc.a1, sc.a1 = q;
-          else sc.a2 = q;
+        if (q > a2) {  // rare once the first spheres are seen
+          if (q > a1) a2 = a1, a1 = q;
+          else a2 = q;
         }
-        if (check_bumps) {
-          const double bx = dx - u[0], by = dy - u[1], bz = dz - u[2];
-          sc.bump = sc.bump || bx * bx + by * by + bz * bz > bump_limit;
-        }
+        const double bx = dx - u[0], by = dy - u[1], bz = dz - u[2];
+        bmax = std::max(bmax, bx * bx + by * by + bz * bz);
       }
-      scan[t] = sc;
+      scan[t].a1 = a1, scan[t].a2 = a2, scan[t].b = bmax;
     };
 #if defined(SIEVEDEM_HAVE_OPENMP)
     if (T > 1) {
@@ -295,30 +295,27 @@ bool ForceField::maintain_neighbors(State& s, double t, double dt) {
         share_sum(t);
 #pragma omp barrier
 #pragma omp single
-        {
-          for (int q = 0; q < T; ++q)
-            for (int k = 0; k < 3; ++k) c[k] += part[q][k];
-          for (int k = 0; k < 3; ++k) c[k] /= n;
-        }
+        mean();
         share_scan(t);
       }
     } else
 #endif
     {
       share_sum(0);
-      for (int k = 0; k < 3; ++k) c[k] = n > 0 ? part[0][k] / n : 0.0;
+      mean();
       share_scan(0);
     }
     // The two largest over the shares (max is exact: the answer does not depend on the threads).
-    double a1 = 0, a2 = 0;
+    double a1 = 0, a2 = 0, bmax = 0;
     for (int q = 0; q < T; ++q) {
       for (double v : {scan[q].a1, scan[q].a2})
         if (v > a2) {
           if (v > a1) a2 = a1, a1 = v;
           else a2 = v;
         }
-      rebuild = rebuild || scan[q].bump;
+      bmax = std::max(bmax, scan[q].b);
     }
+    if (check_bumps) rebuild = bmax > (skin_ + bump_margin_) * (skin_ + bump_margin_);
     rebuild = rebuild || std::sqrt(a1) + std::sqrt(a2) > skin_;
   } else {
     // Thesis eq. 2-6-4: dtup = search/(2·vmax), vmax the rms deviatoric speed, at most 200·dt.
