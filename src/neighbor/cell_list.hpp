@@ -1,6 +1,6 @@
 // Neighbour search: cell list + Verlet skin. Candidate pairs are those whose surfaces are closer
-// than `skin` (nearest periodic image); the list is valid until some particle has moved more than
-// skin/2 since the build (then no pair outside the list can touch).
+// than `skin` (nearest periodic image); the list is valid while no two particles have closed in by
+// the skin since the build (neighbor/rebuild_rule.hpp says how that is checked).
 #pragma once
 #include <cstdint>
 #include <vector>

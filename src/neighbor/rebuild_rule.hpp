@@ -1,6 +1,8 @@
 // When the contact lists are rebuilt: the settings the force field's neighbour upkeep consumes.
-//   safe:   rebuild once any sphere has moved more than half the skin since the last build (no
-//           contact can then be missed);
+//   safe:   rebuild once the two largest displacements since the last build, measured from the
+//           bed's mean displacement, add up to more than the skin, or a sphere has moved more than
+//           skin + the mesh's excursion against the mesh (no contact can then be missed; a bed
+//           translated or shaken as a whole keeps its lists: ForceField::maintain_neighbors);
 //   thesis: eq. 2-6-4, every dtup = skin/(2·v_rms) (at most 200 steps), v_rms the rms deviation
 //           of the speeds from their mean: cheaper, not safe (the fastest sphere outruns v_rms).
 #pragma once
