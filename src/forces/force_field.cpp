@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #if defined(SIEVEDEM_HAVE_OPENMP)
 #include <omp.h>
@@ -234,26 +235,88 @@ bool ForceField::maintain_neighbors(State& s, double t, double dt) {
   }
   bool rebuild = false;
   if (settings_.rule == NeighborRule::safe) {
-    // Two particles approach by at most twice the largest displacement; a bump moves with the
-    // mesh, whose whole excursion is already in the bump list's margin.
-    const double limit = 0.25 * skin_ * skin_;
+    // Displacements since the build, Δ_i, are measured against references that move no contact
+    // closer (issue 15, item 2: a bed shaken as a whole keeps its lists).
+    // Pairs: a common translation c changes no pair distance, and |Δ_i − Δ_j| ≤ |Δ_i − c| +
+    // |Δ_j − c| ≤ a1 + a2, the two largest |Δ_k − c|; the pair list (gap < skin at the build)
+    // holds while a1 + a2 ≤ skin (one fast sphere among slow ones may use most of the skin, as a
+    // sphere falling through the mesh does). c = the bed's mean Δ.
+    // Bumps: listed against their rest centres c_b with skin + M, M ≥ |u(t)| the mesh's largest
+    // excursion; an unlisted sphere has |x_i(t_b) − c_b| ≥ R_i + r_b + skin + M, and
+    // |x_i(t_b) − c_b| ≤ |x_i(t) − c_b − u(t)| + |Δ_i − u(t)|, so it cannot touch while
+    // |Δ_i − u(t)| ≤ skin + M (a sphere riding on the mesh has |Δ_i − u(t)| = |u(t_b)| ≤ M).
+    // c depends on the state and the build positions only (a restarted run decides as an
+    // uninterrupted one): a first pass sums Δ, a second takes the maxima.
     const double* x = s.pos_ptr();
     const double* x0 = x_at_build_.data();
-    if (threads_ > 1) {
-      int moved = 0;  // every particle is looked at: the answer does not depend on the threads
-#if defined(SIEVEDEM_HAVE_OPENMP)
-#pragma omp parallel for schedule(static) reduction(| : moved) num_threads(threads_)
-#endif
-      for (int k = 0; k < 3 * n; k += 3) {
-        const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
-        moved |= dx * dx + dy * dy + dz * dz > limit;
+    // Small beds scan on one thread (a parallel region costs more than 2000 spheres' scan).
+    const int T = std::min(threads_ > 1 && n >= 4000 ? threads_ : 1, 64);
+    const bool check_bumps = !bump_centre_.empty();
+    const Vec3 u = check_bumps ? model_.sieve->motion.displacement(t) : Vec3::Zero();
+    // Per share (fixed, summed in order: the same thread count, the same bits): the sum of Δ, the
+    // two largest |Δ_i − c|², the largest |Δ_i − u|².
+    struct Scan {
+      double sum[3] = {0, 0, 0};
+      double a1 = 0, a2 = 0, b = 0;
+    } scan[64];
+    double c[3] = {0, 0, 0};
+    auto share_sum = [&](int t) {
+      const int i0 = static_cast<int>(int64_t(n) * t / T), i1 = static_cast<int>(int64_t(n) * (t + 1) / T);
+      double sx = 0, sy = 0, sz = 0;
+      for (int i = i0; i < i1; ++i) sx += x[3 * i] - x0[3 * i], sy += x[3 * i + 1] - x0[3 * i + 1], sz += x[3 * i + 2] - x0[3 * i + 2];
+      scan[t].sum[0] = sx, scan[t].sum[1] = sy, scan[t].sum[2] = sz;
+    };
+    auto mean = [&] {
+      for (int q = 0; q < T; ++q)
+        for (int k = 0; k < 3; ++k) c[k] += scan[q].sum[k];
+      for (int k = 0; k < 3; ++k) c[k] = n > 0 ? c[k] / n : 0.0;
+    };
+    auto share_scan = [&](int t) {
+      const int i0 = static_cast<int>(int64_t(n) * t / T), i1 = static_cast<int>(int64_t(n) * (t + 1) / T);
+      double a1 = 0, a2 = 0, bmax = 0;
+      for (int i = i0; i < i1; ++i) {
+        const double dx = x[3 * i] - x0[3 * i], dy = x[3 * i + 1] - x0[3 * i + 1], dz = x[3 * i + 2] - x0[3 * i + 2];
+        const double px = dx - c[0], py = dy - c[1], pz = dz - c[2];
+        const double q = px * px + py * py + pz * pz;
+        if (q > a2) {  // rare once the first spheres are seen
+          if (q > a1) a2 = a1, a1 = q;
+          else a2 = q;
+        }
+        const double bx = dx - u[0], by = dy - u[1], bz = dz - u[2];
+        bmax = std::max(bmax, bx * bx + by * by + bz * bz);
       }
-      rebuild = moved != 0;
+      scan[t].a1 = a1, scan[t].a2 = a2, scan[t].b = bmax;
+    };
+#if defined(SIEVEDEM_HAVE_OPENMP)
+    if (T > 1) {
+#pragma omp parallel num_threads(T)
+      {
+        const int t = omp_get_thread_num();
+        share_sum(t);
+#pragma omp barrier
+#pragma omp single
+        mean();
+        share_scan(t);
+      }
+    } else
+#endif
+    {
+      share_sum(0);
+      mean();
+      share_scan(0);
     }
-    for (int k = 0; k < 3 * n && !rebuild && threads_ == 1; k += 3) {
-      const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
-      rebuild = dx * dx + dy * dy + dz * dz > limit;
+    // The two largest over the shares (max is exact: the answer does not depend on the threads).
+    double a1 = 0, a2 = 0, bmax = 0;
+    for (int q = 0; q < T; ++q) {
+      for (double v : {scan[q].a1, scan[q].a2})
+        if (v > a2) {
+          if (v > a1) a2 = a1, a1 = v;
+          else a2 = v;
+        }
+      bmax = std::max(bmax, scan[q].b);
     }
+    if (check_bumps) rebuild = bmax > (skin_ + bump_margin_) * (skin_ + bump_margin_);
+    rebuild = rebuild || std::sqrt(a1) + std::sqrt(a2) > skin_;
   } else {
     // Thesis eq. 2-6-4: dtup = search/(2·vmax), vmax the rms deviatoric speed, at most 200·dt.
     // Not safe: the fastest particle outruns the rms one; kept to measure what it costs.
