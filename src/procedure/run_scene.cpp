@@ -1,6 +1,7 @@
 #include "procedure/run_scene.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <toml.hpp>
 
 #include <algorithm>
@@ -341,17 +342,34 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
   return shake(sim, mon, sc, run_opt, do_pour ? "pour_and_" + phase : phase, rep);
 }
 
+namespace {
+
+// Whether a run folder's summary.json (written atomically, last) records a run that was not
+// interrupted; false when it is missing or unreadable.
+bool run_finished(const std::filesystem::path& summary) {
+  std::ifstream f(summary);
+  if (!f) return false;
+  const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("interrupted")) return false;
+  const nlohmann::json& i = j["interrupted"];  // "no" (io/summary_json), or a boolean
+  return (i.is_string() && i.get<std::string>() == "no") || (i.is_boolean() && !i.get<bool>());
+}
+
+}  // namespace
+
 RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   const io::Checkpoint c = io::read_checkpoint(path);
   const Scene sc = scene_from_checkpoint(c, path, opt.restart_sets);
   // The run file so far, read before the continued one replaces it (a restart into the same folder).
   const io::RunFileHistory history = run_file_history(c, path);
-  // A checkpoint at the end of its run has no step left: refused before the folder is touched (it
-  // would rewrite the finished run's outputs from it). Finished as the shake loop ends: within half
-  // a fixed step of run.duration (CVODE stops at run.duration itself).
+  // A checkpoint at the end of a finished run has no step left: refused before the folder is touched
+  // (it would rewrite the finished run's outputs from it). At the end as the shake loop ends: within
+  // half a fixed step of run.duration (CVODE stops at run.duration itself). Finished: its folder's
+  // summary.json, written last, says the run was not interrupted. A run killed after its last
+  // checkpoint but before that (the crash test's SIGKILL finds the window) is completed from it.
   const double t_ck = c.scalar.count("time") ? c.scalar.at("time") : 0.0;
   const double half_step = sc.integrator.kind == IntegratorKind::fixed ? 0.5 * sc.integrator.dt : 0.0;
-  if (t_ck >= sc.duration - half_step) {
+  if (t_ck >= sc.duration - half_step && run_finished(std::filesystem::path(path).parent_path() / "summary.json")) {
     throw SceneError(path, 0, "run.duration",
                      fmt::format("{:.6g} s: the checkpoint is at the end of its run (t = {:.6g} s), no step is left "
                                  "to run and the finished run's outputs stay as they are",

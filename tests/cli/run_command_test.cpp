@@ -229,6 +229,13 @@ TEST(RunCommandRestart, ContinuesInTheCheckpointsFolderAndSaysWhenTheRunIsComple
   // The same duration given again is no extension either.
   r = run_cli("restart '" + (out / "checkpoint.h5").string() + "' --set run.duration=0.0004" + kQuiet, tmp.path);
   EXPECT_EQ(r.rc, 2) << r.err;
+  // A run killed after its last checkpoint but before summary.json (written last) is not finished:
+  // its restart completes the outputs from that checkpoint (the crash test's SIGKILL finds this window).
+  fs::remove(out / "summary.json");
+  r = run_cli("restart '" + (out / "checkpoint.h5").string() + "'" + kQuiet, tmp.path);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_EQ(slurp(out / "series.csv"), series);
 }
 
 // Issue 17 item 6: without -o a run goes to out/<scene name>, shared by every run of the scene; one
