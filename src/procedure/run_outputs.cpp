@@ -54,15 +54,33 @@ SieveMonitor::SieveMonitor(const Scene& scene, double sigma, double area, double
     profiles_ = ZoneProfiles(y0, h, o.zones, area);
   }
   collisions_ = CollisionCounter(profiles_.zones());
+  // Only what the scene builds is written (issue 17 item 3): no hold-up without a sieve, no floor
+  // without a sieve or a wall.
+  const bool sieve = scene.model.sieve.has_value(), floor = sieve || !scene.model.walls.empty();
+  for (std::size_t k = 0; k < kSeries.size(); ++k) {
+    const std::string& n = kSeries[k].name;
+    const bool holdup = n == "particles_on_sieve" || n == "mass_holdup" || n == "mass_on_sieve" ||
+                        n == "mass_flow_rate" || n == "weight_passing" || n == "mass_holdup_remaining";
+    const bool floor_column = n == "floor_y" || n == "floor_collision_frequency";
+    if ((!holdup || sieve) && (!floor_column || floor)) series_keep_.push_back(k);
+  }
   // Velocities decorrelate over many steps; sampling every step costs as much as the forces.
   sample_dt_ = interval / std::max(1, o.samples_per_interval);
 }
 
 SieveMonitor::~SieveMonitor() = default;
 
+std::vector<double> SieveMonitor::written(const std::vector<double>& full_row) const {
+  std::vector<double> out;
+  for (std::size_t k : series_keep_) out.push_back(full_row[k]);
+  return out;
+}
+
 void SieveMonitor::attach_output(const std::string& h5_path, const std::string& csv_path, double snapshot_interval) {
-  h5_ = std::make_unique<io::RunFile>(h5_path, scene_text_, kSeries);
-  csv_ = std::make_unique<io::CsvSeries>(csv_path, kSeries);
+  std::vector<io::Column> columns;
+  for (std::size_t k : series_keep_) columns.push_back(kSeries[k]);
+  h5_ = std::make_unique<io::RunFile>(h5_path, scene_text_, columns);
+  csv_ = std::make_unique<io::CsvSeries>(csv_path, columns);
   if (profiles_.zones() > 0) h5_->define_profiles(profiles_.lower(), profiles_.upper(), kProfiles);
   const io::DumpMode dump = io::parse_dump_mode(dump_mode_);
   if (dump != io::DumpMode::none) {
@@ -115,10 +133,10 @@ void SieveMonitor::on_output(const Simulation& sim) {
   r.mass_holdup_remaining = h.volume_all / (area_ * sigma_);
   tmass_prev_ = tmass;
   rows_.push_back(r);
-  const std::vector<double> row = {r.time, r.particles_on_sieve, r.mass_holdup, r.mass_on_sieve, r.mass_flow_rate,
-                                   r.weight_passing, r.floor_collision_frequency, r.kinetic_energy,
-                                   r.rotational_energy, r.elastic_energy, r.floor_y, r.particles_remaining,
-                                   r.mass_holdup_remaining};
+  const std::vector<double> row = written({r.time, r.particles_on_sieve, r.mass_holdup, r.mass_on_sieve, r.mass_flow_rate,
+                                           r.weight_passing, r.floor_collision_frequency, r.kinetic_energy,
+                                           r.rotational_energy, r.elastic_energy, r.floor_y, r.particles_remaining,
+                                           r.mass_holdup_remaining});
   collect_passages(sim);
   if (h5_) {
     h5_->append_series(row);
@@ -224,7 +242,7 @@ void SieveMonitor::restore_history(const std::vector<double>& rows, const std::v
     SeriesRow r;
     std::copy(rows.begin() + k, rows.begin() + k + w, &r.time);
     rows_.push_back(r);
-    const std::vector<double> row(rows.begin() + k, rows.begin() + k + w);
+    const std::vector<double> row = written(std::vector<double>(rows.begin() + k, rows.begin() + k + w));
     if (h5_) h5_->append_series(row);
     if (csv_) csv_->append(row);
   }

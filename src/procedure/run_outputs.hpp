@@ -98,6 +98,10 @@ class SieveMonitor : public Observer {
   std::vector<SeriesRow> rows_;
   std::unique_ptr<io::RunFile> h5_;
   std::unique_ptr<io::CsvSeries> csv_;
+  // The series columns this scene has (indices into the full row): the hold-up columns only with a
+  // sieve, the floor's only with a sieve or a wall. Checkpoints keep whole rows.
+  std::vector<std::size_t> series_keep_;
+  std::vector<double> written(const std::vector<double>& full_row) const;
   std::string dump_mode_;                 // [output] dump
   PeriodicBox box_;                       // the cell, for the dump's box
   std::unique_ptr<io::LammpsDump> dump_;  // beside the run file, each snapshot as a LAMMPS dump frame

@@ -47,6 +47,10 @@ TEST(Reports, TwoSpheresInFreeSpaceReportNoHoldUpNoSieveAndNoPlot) {
   EXPECT_EQ(s["procedure"], "run");  // was "shake"
   EXPECT_FALSE(s.contains("mass_holdup_start"));
   EXPECT_FALSE(s.contains("mass_holdup_end"));
+  // series.csv (and run.h5's /series, the same columns): no hold-up and no floor in free space.
+  const std::string series = slurp(out / "series.csv");
+  EXPECT_EQ(series.substr(0, series.find('\n')),
+            "time [s],kinetic_energy [J],rotational_energy [J],elastic_energy [J],particles_remaining [1]");
 }
 
 TEST(Reports, APlaneFloorReportsItsProfilesAndNoSieveFlow) {
@@ -67,6 +71,12 @@ TEST(Reports, APlaneFloorReportsItsProfilesAndNoSieveFlow) {
   const auto s = summary(out);
   EXPECT_EQ(s["procedure"], "pour_and_vibrate");  // was "pour_and_shake"
   EXPECT_FALSE(s.contains("mass_holdup_start"));
+  // The floor's columns, no sieve's.
+  const std::string series = slurp(out / "series.csv"), head = series.substr(0, series.find('\n'));
+  EXPECT_NE(head.find("floor_y [m]"), std::string::npos) << head;
+  EXPECT_NE(head.find("floor_collision_frequency [1/s]"), std::string::npos) << head;
+  for (const char* absent : {"mass_holdup", "particles_on_sieve", "mass_flow_rate", "weight_passing", "mass_on_sieve"})
+    EXPECT_EQ(head.find(absent), std::string::npos) << absent << " in " << head;
 }
 
 TEST(Reports, ASieveRunKeepsItsHoldUpTableAndPassages) {
@@ -81,6 +91,8 @@ TEST(Reports, ASieveRunKeepsItsHoldUpTableAndPassages) {
   const auto s = summary(out);
   EXPECT_EQ(s["procedure"], "shake");
   EXPECT_TRUE(s.contains("mass_holdup_start"));
+  const std::string series = slurp(out / "series.csv");
+  EXPECT_NE(series.substr(0, series.find('\n')).find("mass_holdup_remaining [1]"), std::string::npos);
 }
 
 // ---------------------------------------------------------------------------------------------------
