@@ -205,23 +205,18 @@ void CvodeIntegrator::Impl::note(double t, const Contact& c, int root, NormalBra
 }
 
 // ---- (re)building everything from ForceField and the State ----
-void CvodeIntegrator::Impl::setup(State& s, double t) {
-  for (const ContactLaw& law : dyn->model().laws)
-    if (!cvode_supports(law))
-      throw std::invalid_argument("CvodeIntegrator: only the Walton normal laws with walton_braun or no tangential law");
-  std::vector<double> old_slots;
-  if (ready) old_slots.assign(z.begin() + 9 * n, z.end());
-  if (dyn->rebuilds() == 0) {
-    dyn->rebuild_neighbors(s, t);
-    ++ctr.neighbor_rebuilds;
-  }
+// The solver from the state at t: the vector, the contact table (old_slots: the previous table's
+// tangential springs, by key), a fresh CVODE at order 1 and its masks. setup() computes the scales
+// from the state; resume() has restored them first (recompute_scales false).
+void CvodeIntegrator::Impl::start_solver(const State& s, double t, const std::vector<double>& old_slots,
+                                         bool recompute_scales) {
   n = static_cast<int>(s.size());
   if (dyn->model().needs_rotation()) capacity = std::max(capacity, kMinSlots);  // μ = 0: no slots
   z.assign(len(), 0.0);
   acc.assign(len(), 0.0);
   std::copy(s.data().begin(), s.data().begin() + 9 * n, z.begin());
   t_cur = t;
-  scales();  // from the state: the scene speed
+  if (recompute_scales) scales();  // from the state: the scene speed
   build_contacts(t, old_slots);
   if (capacity > 0 && 2 * (capacity - static_cast<int>(free_slots.size())) > capacity) grow_pool();  // room to grow
   rhs(t, z.data(), acc.data());
@@ -233,6 +228,19 @@ void CvodeIntegrator::Impl::setup(State& s, double t) {
   rebuilds_seen = dyn->rebuilds();
   ready = true;
   stale = false;
+}
+
+void CvodeIntegrator::Impl::setup(State& s, double t) {
+  for (const ContactLaw& law : dyn->model().laws)
+    if (!cvode_supports(law))
+      throw std::invalid_argument("CvodeIntegrator: only the Walton normal laws with walton_braun or no tangential law");
+  std::vector<double> old_slots;
+  if (ready) old_slots.assign(z.begin() + 9 * n, z.end());
+  if (dyn->rebuilds() == 0) {
+    dyn->rebuild_neighbors(s, t);
+    ++ctr.neighbor_rebuilds;
+  }
+  start_solver(s, t, old_slots, true);
   t_mark = t_anchor = t;
   steps_mark = ctr.steps;
   retries = 0;

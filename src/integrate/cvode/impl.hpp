@@ -232,6 +232,7 @@ struct CvodeIntegrator::Impl {
   void classify(Contact& c, double t, const ContactHistory& h);
   void note(double t, const Contact& c, int root, NormalBranch from, bool late);
   void setup(State& s, double t);
+  void start_solver(const State& s, double t, const std::vector<double>& old_slots, bool recompute_scales);
   void scales();
   void write_histories(double t);
 

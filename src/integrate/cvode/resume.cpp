@@ -113,25 +113,9 @@ void CvodeIntegrator::Impl::apply_resume(State& s, double t) {
   for (const ContactLaw& law : dyn->model().laws)
     if (!cvode_supports(law))
       throw std::invalid_argument("CvodeIntegrator: only the Walton normal laws with walton_braun or no tangential law");
-  n = static_cast<int>(s.size());
   capacity = cap_saved;
-  if (dyn->model().needs_rotation()) capacity = std::max(capacity, 8);
-  z.assign(len(), 0.0);
-  acc.assign(len(), 0.0);
-  std::copy(s.data().begin(), s.data().begin() + 9 * n, z.begin());
-  t_cur = t;
-  if (stale_saved) scales();  // a particle left since the last setup: setup() would recompute them
-  build_contacts(t, old_slots);
-  if (capacity > 0 && 2 * (capacity - static_cast<int>(free_slots.size())) > capacity) grow_pool();
-  rhs(t, z.data(), acc.data());
-  ++ctr.force_evaluations;
-  ++cc.pool_resizes;
-  create_solver(t);
-  update_masks(t, true);
-  write_histories(t);
-  rebuilds_seen = dyn->rebuilds();
-  ready = true;
-  stale = false;
+  // A particle left since the last setup (stale_saved): setup() would recompute the scales.
+  start_solver(s, t, old_slots, stale_saved);
   if (stale_saved) {
     t_mark = t_anchor = t;
     steps_mark = ctr.steps;
