@@ -10,7 +10,6 @@ makes with the sievedem binary (SIEVEDEM_BINARY, as test_load.py):
 - run.xdmf names three temporal collections (particles, bumps, floor) whose grids point at
   datasets of run.h5 with the stated sizes.
 """
-import csv
 import json
 import os
 import re
@@ -20,10 +19,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from csv_convention import every_csv, strict_csv
+
 SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENES = os.path.join(SOURCE, "scenes")
 BINARY = os.environ.get("SIEVEDEM_BINARY")
-NAME = re.compile(r"^[^\[\]]+ \[[^\[\]]+\]$")
 
 pytestmark = pytest.mark.skipif(
     not BINARY, reason="SIEVEDEM_BINARY is unset: point it at the sievedem binary (CTest's python.load does)")
@@ -55,42 +55,6 @@ def outputs(tmp_path_factory):
     d["compare"] = str(out / "compare")
     sievedem_cli("sweep", os.path.join(SCENES, "sweeps", "ci-two-case.toml"), "-o", d["sweep"], "-j", "1")
     return d
-
-
-def strict_csv(path):
-    """-> (names, units, {name: float array or list of str}) of a CSV read with the csv module,
-    asserting the convention."""
-    with open(path, encoding="utf-8", newline="") as f:
-        text = f.read()
-    lines = text.splitlines()
-    assert lines, f"{path}: empty"
-    assert not any(line.startswith("#") for line in lines), f"{path}: a comment line"
-    rows = list(csv.reader(lines))
-    header = rows[0]
-    for field in header:
-        assert NAME.match(field), f"{path}: header field {field!r} is not 'name [unit]'"
-    names = [h.rsplit(" [", 1)[0] for h in header]
-    units = [h.rsplit(" [", 1)[1][:-1] for h in header]
-    assert len(set(names)) == len(names), f"{path}: a name twice"
-    for k, row in enumerate(rows[1:], start=2):
-        assert len(row) == len(header), f"{path}: row {k} has {len(row)} fields, the header {len(header)}"
-    columns = {}
-    for j, name in enumerate(names):
-        cells = [row[j] for row in rows[1:]]
-        try:
-            columns[name] = np.array([float(c) for c in cells])
-        except ValueError:
-            # a text column: its unit says so, and none of its cells is a number by accident of format
-            assert units[j] in ("text", "toml"), f"{path}: column {header[j]!r} is not numeric: {cells[:3]}"
-            columns[name] = cells
-    return names, dict(zip(names, units)), columns
-
-
-def every_csv(folder):
-    for root, _, files in os.walk(folder):
-        for f in files:
-            if f.endswith(".csv"):
-                yield os.path.join(root, f)
 
 
 def test_every_csv_the_program_writes_is_strict(outputs):

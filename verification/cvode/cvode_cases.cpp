@@ -1,5 +1,6 @@
 // Verification case cvode: the CVODE integrator (integrate/cvode.hpp) against exact answers and the
-// fixed-step limit. Writes head_on.csv, oblique.csv, rest_drop.csv, rest_drop_series.csv, prints the
+// fixed-step limit. Writes head_on.csv, oblique.csv, gross_sliding.csv, rest_drop.csv,
+// rest_drop_series.csv (the CSV convention: "name [unit]" headers, one quantity a column), prints the
 // tables, exits 1 when a check fails (2 on a usage error).
 //
 // 1. Head-on two-sphere impacts (μ = 0, equal 0.01/0.01 m and unequal 0.01/0.02 m spheres, e in
@@ -98,7 +99,8 @@ void head_on(const std::string& dir) {
     double d1, d2;
   };
   std::ofstream csv(dir + "/head_on.csv");
-  csv << "pair,e,method,rtol,e_measured,e_error,e_bound,tc_error,tc_bound,steps,rhs_evaluations,root_evaluations\n";
+  csv << "pair [text],e [1],method [text],rtol [1],e_measured [1],e_error [1],e_bound [1],tc_error [s],tc_bound [s],steps [1],"
+         "rhs_evaluations [1],root_evaluations [1]\n";
   std::printf("1. head-on: |Δe| and |Δt_c| against their bounds\n%-8s %-4s %-6s %-7s %-11s %-11s %-11s %-11s %s\n", "pair", "e", "method",
               "rtol", "|Δe|", "B_e", "|Δt_c| s", "B_t s", "steps");
   for (const Pair& p : {Pair{"equal", 0.01, 0.01}, Pair{"unequal", 0.01, 0.02}})
@@ -173,8 +175,11 @@ void oblique(const std::string& dir) {
                             particle(d, {0, 0.5 * d, 0}, {0, 0, 0}),
        4e-4},
   };
-  std::ofstream csv(dir + "/oblique.csv");
-  csv << "case,integrator,component,value,reference,difference,tolerance\n";
+  // One quantity a column: the rebound components (velocities and R·ω, m/s) here, the gross-sliding
+  // impulse ratio (1) in gross_sliding.csv.
+  std::ofstream csv(dir + "/oblique.csv"), gross(dir + "/gross_sliding.csv");
+  csv << "case [text],integrator [text],component [text],value [m/s],reference [m/s],difference [m/s],tolerance [m/s]\n";
+  gross << "integrator [text],impulse_ratio [1],reference [1],difference [1],tolerance [1]\n";
   std::printf("\n2. oblique impacts with friction (μ = 0.8): CVODE rtol = 1e-9 against velocity Verlet n = 1e4\n");
   const char* comp[] = {"vx", "vy", "vz", "Rwx", "Rwy", "Rwz"};
   for (const Setup& s : setups) {
@@ -207,7 +212,7 @@ void oblique(const std::string& dir) {
     const auto sim = simulate(body + (integ == "velocity_verlet" ? fixed("velocity_verlet", 10000) : cvode(integ.substr(6), 1e-9)), 4e-4);
     const Vec3 vel = sim->state().vel().col(0);
     const double ratio = (vt - vel[0]) / (mu * (vn + vel[1]));
-    csv << fmt::format("gross_sliding,{},impulse_ratio,{:.12f},1,{:.3e},{:.3e}\n", integ, ratio, std::abs(ratio - 1), lag + 1e-7);
+    gross << fmt::format("{},{:.12f},1,{:.3e},{:.3e}\n", integ, ratio, std::abs(ratio - 1), lag + 1e-7);
     std::printf("  %-16s ratio %.9f (spin %.6f rad/s, analytic %.6f)\n", integ.c_str(), ratio, sim->state().omega()(2, 0),
                 -2.5 * mu * (vn + vel[1]) / (0.5 * d));
     require(ratio >= 1 - lag - 1e-7 && ratio <= 1 + 1e-7, fmt::format("gross sliding {}: impulse ratio {:.9f}", integ, ratio));
@@ -242,13 +247,17 @@ void rest_drop(const std::string& dir) {
   constexpr double d = 0.01, T = 0.2;
   const double alpha_s = mass(d) * kG / kK1;
   std::ofstream csv(dir + "/rest_drop.csv"), series(dir + "/rest_drop_series.csv");
-  csv << "case,integrator,check,value,allowed\n";
-  series << "case,integrator,t,overlap\n";
+  // One row an integrator, one column a check (max |α/α_s − 1| at rest; the relative change of the
+  // peak-to-peak overlap between 0.10–0.15 s and 0.15–0.20 s after the drop; the lowest α/α_s then).
+  csv << "integrator [text],rest_deviation [1],rest_allowed [1],drop_amplitude_change [1],drop_change_allowed [1],"
+         "drop_lowest_overlap_ratio [1]\n";
+  series << "case [text],integrator [text],t [s],overlap [m]\n";
   std::printf("\n3. a sphere on a plane under gravity (α_s = mg/K1 = %.4e m)\n", alpha_s);
   const std::vector<std::pair<std::string, std::string>> integrators = {
       {"cvode_adams", cvode("adams", 1e-8)}, {"cvode_bdf", cvode("bdf", 1e-8)},
       {"velocity_verlet", fixed("velocity_verlet", 50)}, {"symplectic_euler", fixed("symplectic_euler", 50)}};
   for (const auto& [name, table] : integrators) {
+    double rest_dev = NAN, rest_allowed = NAN, drop_change = NAN, drop_lowest = NAN;
     for (const std::string which : {"rest", "drop"}) {
       const double y0 = which == "rest" ? 0.5 * d - alpha_s : 0.5 * d + 1e-4;
       const std::string text = "gravity = [0, -9.81, 0]\n\n" + material(0.9, 0) + "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n" +
@@ -262,7 +271,7 @@ void rest_drop(const std::string& dir) {
         const double span = obs.range(0, T, lo);
         const double dev = std::max(std::abs(lo / alpha_s - 1), std::abs((lo + span) / alpha_s - 1));
         const double allowed = fixed_step ? 1e-9 : 1e-3;
-        csv << fmt::format("rest,{},max |alpha/alpha_s - 1|,{:.3e},{:.1e}\n", name, dev, allowed);
+        rest_dev = dev, rest_allowed = allowed;
         std::printf("  at rest  %-17s max |α/α_s − 1| = %.3e (allowed %.0e), %ld steps\n", name.c_str(), dev, allowed,
                     sim->integrator().counters().steps);
         require(dev <= allowed, name + ": the resting sphere moved");
@@ -270,14 +279,14 @@ void rest_drop(const std::string& dir) {
         double lo1, lo2;
         const double p1 = obs.range(0.10, 0.15, lo1), p2 = obs.range(0.15, 0.20, lo2);
         const double change = std::abs(p2 / p1 - 1);
-        csv << fmt::format("drop,{},peak-to-peak overlap change,{:.3e},{:.0e}\n", name, change, kNoDecay);
-        csv << fmt::format("drop,{},lowest overlap / alpha_s,{:.3e},> 0\n", name, std::min(lo1, lo2) / alpha_s);
+        drop_change = change, drop_lowest = std::min(lo1, lo2) / alpha_s;
         std::printf("  dropped  %-17s peak-to-peak %.4e → %.4e m (change %.2e), lowest α %.3f α_s, %ld steps\n", name.c_str(), p1, p2,
                     change, std::min(lo1, lo2) / alpha_s, sim->integrator().counters().steps);
         require(change <= kNoDecay, name + ": the oscillation on the unloading line decays or grows");
         require(std::min(lo1, lo2) > 0, name + ": the dropped sphere still leaves the plane after 0.1 s");
       }
     }
+    csv << fmt::format("{},{:.3e},{:.1e},{:.3e},{:.0e},{:.3e}\n", name, rest_dev, rest_allowed, drop_change, kNoDecay, drop_lowest);
   }
 }
 
@@ -289,7 +298,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: verify_cvode [--out DIR]\n  writes head_on.csv, oblique.csv, rest_drop.csv, rest_drop_series.csv into DIR\n");
+      std::printf("usage: verify_cvode [--out DIR]\n  writes head_on.csv, oblique.csv, gross_sliding.csv, rest_drop.csv, rest_drop_series.csv into DIR\n");
       return 0;
     } else {
       std::fprintf(stderr, "verify_cvode: unknown argument '%s' (try --help)\n", a.c_str());

@@ -17,8 +17,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def rows(path):
+    """The rows as dicts keyed by the bare column name: "e_error [1]" -> "e_error"."""
     with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+        return [{k.rsplit(" [", 1)[0]: v for k, v in r.items()} for r in csv.DictReader(f)]
 
 
 def head_on(d):
@@ -30,13 +31,13 @@ def head_on(d):
         for pair, marker in (("equal", "o"), ("unequal", "s")):
             for method, style in (("adams", "-"), ("bdf", "--")):
                 for e, c in colours.items():
-                    sel = [x for x in r if x["pair"] == pair and x["method"] == method and x["e"] == e]
+                    sel = [x for x in r if x["pair"] == pair and x["method"] == method and float(x["e"]) == float(e)]
                     if not sel:
                         continue
                     rt = [float(x["rtol"]) for x in sel]
                     ax.loglog(rt, [max(float(x[err]), 1e-17) for x in sel], style, marker=marker, color=c, ms=3, lw=0.8,
                               label=f"e={e} {method} {pair}" if ax is axes[0] else None)
-        sel = [x for x in r if x["pair"] == "equal" and x["method"] == "bdf" and x["e"] == "0.3"]
+        sel = [x for x in r if x["pair"] == "equal" and x["method"] == "bdf" and float(x["e"]) == 0.3]
         ax.loglog([float(x["rtol"]) for x in sel], [float(x[bound]) for x in sel], "k:", lw=1.5, label="bound (e=0.3, bdf, equal)")
         ax.set_xlabel("rtol = atol")
         ax.set_ylabel(label)
@@ -51,7 +52,7 @@ def head_on(d):
 
 
 def oblique(d):
-    r = [x for x in rows(os.path.join(d, "oblique.csv")) if x["case"] != "gross_sliding"]
+    r = rows(os.path.join(d, "oblique.csv"))
     fig, ax = plt.subplots(figsize=(11, 4))
     labels = [f'{x["case"]}\n{x["integrator"]}\n{x["component"]}' for x in r]
     ratio = [float(x["difference"]) / float(x["tolerance"]) for x in r]

@@ -8,12 +8,12 @@ target_compile_options(verify_extremes PRIVATE -Wall -Wextra)
 set(EXTREMES_PYTHON /usr/bin/python3)
 set(EXTREMES_PLOT ${CMAKE_CURRENT_SOURCE_DIR}/plot_extremes.py)
 add_test(NAME verification.extremes
-         COMMAND sh -c "\"$1\" --out \"$2\" && \"$3\" \"$4\" \"$2\""
-                 sh $<TARGET_FILE:verify_extremes> ${CMAKE_CURRENT_BINARY_DIR} ${EXTREMES_PYTHON} ${EXTREMES_PLOT})
+         COMMAND sh -c "\"$1\" --out \"$2\" && \"$3\" \"$4\" \"$2\" && \"$3\" \"$5\" \"$2\" extremes.csv"
+                 sh $<TARGET_FILE:verify_extremes> ${CMAKE_CURRENT_BINARY_DIR} ${EXTREMES_PYTHON} ${EXTREMES_PLOT} ${SIEVEDEM_CSV_CHECK})
 set_tests_properties(verification.extremes PROPERTIES LABELS verification TIMEOUT 300)
 
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/full)
 add_test(NAME long.extremes
-         COMMAND sh -c "\"$1\" --full --out \"$2\" && \"$3\" \"$4\" \"$2\""
-                 sh $<TARGET_FILE:verify_extremes> ${CMAKE_CURRENT_BINARY_DIR}/full ${EXTREMES_PYTHON} ${EXTREMES_PLOT})
+         COMMAND sh -c "\"$1\" --full --out \"$2\" && \"$3\" \"$4\" \"$2\" && \"$3\" \"$5\" \"$2\" extremes.csv"
+                 sh $<TARGET_FILE:verify_extremes> ${CMAKE_CURRENT_BINARY_DIR}/full ${EXTREMES_PYTHON} ${EXTREMES_PLOT} ${SIEVEDEM_CSV_CHECK})
 set_tests_properties(long.extremes PROPERTIES LABELS long TIMEOUT 7200)

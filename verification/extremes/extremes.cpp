@@ -398,7 +398,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "verify_extremes: cannot write %s/extremes.csv\n", out.c_str());
     return 1;
   }
-  csv << "config,k1,e,mu,angle,integrator,knob,status,e_num,e_bound,dvt,dvt_bound,energy_ratio,energy_bound,end_gap,steps,wall_s,message\n";
+  // knob: the integrator's setting, steps per collision n (verlet, euler) or rtol = atol (adams, bdf).
+  csv << "config [text],k1 [N/m],e [1],mu [1],angle [deg],integrator [text],knob [1],status [text],e_num [1],e_bound [1],"
+         "dvt [m/s],dvt_bound [m/s],energy_ratio [1],energy_bound [1],end_gap [m],steps [1],wall_s [s],message [text]\n";
   int counts[6] = {0, 0, 0, 0, 0, 0};
   const char* names[6] = {"pass", "refused", "stopped", "wrong", "hang", "crash"};
   int unhelpful = 0;

@@ -17,7 +17,8 @@ COLOURS = ["#4caf50", "#90caf9", "#ffb74d", "#d32f2f", "#6a1b9a", "#000000"]
 
 
 def main(folder):
-    rows = list(csv.DictReader(open(f"{folder}/extremes.csv")))
+    with open(f"{folder}/extremes.csv", newline="") as f:  # keyed by the bare name: "k1 [N/m]" -> "k1"
+        rows = [{k.rsplit(" [", 1)[0]: v for k, v in r.items()} for r in csv.DictReader(f)]
     integrators = ["verlet", "euler", "adams", "bdf"]
     cases = OrderedDict()
     for r in rows:

@@ -37,6 +37,7 @@ Usage: run_peers.py --build DIR [--out DIR]. Exit status 0 when every check pass
 """
 import argparse
 import math
+import csv
 import os
 import subprocess
 import sys
@@ -47,9 +48,10 @@ FAILS = []
 INFO = []
 
 
-def check(name, value, ref, tol, what):
+def check(name, value, ref, tol, what, unit):
+    """One row of peers.csv: value, reference, |difference| and tolerance, all in `unit` ("1": dimensionless)."""
     ok = abs(value - ref) <= tol
-    ROWS.append((name, what, value, ref, abs(value - ref), tol, "ok" if ok else "FAIL"))
+    ROWS.append((name, what, value, ref, abs(value - ref), tol, unit, "ok" if ok else "FAIL"))
     if not ok:
         FAILS.append(f"{name}: {what} = {value:.6g}, reference {ref:.6g}, |diff| {abs(value - ref):.3g} > {tol:.3g}")
 
@@ -183,18 +185,18 @@ friction = {mu}
             a, b = sd["particles"][0], lm["particles"][0]
             dv = max(abs(a[c] - b[c]) for c in range(3)) / v0
             dw = max(abs(a[c] - b[c]) for c in range(3, 6)) / (v0 / (D / 2))
-            check(name, dv, 0.0, tol, "max |dv| sievedem-LAMMPS / v0")
-            check(name, dw, 0.0, tol, "max |dw| sievedem-LAMMPS / (v0/R)")
+            check(name, dv, 0.0, tol, "max |dv| sievedem-LAMMPS / v0", "1")
+            check(name, dw, 0.0, tol, "max |dw| sievedem-LAMMPS / (v0/R)", "1")
             if kind == "head-on":
                 e = (sd["particles"][1][0] - sd["particles"][0][0]) / v0
-                check(name, e, e_exact, 0.2 / n, "restitution vs exp(-gamma_n t_c/2)")
+                check(name, e, e_exact, 0.2 / n, "restitution vs exp(-gamma_n t_c/2)", "1")
             if kind == "oblique45 mu0.03":
                 vn = 2 * vx  # relative normal approach speed (x), tangential the same (y)
                 e = (sd["particles"][1][0] - sd["particles"][0][0]) / vn
                 dvt = mu * (1 + e) * vn / 2          # each sphere, J_t = mu J_n, J_n = m*(1+e)vn
                 dw_rb = 1.25 * mu * (1 + e) * vn / (D / 2)
-                check(name, sd["particles"][0][1], vy - dvt, (0.01 + 0.4 / n) * vy, "v_t' vs rigid-body sliding")
-                check(name, abs(sd["particles"][0][5]), dw_rb, (0.01 + 0.4 / n) * dw_rb, "|spin| vs rigid-body sliding")
+                check(name, sd["particles"][0][1], vy - dvt, (0.01 + 0.4 / n) * vy, "v_t' vs rigid-body sliding", "m/s")
+                check(name, abs(sd["particles"][0][5]), dw_rb, (0.01 + 0.4 / n) * dw_rb, "|spin| vs rigid-body sliding", "rad/s")
             if kind == "oblique45 mu0.8" and n == 100:
                 print(f"  {name}: v_t'/v_t = {sd['particles'][0][1] / vy:.4f} (LAMMPS {lm['particles'][0][1] / vy:.4f}), "
                       f"spin {abs(sd['particles'][0][5]):.3f} rad/s (LAMMPS {abs(lm['particles'][0][5]):.3f})")
@@ -269,9 +271,9 @@ def case_b(build, folder):
     atoms = [(1, 1, 2 * R, rho, -(2 * R + gap) / 2, 0.0, 0.0, 10.0, 0.0, 0.0), (2, 1, 2 * R, rho, (2 * R + gap) / 2, 0.0, 0.0, -10.0, 0.0, 0.0)]
     lm = lammps_case(folder, "b_test1", atoms, lammps_granular(E, nu, 1.0, 0.0, False), dt, steps)
     for code, r in (("sievedem", sd), ("LAMMPS", lm)):
-        check(f"b_test1 {code}", r["contact_time"], tc, 2 * dt + 2e-3 * tc, "contact time (s) vs Hertz")
-        check(f"b_test1 {code}", r["max_overlap"], dmax, 3e-3 * dmax, "max overlap (m) vs Hertz")
-    check("b_test1", sd["particles"][0][0], lm["particles"][0][0], 1e-3 * 10, "rebound velocity sievedem vs LAMMPS (m/s)")
+        check(f"b_test1 {code}", r["contact_time"], tc, 2 * dt + 2e-3 * tc, "contact time vs Hertz", "s")
+        check(f"b_test1 {code}", r["max_overlap"], dmax, 3e-3 * dmax, "max overlap vs Hertz", "m")
+    check("b_test1", sd["particles"][0][0], lm["particles"][0][0], 1e-3 * 10, "rebound velocity sievedem vs LAMMPS", "m/s")
 
     # test 2: rigid plane, Al alloy and MgO
     for label, E2, nu2, rho2 in (("Al alloy", 7.0e10, 0.33, 2699.0), ("MgO", 3.8e11, 0.2, 4000.0)):
@@ -279,14 +281,14 @@ def case_b(build, folder):
                                                  0.2, 0.0, 400)
         print(f"  test 2 {label} analytic: t_c = {tc * 1e6:.2f} us, delta_max = {dmax * 1e6:.2f} um")
         for code, r in (("sievedem", sd), ("LAMMPS", lm)):
-            check(f"b_test2 {label} {code}", r["contact_time"], tc, 2 * dt + 2e-3 * tc, "contact time (s) vs Hertz")
-            check(f"b_test2 {label} {code}", r["max_overlap"], dmax, 3e-3 * dmax, "max overlap (m) vs Hertz")
+            check(f"b_test2 {label} {code}", r["contact_time"], tc, 2 * dt + 2e-3 * tc, "contact time vs Hertz", "s")
+            check(f"b_test2 {label} {code}", r["max_overlap"], dmax, 3e-3 * dmax, "max overlap vs Hertz", "m")
 
     # test 3: restitution
     for e in (0.2, 0.4, 0.6, 0.8, 1.0):
         sd, lm, tc, dmax, dt, vn, _ = plane_case(build, folder, f"b_test3_e{e}", 0.1, 2699.0, 7.0e10, 0.33, e, 0.0, 0.2, 0.0, 400)
         es, el = sd["particles"][0][1] / vn, lm["particles"][0][1] / vn
-        check(f"b_test3 e={e}", es, el, 0.4 / 400, "rebound e sievedem vs LAMMPS")
+        check(f"b_test3 e={e}", es, el, 0.4 / 400, "rebound e sievedem vs LAMMPS", "1")
         INFO.append((f"b_test3 e={e}", "rebound e with LAMMPS's alpha(e) (info: not the target)", es, e))
 
     # test 4: oblique impacts
@@ -300,14 +302,14 @@ def case_b(build, folder):
         # sievedem, like gran/hooke/history, at R: spins differ by up to delta_max/(2R), which
         # the contact point's velocity feeds back into v_t while it sticks.
         arm = sd["max_overlap"] / (2 * R)
-        check(f"b_test4 {theta}deg", a[0] / vt, b[0] / vt, (0.4 / 400 + 2 * arm) * v / vt, "v_t'/v_t sievedem vs LAMMPS")
+        check(f"b_test4 {theta}deg", a[0] / vt, b[0] / vt, (0.4 / 400 + 2 * arm) * v / vt, "v_t'/v_t sievedem vs LAMMPS", "1")
         check(f"b_test4 {theta}deg", a[5] * R / v, b[5] * R / v, 0.4 / 400 + 1.5 * arm * abs(b[5]) * R / v,
-              "spin R/v sievedem vs LAMMPS")
+              "spin R/v sievedem vs LAMMPS", "1")
         en = a[1] / vn
         if math.tan(math.radians(theta)) > 3.5 * mu * (1 + en):
-            check(f"b_test4 {theta}deg", a[0], vt - mu * (1 + en) * vn, 0.01 * vt, "v_t' vs rigid-body sliding (m/s)")
+            check(f"b_test4 {theta}deg", a[0], vt - mu * (1 + en) * vn, 0.01 * vt, "v_t' vs rigid-body sliding", "m/s")
             check(f"b_test4 {theta}deg", abs(a[5]), 2.5 * mu * (1 + en) * vn / R, 0.01 * 2.5 * mu * (1 + en) * vn / R,
-                  "|spin| vs rigid-body sliding (rad/s)")
+                  "|spin| vs rigid-body sliding", "rad/s")
 
 
 def main():
@@ -321,17 +323,21 @@ def main():
     case_a(os.path.abspath(a.build), folder)
     print("(b) Chung & Ooi (2011) tests 1-4, Hertz-Mindlin (Tsuji) vs LAMMPS granular and Hertz")
     case_b(os.path.abspath(a.build), folder)
-    with open(os.path.join(folder, "peers.csv"), "w") as f:
-        f.write("case,quantity,value,reference,abs_diff,tolerance,result\n")
+    # The one long-format table (README, "Outputs"): one row per check, mixed quantities, so the
+    # numeric columns are in the row's `unit` ("[see unit]").
+    with open(os.path.join(folder, "peers.csv"), "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["case [text]", "quantity [text]", "value [see unit]", "reference [see unit]", "abs_diff [see unit]",
+                    "tolerance [see unit]", "unit [text]", "result [text]"])
         for r in ROWS:
-            f.write(f"{r[0]},{r[1]},{r[2]:.10g},{r[3]:.10g},{r[4]:.3g},{r[5]:.3g},{r[6]}\n")
+            w.writerow([r[0], r[1], f"{r[2]:.10g}", f"{r[3]:.10g}", f"{r[4]:.3g}", f"{r[5]:.3g}", r[6], r[7]])
     print()
-    print("| case | quantity | value | reference | abs diff | tolerance | |")
-    print("|---|---|---|---|---|---|---|")
+    print("| case | quantity | value | reference | abs diff | tolerance | unit | |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in ROWS:
-        print(f"| {r[0]} | {r[1]} | {r[2]:.6g} | {r[3]:.6g} | {r[4]:.2g} | {r[5]:.2g} | {r[6]} |")
+        print(f"| {r[0]} | {r[1]} | {r[2]:.6g} | {r[3]:.6g} | {r[4]:.2g} | {r[5]:.2g} | {r[6]} | {r[7]} |")
     for r in INFO:
-        print(f"| {r[0]} | {r[1]} | {r[2]:.6g} | {r[3]:.6g} | {abs(r[2] - r[3]):.2g} | - | info |")
+        print(f"| {r[0]} | {r[1]} | {r[2]:.6g} | {r[3]:.6g} | {abs(r[2] - r[3]):.2g} | - | 1 | info |")
     print(f"\n{len(ROWS) - len(FAILS)} of {len(ROWS)} checks pass; table in {folder}/peers.csv")
     for f in FAILS:
         print("FAIL " + f)

@@ -16,3 +16,5 @@ python3 "$here/run_peers.py" --build "$build" --out "$out"
 # The statistics of a vibrated bed in both codes (vibrated_bed.py; needs the sievedem command).
 [ -x "$build/sievedem" ] || cmake --build "$build" -j "$(nproc)" --target sievedem_cli > /dev/null
 python3 "$here/vibrated_bed.py" --sievedem "$build/sievedem" --out "$out/vibrated-bed"
+# Both tables follow the CSV convention (python/tests/csv_convention.py; peers.csv is the long format).
+python3 "$root/python/tests/csv_convention.py" "$out/peers.csv" "$out/vibrated-bed/profile.csv"

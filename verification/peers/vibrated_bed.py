@@ -600,9 +600,9 @@ def main():
     os.makedirs(out, exist_ok=True)
     vol = AREA * DIAMETER
     with open(os.path.join(out, "profile.csv"), "w") as f:
-        f.write("y_lo_m,y_hi_m,y_centre_m,tested,n_sievedem,n_sievedem_se,n_lammps,n_lammps_se,"
-                "number_density_sievedem_per_m3,number_density_lammps_per_m3,T_sievedem_m2_s2,T_sievedem_se,"
-                "T_lammps_m2_s2,T_lammps_se,z_n,z_T\n")
+        f.write("y_lo [m],y_hi [m],y_centre [m],tested [1],n_sievedem [1],n_sievedem_se [1],n_lammps [1],n_lammps_se [1],"
+                "number_density_sievedem [1/m^3],number_density_lammps [1/m^3],T_sievedem [m^2/s^2],T_sievedem_se [m^2/s^2],"
+                "T_lammps [m^2/s^2],T_lammps_se [m^2/s^2],z_n [1],z_T [1]\n")
         for k in range(nbins):
             if shown[k]:
                 f.write(",".join(str(x) for x in (edges[k], edges[k + 1], centres[k], int(test[k]), ns[k], nse_s[k],

@@ -61,7 +61,7 @@ def main():
     d = sys.argv[1]
     try:
         with open(os.path.join(d, "speed_accuracy.csv"), newline="") as f:
-            rows = list(csv.DictReader(f))
+            rows = [{k.rsplit(" [", 1)[0]: v for k, v in r.items()} for r in csv.DictReader(f)]  # "error [1]" -> "error"
     except OSError as e:
         sys.stderr.write(f"plot_speed_accuracy.py: {e}\n")
         return 2

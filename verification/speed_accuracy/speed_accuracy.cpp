@@ -386,8 +386,10 @@ int main(int argc, char** argv) {
 
   const std::string path = opt.out + "/speed_accuracy.csv";
   std::ofstream csv(path);
-  csv << "case,integrator,setting,error,rhs_evaluations,root_evaluations,cost_evaluations,steps,jacobians,"
-         "reinitialisations,root_events,error_test_failures,convergence_failures,wall_seconds\n";
+  // setting: n (fixed steps) or rtol = atol (CVODE); error: each case's dimensionless measure (above).
+  csv << "case [text],integrator [text],setting [1],error [1],rhs_evaluations [1],root_evaluations [1],cost_evaluations [1],"
+         "steps [1],jacobians [1],reinitialisations [1],root_events [1],error_test_failures [1],convergence_failures [1],"
+         "wall_seconds [s]\n";
   for (const Row& r : rows)
     csv << fmt::format("{},{},{:.6g},{:.6e},{},{},{},{},{},{},{},{},{},{:.6e}\n", r.c, r.family, r.value, r.error, r.rhs, r.roots,
                        r.rhs + r.roots, r.steps, r.jac, r.reinit, r.events, r.etf, r.ncf, r.wall);

@@ -280,7 +280,7 @@ int main(int argc, char** argv) {
   std::printf("  %-16s %4s %6s %12s %10s %10s %10s %10s %10s %10s\n", "scheme", "e", "n", "e_mean", "|de|worst",
               "bound", "|dtc|worst", "theory", "|e-e_pair|", "t_c [s]");
   auto headon = open_csv(opt.out + "/sphere_wall_headon.csv");
-  headon << "scheme,e_nominal [1],n [1],dt [s],tc_exact [s],e_mean [1],e_err_worst [1],e_err_bound [1],"
+  headon << "scheme [text],e_nominal [1],n [1],dt [s],tc_exact [s],e_mean [1],e_err_worst [1],e_err_bound [1],"
             "tc_relerr_worst [1],tc_relerr_theory [1],e_diff_vs_pair_mstar_m [1],phases [1]\n";
   double headon_pair_diff = 0;
   for (Scheme sch : schemes)
@@ -327,11 +327,11 @@ int main(int argc, char** argv) {
   const std::vector<Config> configs = {Config::wall, Config::wall_spin, Config::pair_rest, Config::pair_moving_spin};
 
   auto sweep = open_csv(opt.out + "/sphere_wall.csv");
-  sweep << "config,scheme,n [1],e_nominal [1],mu [1],angle [deg],phase [1],v_n [m/s],v_t [m/s],E_before [J],"
-           "E_after [J],energy_ratio [1],e_normal [1],dvt_ratio [1],spin_ratio [1],gross_sliding,q_lag [1],steps [1]\n";
+  sweep << "config [text],scheme [text],n [1],e_nominal [1],mu [1],angle [deg],phase [1],v_n [m/s],v_t [m/s],E_before [J],"
+           "E_after [J],energy_ratio [1],e_normal [1],dvt_ratio [1],spin_ratio [1],gross_sliding [text],q_lag [1],steps [1]\n";
   auto oblique = open_csv(opt.out + "/sphere_wall_oblique.csv");
-  oblique << "scheme,n [1],e_nominal [1],mu [1],angle [deg],v_n [m/s],v_t [m/s],v_slip_min [m/s],q_lag [1],"
-             "dvt_ratio [1],spin_ratio [1],deviation [1],tolerance [1],lag [1],lag_tolerance [1],pass\n";
+  oblique << "scheme [text],n [1],e_nominal [1],mu [1],angle [deg],v_n [m/s],v_t [m/s],v_slip_min [m/s],q_lag [1],"
+             "dvt_ratio [1],spin_ratio [1],deviation [1],tolerance [1],lag [1],lag_tolerance [1],pass [text]\n";
 
   struct Worst {
     double ratio = -1;

@@ -28,4 +28,5 @@ awk -F, -v OFS=, '
     cells++ }
   END { if (cells != 2) { print "FAIL: " cells " cells checked"; exit 1 } exit bad }
 ' "$D/index.csv" "$D/cells.csv" || exit 1
+/usr/bin/python3 "$SRC/python/tests/csv_convention.py" "$D" index.csv cells.csv || fail "a CSV breaks the convention"
 echo "replicas: OK (2 packings differ; cells.csv mean and sd agree with index.csv)"

@@ -466,7 +466,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "verify_two_sphere: cannot write %s\n", csv.c_str());
       return 2;
     }
-    f << "study,pair,scheme,e_nominal [1],n [1],dt [s],tc_exact [s],e_expected [1],e_mean [1],"
+    f << "study [text],pair [text],scheme [text],e_nominal [1],n [1],dt [s],tc_exact [s],e_expected [1],e_mean [1],"
          "e_err_mean [1],e_err_worst [1],e_err_bound [1],tc_mean [s],tc_relerr_mean [1],tc_relerr_worst [1],"
          "tc_relerr_theory [1],overlap_time_mean [s],overlap_time_exact [s],identity_residual_worst [1],"
          "energy_after_before_err_worst [1],energy_in_contact_err_worst [1],leading_coeff_max_over_bound [1],"
@@ -481,7 +481,8 @@ int main(int argc, char** argv) {
   }
   {
     std::ofstream f(opt.out + "/two_sphere_orders.csv");
-    f << "study,pair,scheme,e_nominal [1],quantity,n_used [1],order [1],required [1],pass\n";
+    // n_used: the n of the fit, space-separated (text); pass: yes or NO.
+    f << "study [text],pair [text],scheme [text],e_nominal [1],quantity [text],n_used [text],order [1],required [1],pass [text]\n";
     for (const Order& o : orders)
       f << fmt::format("{},{},{},{},{},{},{:.4f},{:.2f},{}\n", o.study, o.pair, o.scheme, o.e, o.quantity, o.ns, o.order,
                        o.required, o.pass ? "yes" : "NO");
