@@ -293,6 +293,12 @@ FitResult run_fit(RateLaw law, const std::vector<ParamSpec>& specs, const ModelF
   const int status = gsl_multifit_nlinear_driver(options.max_iterations, options.xtol, options.gtol,
                                                  options.ftol, nullptr, nullptr, &info, w.get());
   if (ctx.error) std::rethrow_exception(ctx.error);
+  if (status == GSL_EMAXITER)  // the data do not pin the law down: say so, and what to try
+    throw std::runtime_error(fmt::format(
+        "{} fit did not converge in {} iterations: the {} points do not determine its {} "
+        "parameters (a curve that hardly falls, from a short run, often does not: run longer, "
+        "until the hold-up falls, or fit another law)",
+        rate_law_name(law), options.max_iterations, n, p));
   check_gsl(status, "gsl_multifit_nlinear_driver");
 
   std::unique_ptr<gsl_matrix, MatrixFree> covar(gsl_matrix_alloc(p, p));
@@ -384,7 +390,7 @@ FitResult fit_whitby(const Curve& curve, const FitOptions& options) {
     }
     return x[0] * tb;  // (1-2-1)
   };
-  return run_fit(RateLaw::whitby, {{"a", "[y]/[t]^b"}, {"b", "-"}}, model, t, y, {a0, b0}, options);
+  return run_fit(RateLaw::whitby, {{"a", "[y]/[t]^b"}, {"b", "1"}}, model, t, y, {a0, b0}, options);
 }
 
 FitResult fit_kaye(const Curve& curve, const FitOptions& options) {

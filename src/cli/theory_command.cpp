@@ -58,9 +58,9 @@ void add_vibration(CLI::App& theory) {
       theory.add_subcommand("vibration",
                             "velocity amplitude and frequency per axis from (alpha, Vn^2, Gamma), "
                             "eqs (3-0-2)..(3-0-10)");
-  cmd->add_option("--alpha", o->alpha, "velocity intensity V/sqrt(g sigma) [-]")->required();
-  cmd->add_option("--vn2", o->vn2, "normal share Vn^2 in [0, 3] [-]")->required();
-  cmd->add_option("--gamma", o->gamma, "acceleration of vibration a w^2/g [-]")->required();
+  cmd->add_option("--alpha", o->alpha, "velocity intensity V/sqrt(g sigma) [1]")->required();
+  cmd->add_option("--vn2", o->vn2, "normal share Vn^2 in [0, 3] [1]")->required();
+  cmd->add_option("--gamma", o->gamma, "acceleration of vibration a w^2/g [1]")->required();
   add_default(cmd, "--sigma", o->sigma, "sphere diameter [m]");
   add_default(cmd, "--g", o->g, "gravitational acceleration [m/s^2]");
   cmd->callback([o] {
@@ -101,10 +101,10 @@ void add_flux(CLI::App& theory) {
   add_default(cmd, "--slip", o->slip,
               "normal slip velocity v.N = (U - u).N [m/s], > 0 when spheres move towards "
               "the floor");
-  cmd->add_option("--nu", o->nu, "solid fraction next to the floor [-]")->required();
+  cmd->add_option("--nu", o->nu, "solid fraction next to the floor [1]")->required();
   add_default(cmd, "--rho-p", o->rho_p, "particle material density [kg/m^3]");
-  auto* r = cmd->add_option("--r", o->r, "r = sigma/d [-]");
-  auto* delta = cmd->add_option("--delta", o->delta, "Delta = s/d [-]");
+  auto* r = cmd->add_option("--r", o->r, "r = sigma/d [1]");
+  auto* delta = cmd->add_option("--delta", o->delta, "Delta = s/d [1]");
   auto* s2 = cmd->add_option("--s2", o->s2,
                              "aperture S2 [m]: d = sqrt(2) pitch - S2, s = S2 (thesis 3.4)");
   add_default(cmd, "--pitch", o->pitch, "sieve lattice pitch [m], with --s2");
@@ -139,15 +139,15 @@ void add_flux(CLI::App& theory) {
       throw std::invalid_argument("theory flux: give either --r and --delta, or --s2");
     }
     const auto f = th::richman_wang_flux(in);
-    fmt::print("{:<14} = {:.6g} [-]\n", "r", in.r);
-    fmt::print("{:<14} = {:.6g} [-]\n", "Delta", in.delta);
+    fmt::print("{:<14} = {:.6g} [1]\n", "r", in.r);
+    fmt::print("{:<14} = {:.6g} [1]\n", "Delta", in.delta);
     fmt::print("{:<14} = {:.6g} m^2/s^2\n", "T N.b.N", f.normal_spread);
-    fmt::print("{:<14} = {:.6g} [-]\n", "phi", f.phi);
-    fmt::print("{:<14} = {:.6g} [-]\n", "open factor", f.open_factor);
-    fmt::print("{:<14} = {:.6g} [-]\n", "F(phi)", f.erfc_term);
+    fmt::print("{:<14} = {:.6g} [1]\n", "phi", f.phi);
+    fmt::print("{:<14} = {:.6g} [1]\n", "open factor", f.open_factor);
+    fmt::print("{:<14} = {:.6g} [1]\n", "F(phi)", f.erfc_term);
     fmt::print("{:<14} = {:.6g} kg/(m^2 s)\n", "Q", f.Q);
-    fmt::print("{:<14} = {:.6g} [-]\n", "q", f.q);
-    fmt::print("{:<14} = {:.6g} [-]\n", "q (phi = 0)", f.q_phi0);
+    fmt::print("{:<14} = {:.6g} [1]\n", "q", f.q);
+    fmt::print("{:<14} = {:.6g} [1]\n", "q (phi = 0)", f.q_phi0);
   });
 }
 
@@ -166,8 +166,8 @@ void add_tstar(CLI::App& theory) {
   cmd->callback([o] {
     fmt::print("# sigma = {:g} m, pitch = {:g} m, g = {:g} m/s^2, s = S2\n", o->sigma, o->pitch,
                o->g);
-    fmt::print("{:>10} {:>10} {:>9} {:>9} {:>10} {:>10}\n", "S2[m]", "d[m]", "r[-]", "Delta[-]",
-               "open[-]", "t*/t[1/s]");
+    fmt::print("{:>10} {:>10} {:>9} {:>9} {:>10} {:>10}\n", "S2[m]", "d[m]", "r[1]", "Delta[1]",
+               "open[1]", "t*/t[1/s]");
     for (double s2 : o->s2) {
       const auto m = th::thesis_mesh_ratios(o->sigma, s2, o->pitch);
       fmt::print("{:>10.5g} {:>10.5g} {:>9.4f} {:>9.4f} {:>10.6f} {:>10.4f}\n", s2, m.d, m.r,
@@ -199,7 +199,13 @@ void add_fit(CLI::App& theory) {
     if (law != th::RateLaw::standish && o->classes != 1)
       throw std::invalid_argument("theory fit: --classes applies to --law standish only");
     const auto curve = th::read_curve_csv(o->path, o->x, o->y);
-    const auto fit = th::fit_rate_law(curve, law, o->classes);
+    const auto fit = [&] {
+      try {
+        return th::fit_rate_law(curve, law, o->classes);
+      } catch (const std::runtime_error& e) {  // name the file (bad input stays invalid_argument)
+        throw std::runtime_error(fmt::format("theory fit {}: {}", o->path, e.what()));
+      }
+    }();
     fmt::print("# {} fit of {} ({} vs {}): [t] is the unit of '{}', [y] of '{}'\n",
                th::rate_law_name(law), o->path, o->y, o->x, o->x, o->y);
     fmt::print("{:<6} {:>14}    {:<12} {}\n", "param", "value", "std error", "unit");

@@ -179,6 +179,25 @@ TEST(TheoryRateLawFit, RejectsTooFewPointsAndBadOptions) {
   EXPECT_THROW(fit_standish(c, 0), std::invalid_argument);
 }
 
+// A short run's hold-up (thesis-sieve.toml for 0.05 s: flat, then the first spheres pass) does not
+// pin Kaye's three parameters down: GSL runs out of iterations. The error says so and what to try,
+// not only GSL's "exceeded max number of iterations".
+TEST(TheoryRateLawFit, NonConvergenceSaysWhatToChange) {
+  Curve c;
+  c.source = "series.csv";
+  c.t = {0, 0.01, 0.02, 0.03, 0.04, 0.05};
+  c.y = {19.995, 19.995, 19.995, 19.995, 19.962, 19.602};
+  try {
+    fit_kaye(c);
+    FAIL() << "the fit converged";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("kaye fit did not converge in 500 iterations"), std::string::npos) << what;
+    EXPECT_NE(what.find("run longer"), std::string::npos) << what;
+    EXPECT_NE(what.find("fit another law"), std::string::npos) << what;
+  }
+}
+
 // ---- CSV reader -------------------------------------------------------------------------------
 
 Curve parse(const std::string& text, const std::string& x = "time", const std::string& y = "m_t") {
