@@ -20,19 +20,29 @@ int main(int argc, char** argv) {
   sievedem::cli::register_compare_command(app);
   sievedem::cli::register_sweep_command(app);
   app.set_version_flag("--version", fmt::format("sievedem {}", SIEVEDEM_VERSION));
-  // A first word that names no command: say so and list the commands (CLI11 alone answers "A
-  // subcommand is required", as if none had been given).
-  if (argc > 1 && argv[1][0] != '-') {
+  // No command, or a word that names none where one is needed (sievedem, sievedem theory): say so
+  // and list the commands (CLI11 alone answers "A subcommand is required", as if none had been
+  // given, and lists none).
+  const CLI::App* level = &app;
+  std::string path = "sievedem";
+  for (int i = 1; level; ++i) {
+    const std::vector<const CLI::App*> subs = level->get_subcommands([](const CLI::App*) { return true; });
+    if (subs.empty() || (i < argc && argv[i][0] == '-')) break;  // a leaf, or an option: CLI11's
     std::string names;
-    bool known = false;
-    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
-      known = known || sub->get_name() == argv[1];
+    const CLI::App* next = nullptr;
+    for (const CLI::App* sub : subs) {
+      if (i < argc && sub->get_name() == argv[i]) next = sub;
       names += (names.empty() ? "" : ", ") + sub->get_name();
     }
-    if (!known) {
-      fmt::print(stderr, "error: '{}' is not a sievedem command; the commands: {} (sievedem --help)\n", argv[1], names);
+    if (!next) {
+      if (i < argc)
+        fmt::print(stderr, "error: '{}' is not a {} command; the commands: {} ({} --help)\n", argv[i], path, names, path);
+      else
+        fmt::print(stderr, "error: {} needs a command: {} ({} --help)\n", path, names, path);
       return sievedem::cli::kExitBadInput;
     }
+    level = next;
+    path += " " + next->get_name();
   }
   try {
     app.parse(argc, argv);

@@ -34,6 +34,23 @@ TEST(CommandLine, VersionAndAnUnknownCommand) {
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("'bogus' is not a sievedem command"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("run, pour, shake, restart"), std::string::npos) << r.err;
+  // No command at all, and the same one level down: `theory` alone or misspelt listed nothing.
+  r = run_cli("", tmp.path);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("sievedem needs a command: run, pour"), std::string::npos) << r.err;
+  r = run_cli("theory", tmp.path);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("sievedem theory needs a command: vibration, table-3.1, flux, tstar, fit"), std::string::npos)
+      << r.err;
+  r = run_cli("theory tsar", tmp.path);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("'tsar' is not a sievedem theory command; the commands: vibration"), std::string::npos) << r.err;
+  // What still reaches CLI11: options, and the leaf commands' own arguments.
+  r = run_cli("theory --help", tmp.path);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  r = run_cli("theory tstar --s2 0.0108", tmp.path);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("r[1]"), std::string::npos) << r.out;  // dimensionless is [1], not [-]
 }
 
 }  // namespace
