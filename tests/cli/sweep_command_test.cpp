@@ -136,8 +136,14 @@ TEST(SweepCommand, ASecondSweepIsRefusedAndAKilledSweepsCasesDieWithIt) {
   // The case dies with it: a resumed sweep would start it again in the folder it still writes.
   EXPECT_TRUE(t::wait_for([&] { return bool(io::FolderLock::try_acquire(case_dir.string())); }, std::chrono::seconds(5)))
       << "case pid " << child << " still holds " << case_dir;
-  const std::string stat = t::slurp("/proc/" + std::to_string(child) + "/stat");
-  EXPECT_TRUE(stat.empty() || stat.find(") Z ") != std::string::npos) << stat;
+  // Gone or a zombie. The kernel drops a dying process's flock (exit_files) before it turns it
+  // into a zombie (exit_notify): on a loaded machine the stat can still say R for a moment.
+  std::string stat;
+  EXPECT_TRUE(t::wait_for([&] {
+    stat = t::slurp("/proc/" + std::to_string(child) + "/stat");
+    return stat.empty() || stat.find(") Z ") != std::string::npos;
+  }, std::chrono::seconds(5)))
+      << stat;
 }
 
 }  // namespace
