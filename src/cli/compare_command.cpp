@@ -135,7 +135,8 @@ void register_compare_command(CLI::App& app) {
   auto* zone = cmd->add_option("--zone", args->zone,
                                "y-zone index (0 = lowest) to take T, nu, v from (default: the "
                                "lowest zone whose centre is above the floor top)")
-                   ->check(CLI::NonNegativeNumber);
+                   ->check(CLI::NonNegativeNumber)
+                   ->default_str("");  // -1: unset, not a value to show
   cmd->add_option("--window", args->window,
                   "odd number of output intervals in the measured-rate slope (1 = plain "
                   "difference per interval)")

@@ -9,6 +9,19 @@
 #include "cli/commands.hpp"
 #include "core/errors.hpp"
 
+namespace {
+
+// The help shows a default only where there is one: not on a required option ("--T FLOAT=0
+// REQUIRED"), not an empty list ("--set TEXT=[]"); options whose unset value is a sentinel clear
+// it where they are declared (--zone, --r).
+void hide_non_defaults(CLI::App& app) {
+  for (CLI::Option* o : app.get_options())
+    if (o->get_required() || o->get_default_str() == "[]") o->default_str("");
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) hide_non_defaults(*sub);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   sievedem::cli::set_command_line(std::vector<std::string>(argv, argv + argc));
   CLI::App app{"sievedem: soft-sphere DEM of spheres on a vibrating sieve mesh, and the theory it is compared with"};
@@ -20,6 +33,7 @@ int main(int argc, char** argv) {
   sievedem::cli::register_compare_command(app);
   sievedem::cli::register_sweep_command(app);
   app.set_version_flag("--version", fmt::format("sievedem {}", SIEVEDEM_VERSION));
+  hide_non_defaults(app);
   // No command, or a word that names none where one is needed (sievedem, sievedem theory): say so
   // and list the commands (CLI11 alone answers "A subcommand is required", as if none had been
   // given, and lists none).

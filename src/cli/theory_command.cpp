@@ -103,10 +103,12 @@ void add_flux(CLI::App& theory) {
               "the floor");
   cmd->add_option("--nu", o->nu, "solid fraction next to the floor [1]")->required();
   add_default(cmd, "--rho-p", o->rho_p, "particle material density [kg/m^3]");
-  auto* r = cmd->add_option("--r", o->r, "r = sigma/d [1]");
-  auto* delta = cmd->add_option("--delta", o->delta, "Delta = s/d [1]");
+  // No default shown: r and Delta, or S2, must be given (0 is unset).
+  auto* r = cmd->add_option("--r", o->r, "r = sigma/d [1]")->default_str("");
+  auto* delta = cmd->add_option("--delta", o->delta, "Delta = s/d [1]")->default_str("");
   auto* s2 = cmd->add_option("--s2", o->s2,
-                             "aperture S2 [m]: d = sqrt(2) pitch - S2, s = S2 (thesis 3.4)");
+                             "aperture S2 [m]: d = sqrt(2) pitch - S2, s = S2 (thesis 3.4)")
+                 ->default_str("");
   add_default(cmd, "--pitch", o->pitch, "sieve lattice pitch [m], with --s2");
   add_default(cmd, "--vamp", o->vamp, "floor velocity amplitudes x,y,z [m/s]: B = diag(vamp^2/2)")
       ->delimiter(',')

@@ -53,5 +53,31 @@ TEST(CommandLine, VersionAndAnUnknownCommand) {
   EXPECT_NE(r.out.find("r[1]"), std::string::npos) << r.out;  // dimensionless is [1], not [-]
 }
 
+// The help shows defaults (always_capture_default) but not where there is none: a required option
+// read "--T FLOAT=0 REQUIRED", the unset sentinels "--r FLOAT=0" and "--zone INT:NONNEGATIVE=-1",
+// an empty list "--set TEXT=[]".
+TEST(CommandLine, HelpShowsOnlyRealDefaults) {
+  TempDir tmp("help-defaults");
+  Result r = run_cli("theory flux --help", tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* shown_before : {"--T FLOAT=0", "--nu FLOAT=0", "--r FLOAT=0", "--delta FLOAT=0", "--s2 FLOAT=0"})
+    EXPECT_EQ(r.out.find(shown_before), std::string::npos) << shown_before << "\n" << r.out;
+  EXPECT_NE(r.out.find("--sigma FLOAT=0.01"), std::string::npos) << r.out;  // a real default stays
+  EXPECT_NE(r.out.find("--pitch FLOAT=0.01"), std::string::npos) << r.out;
+  r = run_cli("compare --help", tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.find("=-1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--window INT:POSITIVE=5"), std::string::npos) << r.out;
+  r = run_cli("run --help", tmp.path);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.find("=[]"), std::string::npos) << r.out;
+  // and the options still work as before
+  r = run_cli("theory flux --T 0.01 --nu 0.5 --s2 0.0108 --vamp 0,0.38,0", tmp.path);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  r = run_cli("theory vibration --alpha 0.5 --vn2 3 --gamma 30", tmp.path);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("122.10"), std::string::npos) << r.out;  // Table 3.1's frequency
+}
+
 }  // namespace
 }  // namespace sievedem::testing_cli
