@@ -2,7 +2,9 @@
 // fixed-step schemes, with the switches of the piecewise force law as CVODE roots.
 //
 // ODE state  z = [positions 3N | velocities 3N | angular velocities 3N | tangential forces 3P]:
-// the first 9N entries are State::data(); P contact slots (a pool of fixed capacity, grown by
+// the first 9N entries are State::data(), with Adams the positions as displacements from their
+// values at setup (a local origin per coordinate, so that round-off is u·|displacement|, not
+// u·|x|: cvode/impl.hpp, solver.cpp; State gets their sum); P contact slots (a pool of fixed capacity, grown by
 // doubling) hold the tangential force of each touching frictional contact, dF/dt as in
 // contact/tangential_walton_braun.hpp. Slots are handed out when a contact starts and returned
 // when it ends; a change of slots, of the neighbour list, or of N re-initialises CVODE

@@ -214,7 +214,9 @@ void CvodeIntegrator::Impl::start_solver(const State& s, double t, const std::ve
   if (dyn->model().needs_rotation()) capacity = std::max(capacity, kMinSlots);  // μ = 0: no slots
   z.assign(len(), 0.0);
   acc.assign(len(), 0.0);
-  std::copy(s.data().begin(), s.data().begin() + 9 * n, z.begin());
+  xref.assign(3 * n, 0.0);  // z's positions: displacements from local origins (solver.cpp)
+  for (int k = 0; k < 3 * n; ++k) set_origin(k, s.data()[k]);
+  std::copy(s.data().begin() + 3 * n, s.data().begin() + 9 * n, z.begin() + 3 * n);
   t_cur = t;
   if (recompute_scales) scales();  // from the state: the scene speed
   build_contacts(t, old_slots);
@@ -287,7 +289,7 @@ void CvodeIntegrator::Impl::scales() {
     if (m.gravity) vs = std::max(vs, std::sqrt(m.gravity->norm() * 2.0 * rmin));
   }
   double x_max = 0;
-  for (int k3 = 0; k3 < 3 * n; ++k3) x_max = std::max(x_max, std::abs(z[k3]));
+  for (int k3 = 0; k3 < 3 * n; ++k3) x_max = std::max(x_max, std::abs(xref[k3] + z[k3]));
   position_noise = kPositionRoundoffUlps * DBL_EPSILON * x_max;
   length_scale = kOverlapScale * 2.0 * rmin;
   if (vs > 0 && k1_max > 0) length_scale = std::min(length_scale, vs * std::sqrt(mstar / k1_max));

@@ -80,6 +80,12 @@ struct CvodeIntegrator::Impl {
   int n = 0;         // particles
   int capacity = 0;  // slots
   std::vector<double> z;   // the ODE state; y wraps its storage
+  // Local origins (issue 14, item 5), Adams only: z's first 3N entries are each coordinate's
+  // displacement from xref (m), so that the round-off a step adds is u·|displacement|, not u·|x|.
+  // xref is set from the state's positions at setup (and at a resume, so that restarts stay bit
+  // for bit; a coordinate wrapped by a periodic rebuild gets a new one); solver.cpp says why not at
+  // every event, and why not with BDF (xref = 0 there).
+  std::vector<double> xref;
   std::vector<double> acc; // dz/dt at the current time (velocity part used by the step cap)
   std::vector<int> free_slots;
   std::vector<Contact> contacts;
@@ -117,6 +123,13 @@ struct CvodeIntegrator::Impl {
     return p;
   }
 
+  // ---- local origins (solver.cpp) ----
+  Vec3 ref3(int i) const { return load3(xref.data(), i); }
+  void positions_out(double* s) const;        // s = xref + z: the absolute positions (m)
+  bool positions_differ(const double* s) const;
+  void positions_in(const double* s);         // from absolute positions s, keeping what is unchanged
+  void set_origin(int k, double x);           // xref[k], z[k] for the absolute coordinate x
+
   // ---- sizes and views ----
   int len() const { return 9 * n + 3 * capacity; }
   double* slot_ptr(double* zz, int slot) const { return zz + 9 * n + 3 * slot; }
@@ -139,15 +152,17 @@ struct CvodeIntegrator::Impl {
     const auto& R = parts().radius;
     ContactFrame f;
     Vec3 u;  // v_i − v_j of the centres
+    // x holds displacements from xref (above): the large parts (reference against reference, wall
+    // or bump) are subtracted first, the displacements after, so no absolute coordinate is rounded.
     if (c.kind == ContactEvent::wall) {
-      f = plane_frame(load3(x, c.i), R[c.i], wall_point[c.j], model().walls[c.j].normal);
+      f = plane_frame(load3(x, c.i), R[c.i], Vec3(wall_point[c.j] - ref3(c.i)), model().walls[c.j].normal);
       u = load3(v, c.i) - wall_velocity[c.j];
     } else if (c.kind == ContactEvent::pair) {
-      const Vec3 d = separation(load3(x, c.j), load3(x, c.i), dyn->image_shifts()[c.image]);
+      const Vec3 d = separation(ref3(c.j), ref3(c.i), dyn->image_shifts()[c.image]) + (load3(x, c.j) - load3(x, c.i));
       f = sphere_frame(d, d.squaredNorm(), R[c.i] + R[c.j]);
       u = load3(v, c.i) - load3(v, c.j);
     } else {
-      const Vec3 d = separation(dyn->bump_centres()[c.j] + sieve_shift, load3(x, c.i), dyn->image_shifts()[c.image]);
+      const Vec3 d = separation(Vec3(dyn->bump_centres()[c.j] + sieve_shift - ref3(c.i)), load3(x, c.i), dyn->image_shifts()[c.image]);
       f = sphere_frame(d, d.squaredNorm(), R[c.i] + dyn->bump_radius());
       u = load3(v, c.i) - sieve_velocity;
     }

@@ -15,10 +15,12 @@
 // impact speed that gives an overlap L), angular velocity V/R_min, force K1·L. So atol is
 // dimensionless (a fraction of the natural scales), positions, hence overlaps, are accurate to
 // (rtol + atol)·L whatever their distance from the origin, down to their round-off (the position
-// weight is 1/((rtol + atol)·L + 16·u·|x_i|), u = DBL_EPSILON, so that a scene far from the origin
-// never asks for less than a few ulp of its coordinates: CVODE's too-much-accuracy test
-// u·‖y‖_WRMS ≤ 1 then holds for positions by a factor 16), and velocities to rtol·V_s + atol·V
-// whatever the frame.
+// weight is 1/((rtol + atol)·L + 16·u·|z_i|), u = DBL_EPSILON, so that no step asks for less than a
+// few ulp of the stored coordinate: CVODE's too-much-accuracy test u·‖y‖_WRMS ≤ 1 then holds for
+// positions by a factor 16), and velocities to rtol·V_s + atol·V whatever the frame. The stored
+// coordinate z_i is, with Adams, the displacement from a local origin ("local origins" below), so
+// that round-off is u·|displacement|, not u·|x|: at |x| = 0.05 m, 16·u·|x| = 1.8e-16 m was 1e-11
+// of a 4/7 mm head-on's unloading amplitude per step (verification/cvode/head_on_target.cpp).
 #include "integrate/cvode/impl.hpp"
 
 #include <cvode/cvode.h>
@@ -100,6 +102,40 @@ void CvodeIntegrator::Impl::rhs(double t, const double* zz, double* zd) const {
   }
 }
 
+// ---- local origins (impl.hpp) ----
+// Adams: z's positions are displacements from the positions at setup (or a resume, or a wrap).
+// They are not re-based at events: CVODE bounds its first step after each (re-)initialisation by
+// (0.1·|y_i| + tol_i)/|ẏ_i| (cvUpperBoundH0), so a zero displacement allows only tol/|v|, a step
+// that depends on the frame (re-basing at every event: drift 5 m/s cost 13 % more RHS, the
+// head-on of verify_cvode_head_on 372–462 RHS instead of 221–392); a displacement since setup
+// bounds it by about 0.1 of the time since setup, whatever the frame. (An origin a millimetre away
+// instead, z ∈ [q, 2q): the position weight's 16·u·|z| term then let |Δe| reach 1.4e-11 there.)
+// BDF keeps absolute coordinates (xref = 0, its steps as before): its difference-quotient
+// Jacobian perturbs y_i by √u·|y_i|, which for a small displacement is below the round-off of
+// the contact geometry (gross sliding's impulse error, verification.cvode: 6.3e-7 against
+// 3.1e-7, over its bound); a Jacobian with increments at the absolute scale would lift this.
+void CvodeIntegrator::Impl::set_origin(int k, double x) {
+  xref[k] = set.method == Multistep::adams ? x : 0.0;
+  z[k] = x - xref[k];
+}
+
+void CvodeIntegrator::Impl::positions_out(double* s) const {
+  for (int k = 0; k < 3 * n; ++k) s[k] = xref[k] + z[k];
+}
+
+bool CvodeIntegrator::Impl::positions_differ(const double* s) const {
+  for (int k = 0; k < 3 * n; ++k)
+    if (s[k] != xref[k] + z[k]) return true;
+  return false;
+}
+
+// A coordinate changed outside (a periodic wrap) gets a new origin. An unchanged one keeps its
+// exact xref + z (copying the rounded sum back would cost u·|x|).
+void CvodeIntegrator::Impl::positions_in(const double* s) {
+  for (int k = 0; k < 3 * n; ++k)
+    if (s[k] != xref[k] + z[k]) set_origin(k, s[k]);
+}
+
 // ---- error weights (above) ----
 // The whole weight setup is here and in scales(). Positions and velocities get tolerances
 // that do not depend on the Galilean frame: a position's size is meaningless (an arbitrary
@@ -109,8 +145,8 @@ void CvodeIntegrator::Impl::rhs(double t, const double* zz, double* zd) const {
 // frame-independent and keep the relative term.
 void CvodeIntegrator::Impl::weights(const double* zz, double* w) const {
   const int n3 = 3 * n;
-  // (rtol + atol)·L plus the round-off of the coordinate itself (above): at rtol = 1e-13 and
-  // L = 8e-6 m the first term alone is 8e-19 m, one ulp of a coordinate of 0.006 m.
+  // (rtol + atol)·L plus the round-off of the stored coordinate, a displacement (above): at
+  // rtol = 1e-13 and L = 8e-6 m the first term alone is 8e-19 m, one ulp of a coordinate of 0.006 m.
   const double ax = (set.rtol + set.atol) * length_scale, ru = kPositionRoundoffUlps * DBL_EPSILON;
   const double wv = 1.0 / (set.rtol * scene_speed + set.atol * velocity_scale);
   for (int k = 0; k < n3; ++k) w[k] = 1.0 / (ax + ru * std::abs(zz[k]));
@@ -267,7 +303,8 @@ void CvodeIntegrator::Impl::harvest() {
 
 bool CvodeIntegrator::Impl::needs_setup(const State& s, double t) const {
   if (!ready || stale || static_cast<int>(s.size()) != n || dyn->rebuilds() != rebuilds_seen || t != t_cur) return true;
-  return std::memcmp(s.data().data(), z.data(), sizeof(double) * 9 * n) != 0;
+  return positions_differ(s.data().data()) ||
+         std::memcmp(s.data().data() + 3 * n, z.data() + 3 * n, sizeof(double) * 6 * n) != 0;
 }
 
 // A failed CVode call: a NumericalFault (exit 1) that names the flag, the contact and the remedy.
@@ -293,7 +330,8 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
     dyn->rebuild_neighbors(s, t0);
     ++ctr.neighbor_rebuilds;
     rebuilds_seen = dyn->rebuilds();
-    std::copy(s.data().begin(), s.data().begin() + 9 * n, z.begin());
+    positions_in(s.data().data());
+    std::copy(s.data().begin() + 3 * n, s.data().begin() + 9 * n, z.begin() + 3 * n);
     std::vector<double> old_slots(z.begin() + 9 * n, z.end());
     build_contacts(t0, old_slots);
     restart(t0);
@@ -349,7 +387,8 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
     again = step_end_no_events(tret);
   }
   // Neighbour-list upkeep between steps; a rebuild may wrap positions and changes the list.
-  std::copy(z.begin(), z.begin() + 9 * n, s.data().begin());
+  positions_out(s.data().data());
+  std::copy(z.begin() + 3 * n, z.begin() + 9 * n, s.data().begin() + 3 * n);
   bool rebuilt = dyn->maintain_neighbors(s, tret, std::max(h_last, 0.0));
   if (!rebuilt && neighbour_margin_used()) {
     dyn->rebuild_neighbors(s, tret);
@@ -359,9 +398,11 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
     ++ctr.neighbor_rebuilds;
     rebuilds_seen = dyn->rebuilds();
     // The same candidates and no wrapped position: CVODE goes on as it was.
-    const bool moved = std::memcmp(s.data().data(), z.data(), sizeof(double) * 9 * n) != 0;
+    const bool moved = positions_differ(s.data().data()) ||
+                       std::memcmp(s.data().data() + 3 * n, z.data() + 3 * n, sizeof(double) * 6 * n) != 0;
     if (moved || !same_candidates()) {
-      std::copy(s.data().begin(), s.data().begin() + 9 * n, z.begin());
+      positions_in(s.data().data());
+      std::copy(s.data().begin() + 3 * n, s.data().begin() + 9 * n, z.begin() + 3 * n);
       std::vector<double> old_slots(z.begin() + 9 * n, z.end());
       build_contacts(tret, old_slots);
       again = true;
@@ -380,7 +421,8 @@ void CvodeIntegrator::Impl::advance(ForceField& d, State& s, double& t, double t
     step_once(s, t_stop);
     if (!(t_cur < t_stop) || t_stop - t_cur > kLandShare * h_last) break;
   }
-  std::copy(z.begin(), z.begin() + 9 * n, s.data().begin());
+  positions_out(s.data().data());
+  std::copy(z.begin() + 3 * n, z.begin() + 9 * n, s.data().begin() + 3 * n);
   t = t_cur;
   fill_stats(stats);
   cc.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

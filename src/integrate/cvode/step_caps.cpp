@@ -87,7 +87,7 @@ double CvodeIntegrator::Impl::neighbour_cap() const {
   const double* a = acc.data() + 3 * n;
   double cap = HUGE_VAL;
   for (int i = 0; i < n; ++i) {
-    const double room = half - (load3(x, i) - load3(xb.data(), i)).norm();
+    const double room = half - (Vec3(ref3(i) - load3(xb.data(), i)) + load3(x, i)).norm();
     if (room <= 0.0) return 0.0;
     cap = std::min(cap, kCapShare * time_to_close(room, load3(v, i).norm(), load3(a, i).norm()));
   }
@@ -99,7 +99,7 @@ bool CvodeIntegrator::Impl::neighbour_margin_used() const {
   if (xb.size() != static_cast<std::size_t>(3 * n)) return true;
   const double limit = kRebuildShare * 0.5 * dyn->skin();
   for (int i = 0; i < n; ++i)
-    if ((load3(z.data(), i) - load3(xb.data(), i)).squaredNorm() > limit * limit) return true;
+    if ((Vec3(ref3(i) - load3(xb.data(), i)) + load3(z.data(), i)).squaredNorm() > limit * limit) return true;
   return false;
 }
 
