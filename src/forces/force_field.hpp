@@ -18,6 +18,15 @@ struct ContactEvent {
   int i, j;  // particle i; particle j, bump j or wall j
 };
 
+// One touching contact as a stress sample sees it (ForceField::touching_contacts).
+struct ContactReport {
+  ContactEvent::Kind kind;
+  int i, j;       // sphere i; sphere j, bump j or wall j
+  Vec3 branch;    // m, from i's centre: to j's centre (its periodic image), to the bump's surface
+                  // along the normal, or to the wall's plane along the normal
+  Vec3 force;     // N, the total contact force on i (normal + tangential)
+};
+
 struct Forces {
   std::vector<double> force;   // N, 3 per particle
   std::vector<double> torque;  // N m, 3 per particle
@@ -67,6 +76,12 @@ class ForceField {
   // velocities, so ds equals the true displacement). Updates contact histories.
   void evaluate(double t, double t_mid, double dt_increment, const State& s, Forces& out,
                 EvaluationStats* stats = nullptr);
+
+  // Every touching contact of state s at time t, its force recomputed from the same law with a
+  // copy of its history and no history advance (dt = 0), so nothing the run keeps changes
+  // (forces/contact_visitor.cpp). The forces are those of the last evaluation where s is the state
+  // it was made at (velocity Verlet after its step).
+  std::vector<ContactReport> touching_contacts(double t, const State& s) const;
 
   // Neighbour list upkeep: call after each step; rebuilds (and wraps positions) when needed.
   // Returns true when it rebuilt.
