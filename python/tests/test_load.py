@@ -139,6 +139,15 @@ def test_default_scene(default_scene):
     for name in shared:
         assert p.units[name] == long_term[name][0], name
     np.testing.assert_array_equal(p["zone_lower"], long_term["zone_lower"][1])
+    # the zone stress tensor (issue 16 item 6): kinetic and total parts, pressure, deviatoric stress
+    parts = ("xx", "yy", "zz", "xy", "yz", "xz")
+    stress = [f"stress_{q}" for q in parts] + [f"kinetic_stress_{q}" for q in parts] + ["pressure", "deviatoric_stress"]
+    for name in stress:
+        assert p.units[name] == "Pa" and long_term[name][0] == "Pa", name
+    # p = tr σ / 3 in every row and zone (a fixed-step run: the contact part is there)
+    trace = p["stress_xx"] + p["stress_yy"] + p["stress_zz"]
+    np.testing.assert_allclose(p["pressure"], trace / 3, rtol=1e-12, atol=1e-12 * np.max(np.abs(trace)))
+    assert np.all(np.isfinite(p["stress_yy"]))
     # snapshots: in time order, ids unique, diameter the scene's 0.01 m
     times = [s.time for s in run.snapshots]
     assert len(times) >= 2 and times == sorted(times) and times[0] == 0.0

@@ -28,7 +28,38 @@ int ZoneProfiles::zone_of(double y) const {
   return std::min(zones() - 1, static_cast<int>((y - lower_.front()) / h));
 }
 
-void ZoneProfiles::sample(const State& s, const Particles& p, const std::vector<double>& density) {
+namespace {
+// sym(a ⊗ b) into t[6] (xx yy zz xy yz xz), scaled by c.
+void add_sym(double* t, const Vec3& a, const Vec3& b, double c) {
+  t[0] += c * a.x() * b.x();
+  t[1] += c * a.y() * b.y();
+  t[2] += c * a.z() * b.z();
+  t[3] += c * 0.5 * (a.x() * b.y() + a.y() * b.x());
+  t[4] += c * 0.5 * (a.y() * b.z() + a.z() * b.y());
+  t[5] += c * 0.5 * (a.x() * b.z() + a.z() * b.x());
+}
+}  // namespace
+
+void ZoneProfiles::add_contact(double y, const Vec3& l, const Vec3& f, std::vector<double>& out) const {
+  const int nz = zones();
+  if (nz == 0) return;
+  if (l.y() == 0.0) {  // horizontal: wholly in the zone holding it
+    const int k = zone_of(y);
+    if (k >= 0) add_sym(out.data() + 6 * k, l, f, -1.0);
+    return;
+  }
+  const double a = std::min(y, y + l.y()), b = std::max(y, y + l.y()), len = b - a;
+  const double h = upper_[0] - lower_[0];
+  const int k0 = std::max(0, static_cast<int>(std::floor((a - lower_[0]) / h)));
+  const int k1 = std::min(nz - 1, static_cast<int>(std::floor((b - lower_[0]) / h)));
+  for (int k = k0; k <= k1; ++k) {
+    const double in = std::min(b, upper_[k]) - std::max(a, lower_[k]);
+    if (in > 0) add_sym(out.data() + 6 * k, l, f, -in / len);
+  }
+}
+
+void ZoneProfiles::sample(const State& s, const Particles& p, const std::vector<double>& density,
+                          const std::vector<ContactReport>* contacts) {
   const int nz = zones();
   if (nz == 0) return;
   const auto x = s.pos();
@@ -54,7 +85,7 @@ void ZoneProfiles::sample(const State& s, const Particles& p, const std::vector<
       my[k] += m * v(1, i);
       mz[k] += m * v(2, i);
     });
-  std::vector<double> fl(nz, 0), flyy(nz, 0);
+  std::vector<double> fl(nz, 0), kin(6 * nz, 0), con(6 * nz, 0);
   for (std::size_t i = 0; i < s.size(); ++i)
     for_slices(i, [&](int k, double vk) {
       if (mass[k] <= 0) return;
@@ -62,8 +93,10 @@ void ZoneProfiles::sample(const State& s, const Particles& p, const std::vector<
       const Vec3 u(mx[k] / mass[k], my[k] / mass[k], mz[k] / mass[k]);
       const Vec3 c = v.col(i) - u;
       fl[k] += m * c.squaredNorm();
-      flyy[k] += m * c.y() * c.y();
+      add_sym(kin.data() + 6 * k, c, c, m);
     });
+  if (contacts)
+    for (const ContactReport& c : *contacts) add_contact(x(1, c.i), c.branch, c.force, con);
   for (Sums* S : {&short_, &long_}) {
     for (int k = 0; k < nz; ++k) {
       S->volume[k] += vol[k];
@@ -72,9 +105,10 @@ void ZoneProfiles::sample(const State& s, const Particles& p, const std::vector<
       S->mom_y[k] += my[k];
       S->mom_z[k] += mz[k];
       S->fluct[k] += fl[k];
-      S->fluct_yy[k] += flyy[k];
     }
+    for (int q = 0; q < 6 * nz; ++q) S->kinetic[q] += kin[q], S->contact[q] += con[q];
     ++S->samples;
+    if (contacts) ++S->contact_samples;
   }
 }
 
@@ -82,15 +116,30 @@ ZoneProfiles::Averages ZoneProfiles::average(const Sums& s) const {
   const int nz = zones();
   Averages a;
   const double h = nz ? upper_[0] - lower_[0] : 0;
+  // Contact stress only where every sample of the interval had the contacts (a partial sum would
+  // be a stress too small by the missing samples' share).
+  const bool contacts = s.contact_samples == s.samples;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int k = 0; k < nz; ++k) {
     const double n = std::max<long>(1, s.samples);
     const double m = s.mass[k];
-    a.solid_fraction.push_back(s.volume[k] / (n * area_ * h));
+    const double V = n * area_ * h;  // zone volume × samples
+    a.solid_fraction.push_back(s.volume[k] / V);
     a.velocity_x.push_back(m > 0 ? s.mom_x[k] / m : 0);
     a.velocity_y.push_back(m > 0 ? s.mom_y[k] / m : 0);
     a.velocity_z.push_back(m > 0 ? s.mom_z[k] / m : 0);
     a.granular_temperature.push_back(m > 0 ? s.fluct[k] / (3 * m) : 0);
-    a.kinetic_stress_yy.push_back(s.fluct_yy[k] / (n * area_ * h));
+    double t[6];
+    for (int q = 0; q < 6; ++q) {
+      a.kinetic_stress[q].push_back(s.kinetic[6 * k + q] / V);
+      t[q] = contacts ? (s.kinetic[6 * k + q] + s.contact[6 * k + q]) / V : nan;
+      a.stress[q].push_back(t[q]);
+    }
+    const double pr = (t[0] + t[1] + t[2]) / 3;
+    const double dx = t[0] - pr, dy = t[1] - pr, dz = t[2] - pr;
+    a.pressure.push_back(pr);
+    a.deviatoric_stress.push_back(
+        std::sqrt(0.5 * (dx * dx + dy * dy + dz * dz) + t[3] * t[3] + t[4] * t[4] + t[5] * t[5]));
   }
   return a;
 }
@@ -98,9 +147,10 @@ ZoneProfiles::Averages ZoneProfiles::average(const Sums& s) const {
 std::vector<double> ZoneProfiles::pack() const {
   std::vector<double> v;
   for (const Sums* S : {&short_, &long_}) {
-    for (const auto* f : {&S->volume, &S->mass, &S->mom_x, &S->mom_y, &S->mom_z, &S->fluct, &S->fluct_yy})
+    for (const auto* f : {&S->volume, &S->mass, &S->mom_x, &S->mom_y, &S->mom_z, &S->fluct, &S->kinetic, &S->contact})
       v.insert(v.end(), f->begin(), f->end());
     v.push_back(static_cast<double>(S->samples));
+    v.push_back(static_cast<double>(S->contact_samples));
   }
   return v;
 }
@@ -110,13 +160,15 @@ void ZoneProfiles::unpack(const std::vector<double>& v) {
     throw std::length_error("zone profile sums: " + std::to_string(v.size()) + " values, but " +
                             std::to_string(zones()) + " zones need " + std::to_string(packed_size()));
   std::size_t o = 0;
-  const int nz = zones();
+  const std::size_t nz = zones();
   for (Sums* S : {&short_, &long_}) {
-    for (auto* f : {&S->volume, &S->mass, &S->mom_x, &S->mom_y, &S->mom_z, &S->fluct, &S->fluct_yy}) {
-      f->assign(v.begin() + o, v.begin() + o + nz);
-      o += nz;
+    for (auto* f : {&S->volume, &S->mass, &S->mom_x, &S->mom_y, &S->mom_z, &S->fluct, &S->kinetic, &S->contact}) {
+      const std::size_t len = f->size() == 6 * nz ? 6 * nz : nz;
+      f->assign(v.begin() + o, v.begin() + o + len);
+      o += len;
     }
     S->samples = static_cast<long>(v[o++]);
+    S->contact_samples = static_cast<long>(v[o++]);
   }
 }
 

@@ -22,7 +22,9 @@ namespace {
 constexpr const char* kFormat = "sievedem-checkpoint";
 // 2: the Walton–Braun history's t_star holds τ* = T*/(μN) (1 held T* in newtons, which a version-2
 // reader would take for τ*), and the run file's profile and snapshot counts are recorded.
-constexpr uint64_t kFormatVersion = 2;
+// 3: the monitor's zone sums hold the kinetic and contact stress tensors (6 components each per
+// zone, diagnose/zone_profiles.hpp): a version-2 monitor has fewer values and is refused.
+constexpr uint64_t kFormatVersion = 3;
 constexpr const char* kChecksumAttribute = "content_fnv1a64";
 constexpr const char* kSections[] = {"real", "integer", "text", "scalar"};
 

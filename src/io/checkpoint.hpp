@@ -3,12 +3,12 @@
 // File layout (HDF5, readable by h5py):
 //   user block (first 512 bytes)  integrity header (the seal, io/seal.hpp), plain text:
 //                                   "sievedem-checkpoint\n"
-//                                   "format_version 2\n"
+//                                   "format_version 3\n"
 //                                   "size <20 digits>\n"          the file's length in bytes
 //                                   "fnv1a64 <16 hex digits>\n"    FNV-1a 64 of the whole file, taken with
 //                                                                  these 16 digits read as '0'
 //                                 then NUL bytes up to 512.
-//   /                             attributes format = "sievedem-checkpoint", format_version = 2,
+//   /                             attributes format = "sievedem-checkpoint", format_version = 3,
 //                                 content_fnv1a64 (uint64, see content_checksum)
 //   /real/<name>                  1-D H5T_IEEE_F64LE
 //   /integer/<name>               1-D H5T_STD_I64LE

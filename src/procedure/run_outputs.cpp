@@ -32,11 +32,19 @@ const std::vector<io::Column> kSeries = {
     {"mass_holdup_remaining", "1"},
 };
 
-const std::vector<io::Column> kProfiles = {
-    {"solid_fraction", "1"},        {"velocity_x", "m/s"},          {"velocity_y", "m/s"},
-    {"velocity_z", "m/s"},          {"granular_temperature", "m^2/s^2"}, {"W", "1"},
-    {"kinetic_stress_yy", "Pa"},    {"collision_frequency", "1/s"},
-};
+// The stress columns (diagnose/zone_profiles.hpp, compressive positive): the kinetic part, the
+// total (kinetic + contact), the pressure tr σ/3 and the deviatoric stress √J₂.
+std::vector<io::Column> profile_columns() {
+  std::vector<io::Column> c = {{"solid_fraction", "1"}, {"velocity_x", "m/s"}, {"velocity_y", "m/s"},
+                               {"velocity_z", "m/s"},   {"granular_temperature", "m^2/s^2"}, {"W", "1"}};
+  for (const char* q : ZoneProfiles::kComponents) c.push_back({std::string("kinetic_stress_") + q, "Pa"});
+  for (const char* q : ZoneProfiles::kComponents) c.push_back({std::string("stress_") + q, "Pa"});
+  c.push_back({"pressure", "Pa"});
+  c.push_back({"deviatoric_stress", "Pa"});
+  c.push_back({"collision_frequency", "1/s"});
+  return c;
+}
+const std::vector<io::Column> kProfiles = profile_columns();
 
 }  // namespace
 
@@ -106,7 +114,14 @@ void SieveMonitor::on_step(const Simulation& sim, const EvaluationStats& stats) 
     const double k = std::floor(sim.time() / sample_dt_);
     if (k != last_sample_) {
       last_sample_ = k;
-      profiles_.sample(sim.state(), sim.dynamics().particles(), density_);
+      // The contact part from the force field's histories, which a fixed step keeps current; CVODE
+      // writes them back only at its restarts, so under it the contact stress is NaN, not stale.
+      if (sim.integrator().name().rfind("cvode", 0) == 0) {
+        profiles_.sample(sim.state(), sim.dynamics().particles(), density_, nullptr);
+      } else {
+        const std::vector<ContactReport> contacts = sim.dynamics().touching_contacts(sim.time(), sim.state());
+        profiles_.sample(sim.state(), sim.dynamics().particles(), density_, &contacts);
+      }
     }
   }
 }
@@ -147,8 +162,14 @@ void SieveMonitor::on_output(const Simulation& sim) {
         w.push_back(fluctuation_ratio(a.granular_temperature[k], sigma_, gravity_));
         cf.push_back(collisions_.zones()[k] / interval_);
       }
-      h5_->append_profiles(sim.time(), {a.solid_fraction, a.velocity_x, a.velocity_y, a.velocity_z,
-                                        a.granular_temperature, w, a.kinetic_stress_yy, cf});
+      std::vector<std::vector<double>> fields = {a.solid_fraction, a.velocity_x, a.velocity_y, a.velocity_z,
+                                                 a.granular_temperature, w};
+      for (const auto& q : a.kinetic_stress) fields.push_back(q);
+      for (const auto& q : a.stress) fields.push_back(q);
+      fields.push_back(a.pressure);
+      fields.push_back(a.deviatoric_stress);
+      fields.push_back(cf);
+      h5_->append_profiles(sim.time(), fields);
     }
     // Outputs fall on the step nearest each multiple of the output interval (within half a step,
     // Simulation::run_until); snapshots take the same rule on their own grid.

@@ -184,12 +184,18 @@ void write_long_term_profiles(const std::string& path, const SieveMonitor& mon, 
   const auto a = z.long_term();
   std::string out =
       "zone_lower [m],zone_upper [m],Y [1],solid_fraction [1],velocity_x [m/s],velocity_y [m/s],velocity_z [m/s],"
-      "granular_temperature [m^2/s^2],W [1],kinetic_stress_yy [Pa]\n";
+      "granular_temperature [m^2/s^2],W [1]";
+  for (const char* q : ZoneProfiles::kComponents) out += fmt::format(",kinetic_stress_{} [Pa]", q);
+  for (const char* q : ZoneProfiles::kComponents) out += fmt::format(",stress_{} [Pa]", q);
+  out += ",pressure [Pa],deviatoric_stress [Pa]\n";
   for (int k = 0; k < z.zones(); ++k) {
     const double yc = 0.5 * (z.lower()[k] + z.upper()[k]);
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", z.lower()[k], z.upper()[k], (yc - floor_mean) / sigma, a.solid_fraction[k],
+    out += fmt::format("{},{},{},{},{},{},{},{},{}", z.lower()[k], z.upper()[k], (yc - floor_mean) / sigma, a.solid_fraction[k],
                        a.velocity_x[k], a.velocity_y[k], a.velocity_z[k], a.granular_temperature[k],
-                       fluctuation_ratio(a.granular_temperature[k], sigma, mon.gravity()), a.kinetic_stress_yy[k]);
+                       fluctuation_ratio(a.granular_temperature[k], sigma, mon.gravity()));
+    for (const auto& q : a.kinetic_stress) out += fmt::format(",{}", q[k]);
+    for (const auto& q : a.stress) out += fmt::format(",{}", q[k]);
+    out += fmt::format(",{},{}\n", a.pressure[k], a.deviatoric_stress[k]);
   }
   write_file_atomically(path, out);
 }

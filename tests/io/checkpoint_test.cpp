@@ -116,7 +116,7 @@ void craft(const std::string& path, const std::function<void(hid_t)>& fill) {
 
 // A valid layout, before the test breaks one thing.
 void valid_root(hid_t file, const std::string& path, const char* format = "sievedem-checkpoint",
-                int64_t version = 2, uint64_t checksum = content_checksum(Checkpoint{})) {
+                int64_t version = 3, uint64_t checksum = content_checksum(Checkpoint{})) {
   write_string_attribute(file, "format", format, path);
   write_int64_attribute(file, "format_version", version, path);
   write_uint64_attribute(file, "content_fnv1a64", checksum, path);
@@ -276,7 +276,7 @@ TEST_F(CheckpointTest, UnknownFormatVersionIsRefused) {
   // The same in the integrity header: refused before the file is parsed.
   write_checkpoint(path_, sample(1));
   std::string bytes = slurp(path_);
-  const std::size_t at = bytes.find("format_version 2\n");
+  const std::size_t at = bytes.find("format_version 3\n");
   ASSERT_NE(at, std::string::npos);
   bytes[at + std::strlen("format_version ")] = '7';
   spit(path_, bytes);
@@ -285,7 +285,7 @@ TEST_F(CheckpointTest, UnknownFormatVersionIsRefused) {
 
 TEST_F(CheckpointTest, ContentChecksumMismatchIsRefused) {
   craft(path_, [&](hid_t file) {
-    valid_root(file, path_, "sievedem-checkpoint", 2, content_checksum(Checkpoint{}) ^ 1);
+    valid_root(file, path_, "sievedem-checkpoint", 3, content_checksum(Checkpoint{}) ^ 1);
   });
   expect_refused(path_, "content checksum");
   craft(path_, [&](hid_t file) {  // values that do not match the recorded checksum
@@ -355,7 +355,7 @@ TEST_F(CheckpointTest, UnexpectedTypesAndObjectsAreRefused) {
   expect_refused(path_, "expected exactly real, integer, text, scalar");
   craft(path_, [&](hid_t file) {
     write_string_attribute(file, "format", "sievedem-checkpoint", path_);
-    write_int64_attribute(file, "format_version", 2, path_);
+    write_int64_attribute(file, "format_version", 3, path_);
     write_uint64_attribute(file, "content_fnv1a64", content_checksum(Checkpoint{}), path_);
     create_group(file, "real", path_);
   });
