@@ -4,11 +4,13 @@
 // as ForceField::evaluate_with's three loops, each contact's history copied and evaluated with
 // dt = 0 (the tangential spring does not advance), so the run's histories are not touched.
 //   pair   l = x_j − x_i + s          (s the pair's periodic image shift)
-//   bump   l = n (|d| − r_b)          (to the bump's surface, where the bed's force enters the mesh)
+//   bump   l = c_b + u(t) − x_i + s   (to the bump's centre, which lies in the floor plane y = floor_y)
 //   wall   l = n h                    (to the wall's plane, h the centre's height above it)
-// A bed resting on a floor passes its weight to it through these contacts: the flux of the force
-// through a plane y between the floor and a sphere's centre is carried by l, so the branch ends
-// on the boundary's surface and not at the bump's centre, which lies below it.
+// The branch ends on the floor's own level. A bed at rest on the floor: across a plane y, the
+// force on the spheres whose centres lie above y is their weight, and it includes every bump or
+// wall contact of those spheres; so each such contact must cross every plane from the sphere's
+// centre down to the floor level where the zones start. A branch to the bump's surface (above
+// floor_y) would miss the planes between it and the bump centre: σ_yy at the floor would be 0.
 #include "forces/force_field.hpp"
 
 #include "forces/contact_geometry.hpp"
@@ -63,7 +65,7 @@ std::vector<ContactReport> ForceField::touching_contacts(double t, const State& 
       if (rotation_) add_rolling(g.v, R[i], load3(w, i), g.n);
       g.m_eff = mass[i];
       g.r_eff = R[i] * bump_radius_ / rsum;
-      out.push_back({ContactEvent::bump, i, b, f.n * (f.dist - bump_radius_), result(law_of(mat[i], bm), g, bump_hist_[k])});
+      out.push_back({ContactEvent::bump, i, b, d, result(law_of(mat[i], bm), g, bump_hist_[k])});
     }
   }
 

@@ -22,8 +22,8 @@ struct ContactEvent {
 struct ContactReport {
   ContactEvent::Kind kind;
   int i, j;       // sphere i; sphere j, bump j or wall j
-  Vec3 branch;    // m, from i's centre: to j's centre (its periodic image), to the bump's surface
-                  // along the normal, or to the wall's plane along the normal
+  Vec3 branch;    // m, from i's centre: to j's centre (its periodic image), to the bump's centre
+                  // (its image; in the floor plane), or to the wall's plane along the normal
   Vec3 force;     // N, the total contact force on i (normal + tangential)
 };
 

@@ -123,19 +123,25 @@ TEST(ZoneProfiles, ContactStressSplitsEachBranchByItsShareOfTheZones) {
   EXPECT_EQ(z.short_term().kinetic_stress[yy][1], 0.0);
 }
 
-// A bed at rest under gravity on a plane floor, periodic in x and z (no side walls): the contact
-// part of σ_yy in a zone is the zone mean of the weight per area of the spheres whose centres lie
-// above y, W(y) = (g/A) Σ_{y_i > y} m_i. Exact in equilibrium: sphere by sphere, the contact forces
-// balance gravity, so the vertical force passed across a plane y — carried by the branches crossing
-// it, pair branches between centres and floor branches from a centre to the plane — equals the
-// weight above it. Off equilibrium the defect is Σ_{y_i > y} F_iy with F_i the net force, so
+// A bed at rest under gravity on a floor at y = 0 (a plane wall, or a still sieve mesh with its
+// bump centres in y = 0 and 9.1 mm diagonal holes that hold the 10 mm spheres), periodic in x and z
+// (no side walls): the contact part of σ_yy in a zone is the zone mean of the weight per area of
+// the spheres whose centres lie above y, W(y) = (g/A) Σ_{y_i > y} m_i. Exact in equilibrium: sphere
+// by sphere the contact forces balance gravity, so the vertical force on the spheres above a plane
+// y — carried by the branches crossing it, pair branches between centres and floor branches from a
+// centre to the plane or the bump centre — equals their weight. The spheres are equal and the zone
+// height is one diameter, but the identity has no smoothing error: W is counted at the centres, as
+// the branches start there (a count by sphere slices would differ by up to half the weight of the
+// spheres the plane cuts). Off equilibrium the defect is Σ_{y_i > y} F_iy, F_i the net force, so
 //   |σ_yy(Y) − W̄(Y)| ≤ Σ_i |F_iy| / A + σ_yy^kinetic(Y)
 // is the stated error (the static bed has no other statistical error: every sample is the same).
 // The mean shear over the bed: V σ_xy = −½ Σ_c (l_x f_y + l_y f_x) = −½ Σ_c (l × f)_z − Σ_c l_y f_x;
-// with equal spheres Σ_c (l × f)_z is the net contact torque Σ_i T_iz (the arms R − α/2 of the force
-// loop's R: within Σ_c α_c |f_c|), and −Σ_c l_y f_x = ∫ Σ_{y_i > y} F_ix dy ≤ H Σ_i |F_ix| (H the
-// zones' height), so |σ̄_xy| ≤ (½ Σ |T_iz| + ½ Σ_c α_c |f_c| + H Σ |F_ix|)/V.
-TEST(ZoneProfiles, SettledBedCarriesItsWeightToTheFloor) {
+// Σ_c (l × f)_z is the net contact torque Σ_i T_iz up to the difference between |l| and the force
+// loop's torque arms (R_i + R_j for a pair, R_i at a bump or wall), and −Σ_c l_y f_x =
+// ∫ Σ_{y_i > y} F_ix dy ≤ H Σ_i |F_ix| (H the zones' height), so
+//   |σ̄_xy| ≤ (½ Σ_i |T_iz| + ½ Σ_c ||l_c| − arms_c| |f_c| + H Σ_i |F_ix|) / V.
+void settled_bed_carries_its_weight(bool mesh) {
+  SCOPED_TRACE(mesh ? "still mesh" : "plane floor");
   Material m;
   m.name = "a";
   m.density = 1200;
@@ -149,8 +155,15 @@ TEST(ZoneProfiles, SettledBedCarriesItsWeightToTheFloor) {
   Model model;
   model.materials = {m};
   model.gravity = Vec3(0, -9.81, 0);
-  PlaneWall floor;
-  model.walls = {floor};
+  if (mesh) {
+    SieveMesh sv;
+    sv.pitch = 0.01;
+    sv.apertures = 5;
+    sv.bump_diameter = 0.005;
+    model.sieve = sv;
+  } else {
+    model.walls = {PlaneWall{}};
+  }
   const double L = 0.05, d = 0.01;
   model.box.periodic = {true, false, true};
   model.box.hi = Vec3(L, 0, L);
@@ -197,15 +210,17 @@ TEST(ZoneProfiles, SettledBedCarriesItsWeightToTheFloor) {
     fy += std::abs(f.force[3 * i + 1]);
     tz += std::abs(f.torque[3 * i + 2]);
   }
+  // The force loop's torque arms: R_i and R_j (a pair), R_i (a bump or a wall); the branch's
+  // length differs from their sum by the overlap, or by the bump radius less it.
   for (const ContactReport& r : c) {
-    const double alpha = r.kind == ContactEvent::pair ? d - r.branch.norm() : 0.5 * d - r.branch.norm();
-    slack += alpha * r.force.norm();
+    const double arms = r.kind == ContactEvent::pair ? d : 0.5 * d;
+    slack += std::abs(r.branch.norm() - arms) * r.force.norm();
   }
   // At rest: the residual force a small part of the weight (else the bound below says little).
   ASSERT_LT(fy, 1e-2 * total_weight);
-  int walls = 0;
-  for (const ContactReport& r : c) walls += r.kind == ContactEvent::wall;
-  ASSERT_GT(walls, 8);
+  int floor_contacts = 0;
+  for (const ContactReport& r : c) floor_contacts += r.kind != ContactEvent::pair;
+  ASSERT_GT(floor_contacts, 8);
   // W̄(Y) = (g/(A h)) Σ_i m_i · (length of [lower, min(upper, y_i)]), the zone mean of W(y).
   auto weight_mean = [&](int k) {
     double w = 0;
@@ -224,15 +239,19 @@ TEST(ZoneProfiles, SettledBedCarriesItsWeightToTheFloor) {
   double mean_xy = 0, mean_yy = 0;
   for (int k = 0; k < zones; ++k) mean_xy += a.stress[xy][k] / zones, mean_yy += a.stress[yy][k] / zones;
   const double V = area * h * zones;
-  EXPECT_LE(std::abs(mean_xy), (0.5 * tz + 0.5 * slack + h * zones * fx) / V + 1e-9 * total_weight / area);
-  EXPECT_LT(std::abs(mean_xy), 1e-2 * mean_yy);
+  const double shear_bound = (0.5 * tz + 0.5 * slack + h * zones * fx) / V + 1e-9 * total_weight / area;
+  EXPECT_LE(std::abs(mean_xy), shear_bound);
+  // On a plane floor the bound is the residual's alone: small against σ_yy, so the mean shear is.
+  // On the mesh it also holds Σ r_b |f_c| over the bump contacts (the torque the bumps take, which
+  // the spheres' torques do not see), so it says less there.
+  if (!mesh) EXPECT_LT(shear_bound, 1e-2 * mean_yy);
   // The kinetic part of a bed at rest: nothing against the weight.
   for (int k = 0; k < zones; ++k) EXPECT_LT(a.kinetic_stress[yy][k], 1e-6 * total_weight / area);
 
   // Without the floor contacts the weight never reaches the floor: the lowest zone misses it by far.
   std::vector<ContactReport> no_floor;
   for (const ContactReport& r : c)
-    if (r.kind != ContactEvent::wall) no_floor.push_back(r);
+    if (r.kind == ContactEvent::pair) no_floor.push_back(r);
   ZoneProfiles without(0.0, h, zones, area);
   without.sample(s, dyn.particles(), {m.density}, &no_floor);
   EXPECT_GT(std::abs(without.long_term().stress[yy][0] - weight_mean(0)), 100 * (bound_yy + 1e-9 * total_weight / area));
@@ -240,6 +259,11 @@ TEST(ZoneProfiles, SettledBedCarriesItsWeightToTheFloor) {
   const std::vector<ContactReport> again = dyn.touching_contacts(t, s);
   ASSERT_EQ(again.size(), c.size());
   for (std::size_t q = 0; q < c.size(); ++q) EXPECT_EQ(again[q].force, c[q].force);
+}
+
+TEST(ZoneProfiles, SettledBedCarriesItsWeightToTheFloor) {
+  settled_bed_carries_its_weight(false);
+  settled_bed_carries_its_weight(true);
 }
 
 }  // namespace

@@ -77,10 +77,14 @@ TEST(ContactVisitor, ReportedForcesSumToTheForceLoopsAndChangeNoHistory) {
         if (r.kind == ContactEvent::pair) sum[3 * r.j + k] -= r.force[k];
       }
       scale = std::max(scale, r.force.norm());
-      // The branch: a pair's joins the centres (|l| < R_i + R_j), a bump's and a wall's reach the
-      // boundary's surface inside the sphere (|l| < R_i), all along the contact's line.
-      if (r.kind == ContactEvent::pair) EXPECT_LT(r.branch.norm(), p.radius[r.i] + p.radius[r.j]);
-      else EXPECT_LT(r.branch.norm(), p.radius[r.i]);
+      // The branch: to the partner's centre (its periodic image), to the bump's centre (moved
+      // with the mesh), to the ceiling's plane along its normal.
+      Vec3 l;
+      if (r.kind == ContactEvent::pair) l = s.pos().col(r.j) - s.pos().col(r.i);
+      else if (r.kind == ContactEvent::bump) l = dyn.bump_centres()[r.j] + sv.motion.displacement(t) - s.pos().col(r.i);
+      else l = Vec3(0, top - s.pos()(1, r.i), 0);
+      model.box.min_image(l);
+      EXPECT_LT((r.branch - l).norm(), 1e-15) << "contact kind " << r.kind;
     }
     EXPECT_GT(kinds[ContactEvent::pair], 50);
     EXPECT_GT(kinds[ContactEvent::bump], 2);
