@@ -6,7 +6,7 @@
 //   stress tensor (thesis Diagnos2; compressive positive, so a bed at rest has σ_yy > 0):
 //     σ(Y) = (1/V_zone) [ Σ_i m_i(Y) (v_i − u(Y)) ⊗ (v_i − u(Y))  −  Σ_c φ_c(Y) sym(l_c ⊗ f_c) ]
 //   the kinetic part, then the contact part over the touching contacts c: f_c the contact force on
-//   sphere i, l_c the branch vector from i's centre (to the partner's centre, the bump's surface or
+//   sphere i, l_c the branch vector from i's centre (to the partner's centre, the bump's centre or
 //   the wall's plane: ForceField::touching_contacts), sym(a ⊗ b) = (a ⊗ b + b ⊗ a)/2, and φ_c(Y)
 //   the share of l_c in zone Y: the fraction of its y-extent [y_i, y_i + l_y] inside the zone (a
 //   segment with l_y = 0 goes wholly to the zone holding it; a part outside all zones is dropped).
