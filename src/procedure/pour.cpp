@@ -37,7 +37,10 @@ Packing pour(const Scene& scene_in, PourReport& rep,
   double floor_top = 0;
   if (sc.model.sieve) floor_top = sc.model.sieve->floor_y + 0.5 * sc.model.sieve->bump_diameter;
   else if (!sc.model.walls.empty()) floor_top = sc.model.walls[0].point.y();
-  const double vp = M_PI * ps.diameter * ps.diameter * ps.diameter / 6.0;
+  // A size distribution (ps.diameters, drawn when the scene was read): each sphere its own radius
+  // and material; the column's height from the mean volume.
+  const bool poly = ps.polydisperse();
+  const double vp = poly ? ps.mean_volume() : M_PI * ps.diameter * ps.diameter * ps.diameter / 6.0;
   const double height = ps.height > 0 ? ps.height : ps.count * vp / (area * kInsertionSolidFraction);
 
   // Random centres (subroutine Init).
@@ -46,22 +49,36 @@ Packing pour(const Scene& scene_in, PourReport& rep,
   Particles p;
   State s(ps.count);
   const double density = sc.model.materials[ps.material].density;
+  std::vector<double> rset(ps.count, r);  // the set radii
   for (int i = 0; i < ps.count; ++i) {
-    p.add(i, ps.material, ps.diameter, density);
+    if (poly) {
+      rset[i] = 0.5 * ps.diameters[i];
+      p.add(i, ps.materials[i], ps.diameters[i], sc.model.materials[ps.materials[i]].density);
+    } else {
+      p.add(i, ps.material, ps.diameter, density);
+    }
     s.pos()(0, i) = sc.model.box.lo[0] + u(rng) * sc.model.box.length(0);
-    s.pos()(1, i) = floor_top + r + u(rng) * height;
+    s.pos()(1, i) = floor_top + rset[i] + u(rng) * height;
     s.pos()(2, i) = sc.model.box.lo[2] + u(rng) * sc.model.box.length(2);
   }
-  // Starting radii: half the nearest-neighbour distance, at most the set radius.
-  std::vector<double> r0(ps.count, r);
+  // Starting radii: half the nearest-neighbour distance, at most the set radius. Unequal spheres
+  // split the distance in the ratio of their set radii, r0_i = |x_j − x_i| r_i/(r_i + r_j), so the
+  // growth keeps every pair's size ratio.
+  std::vector<double> r0 = rset;
   for (const IndexPair& q : cell_list_pairs(s, p, sc.model.box, 0.0)) {
     Vec3 d = s.pos().col(q.j) - s.pos().col(q.i);
     sc.model.box.min_image(d);
+    if (poly) {
+      const double dist = d.norm(), sum = rset[q.i] + rset[q.j];
+      r0[q.i] = std::min(r0[q.i], dist * (rset[q.i] / sum));
+      r0[q.j] = std::min(r0[q.j], dist * (rset[q.j] / sum));
+      continue;
+    }
     const double half = 0.5 * d.norm();
     r0[q.i] = std::min(r0[q.i], half);
     r0[q.j] = std::min(r0[q.j], half);
   }
-  for (auto& x : r0) x = std::max(x, 0.05 * r);  // coincident centres: start small, not at zero
+  for (int i = 0; i < ps.count; ++i) r0[i] = std::max(r0[i], 0.05 * rset[i]);  // coincident centres: start small, not at zero
 
   // Growth (Findrad) without gravity.
   Scene grow = sc;
@@ -80,7 +97,7 @@ Packing pour(const Scene& scene_in, PourReport& rep,
     if (progress) progress("pour: growing radii", -1, "");
     for (long k = 1; k <= steps; ++k) {
       const double f = double(k) / steps;
-      for (int i = 0; i < ps.count; ++i) radius[i] = r0[i] + (r - r0[i]) * f;
+      for (int i = 0; i < ps.count; ++i) radius[i] = r0[i] + (rset[i] - r0[i]) * f;
       sim.dynamics().set_radii(sim.state(), radius, sim.time());
       sim.run_until(sim.time() + sim.dt(), 0.0, nullptr);
       if (stopped()) break;
@@ -106,7 +123,13 @@ Packing pour(const Scene& scene_in, PourReport& rep,
   install_particles(settle, p, s);
   Simulation sim(settle);
   sim.set_stop_flag(stop);
-  const double m = p.mass[0];
+  // The threshold's m and d: the sphere's, or the mean mass and σ (the number-mean diameter) of a distribution.
+  double m = p.mass[0];
+  if (poly) {
+    m = 0;
+    for (double mi : p.mass) m += mi;
+    m /= ps.count;
+  }
   const double g = settle.model.gravity ? settle.model.gravity->norm() : kDefaultGravity;
   const double threshold = ps.kinetic_energy_threshold > 0 ? ps.kinetic_energy_threshold : 1e-6 * m * g * ps.diameter;
   const double t_max = ps.max_time > 0 ? ps.max_time : 2.0;

@@ -147,10 +147,25 @@ void build_scene(Scene& sc, const ParticleName& name_of) {
   } else if (sc.pour) {
     // The pour's spheres exist only once it runs: check its time step now, on one of them.
     Scene trial = sc;
-    trial.particles.add(0, sc.pour->material, sc.pour->diameter, m.materials[sc.pour->material].density);
+    pour_trial_particle(*sc.pour, m, trial.particles);
     trial.state = State(1);
     resolve_time_step(trial);
   }
+}
+
+void pour_trial_particle(const PourSettings& ps, const Model& m, Particles& out) {
+  if (!ps.polydisperse()) {
+    out.add(0, ps.material, ps.diameter, m.materials[ps.material].density);
+    return;
+  }
+  // The lightest sphere of the draw sets dt (resolve_time_step): the smallest mass over the spheres.
+  std::size_t k = 0;
+  double mk = HUGE_VAL;
+  for (std::size_t i = 0; i < ps.diameters.size(); ++i) {
+    const double mi = m.materials[ps.materials[i]].density * std::pow(ps.diameters[i], 3);
+    if (mi < mk) mk = mi, k = i;
+  }
+  out.add(0, ps.materials[k], ps.diameters[k], m.materials[ps.materials[k]].density);
 }
 
 void install_particles(Scene& sc, Particles particles, State state) {

@@ -27,4 +27,8 @@ void build_scene(Scene& scene, const ParticleName& name_of);
 // stability or accuracy bound.
 void install_particles(Scene& scene, Particles particles, State state);
 
+// Adds to `out` the pour sphere that sets dt: the one diameter, or the lightest sphere of the drawn
+// size distribution (smallest ρ d³), with its material.
+void pour_trial_particle(const PourSettings& pour, const Model& model, Particles& out);
+
 }  // namespace sievedem

@@ -53,6 +53,30 @@ std::string time_step_text(const Scene& sc) {
 
 }  // namespace
 
+std::string size_classes_text(const PourSettings& ps, const Model& m) {
+  const SizeDistribution& s = ps.size;
+  const std::size_t n = class_count(s.edges);
+  std::vector<double> count(n, 0), mass(n, 0), dsum(n, 0);
+  double mass_all = 0;
+  for (std::size_t i = 0; i < ps.diameters.size(); ++i) {
+    const int k = size_class(s.edges, ps.diameters[i]);
+    const double d = ps.diameters[i], mi = m.materials[ps.materials[i]].density * M_PI * d * d * d / 6.0;
+    mass_all += mi;
+    if (k < 0) continue;
+    count[k] += 1, mass[k] += mi, dsum[k] += d;
+  }
+  std::string o = "  realised size classes (class, d_min .. d_max m, mean d m, count, number fraction, mass fraction"
+                  + std::string(s.law == SizeLaw::discrete ? ", material; asked number fraction" : "; law's number fraction") + "):\n";
+  for (std::size_t k = 0; k < n; ++k) {
+    const double asked = s.law == SizeLaw::discrete ? s.number_fractions[k] : size_cdf(s, s.edges[k + 1]) - size_cdf(s, s.edges[k]);
+    o += fmt::format("  {:3d} {:10.4g} .. {:<10.4g} {:10.4g} {:8.0f} {:8.4f} {:8.4f}{}; {:.4f}\n", k + 1, s.edges[k], s.edges[k + 1],
+                     count[k] > 0 ? dsum[k] / count[k] : 0.0, count[k], count[k] / ps.diameters.size(),
+                     mass_all > 0 ? mass[k] / mass_all : 0.0,
+                     s.law == SizeLaw::discrete ? " " + m.materials[s.materials[k]].name : std::string(), asked);
+  }
+  return o;
+}
+
 std::string describe(const Scene& sc) {
   const Model& m = sc.model;
   std::string o;
@@ -65,8 +89,17 @@ std::string describe(const Scene& sc) {
   if (sc.pour && from_packing)
     o += "pour: the [pour] table is not run: the shake starts from run.packing\n";
   else if (sc.pour)
-    o += fmt::format("pour: {} spheres of {:.6g} m, seed {}, pouring aperture {:.6g} m\n", sc.pour->count,
-                     sc.pour->diameter, sc.pour->seed, sc.pour->aperture);
+  {
+    if (!sc.pour->polydisperse())
+      o += fmt::format("pour: {} spheres of {:.6g} m, seed {}, pouring aperture {:.6g} m\n", sc.pour->count,
+                       sc.pour->diameter, sc.pour->seed, sc.pour->aperture);
+    else
+      o += fmt::format("pour: {} spheres, {} size distribution, diameters {:.6g} .. {:.6g} m (number mean sigma {:.6g} m), "
+                       "seed {}, pouring aperture {:.6g} m\n",
+                       sc.pour->count, to_string(sc.pour->size.law), sc.pour->min_diameter(), sc.pour->max_diameter(),
+                       sc.pour->diameter, sc.pour->seed, sc.pour->aperture) +
+           size_classes_text(*sc.pour, m);
+  }
   for (const auto& mat : m.materials)
     if (mat.normal_model == NormalModel::walton || mat.normal_model == NormalModel::walton_thesis_reset)
     o += fmt::format("material {}: density {} kg/m^3, K1 {} N/m, K2 {:.6g} N/m (e = {}), mu {}, K0 {:.6g} N/m (ratk {:.4g}), normal model {}\n",
@@ -124,7 +157,7 @@ std::string describe(const Scene& sc) {
       // by install_particles on one of them (diameter and material known).
       Scene trial = sc;
       Particles one;
-      one.add(0, sc.pour->material, sc.pour->diameter, m.materials[sc.pour->material].density);
+      pour_trial_particle(*sc.pour, m, one);
       install_particles(trial, one, State(1));
       o += time_step_text(trial);
     } else {

@@ -24,12 +24,16 @@ inline const std::vector<std::string> run = {"duration", "procedure", "packing"}
 inline const std::vector<std::string> sieve = {"lattice", "pitch", "apertures", "aperture", "bump_diameter",
                                                "floor_y", "material", "motion"};
 inline const std::vector<std::string> pour = {"count", "diameter", "material", "seed", "aperture", "height",
-                                              "kinetic_energy_threshold", "max_time", "growth_time"};
+                                              "kinetic_energy_threshold", "max_time", "growth_time",
+                                              // a size distribution (issue 18)
+                                              "diameters", "mass_fractions", "number_fractions", "materials",
+                                              "distribution", "classes"};
 // [sieve.motion] / [[wall]] motion: per-axis amplitudes and frequencies, or the thesis's parameters.
 inline const std::vector<std::string> motion = {"velocity_amplitude", "frequency", "phase"};
 inline const std::vector<std::string> motion_thesis = {"alpha", "vn2", "gamma", "g", "phase"};
 inline const std::vector<std::string> output = {"interval", "checkpoint_interval", "snapshot_interval", "zones",
-                                                "zone_height", "samples_per_interval", "progress", "dump"};
+                                                "zone_height", "samples_per_interval", "progress", "dump",
+                                                "partition_times"};
 // [watchdog]: the limits at which a run stops as numerically broken.
 inline const std::vector<std::string> watchdog = {"max_overlap", "max_energy_rise"};
 

@@ -131,7 +131,13 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
     const auto [file, line] = key_place(sc, "run.packing", "run.procedure", "run.duration");
     throw SceneError(file, line, "particle", "no particles", "[[particle]] entries, a [pour] table or run.packing");
   }
-  const double dmax = std::max(2 * sc.particles.max_radius(), sc.pour ? sc.pour->diameter : 0.0);
+  if (sc.pour && sc.pour->polydisperse())
+    for (const auto& [key, place] : sc.key_lines)
+      if (key.size() > 13 && key.compare(key.size() - 13, 13, ".motion.alpha") == 0)
+        // vn2 = v²/(g σ) and α scale with one σ: a size distribution has none to give them.
+        throw SceneError(place.first, place.second, key, "the thesis's motion parameters with a pour size distribution",
+                         "velocity_amplitude and frequency (m/s, Hz): alpha, vn2 and gamma scale with one diameter");
+  const double dmax = std::max(2 * sc.particles.max_radius(), sc.pour ? sc.pour->max_diameter() : 0.0);
   for (int k = 0; k < 3; ++k)
     if (m.box.periodic[k] && m.box.length(k) <= 2 * dmax) {
       // The sieve's cell sets x and z; [box] the rest.
@@ -148,7 +154,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
                      "pour.aperture <= the sieve's aperture: bumps larger while shaking than while pouring "
                      "would start the shake inside the bed");
   if (m.sieve && sc.shake) {
-    const double sigma = sc.pour ? sc.pour->diameter : 2 * sc.particles.min_radius();
+    const double sigma = sc.pour ? sc.pour->min_diameter() : 2 * sc.particles.min_radius();
     if (sigma > 0 && m.sieve->aperture() <= sigma)
       sc.notes.push_back(fmt::format("sieve: aperture S2 = {:g} m <= sphere diameter {:g} m: no sphere can pass "
                                      "(the thesis shakes with S2 > sigma)",

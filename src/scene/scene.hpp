@@ -20,6 +20,8 @@ Scene parse_scene(const std::string& text, const std::string& name,
 
 // A human-readable account of what the scene builds (for `sievedem info`).
 std::string describe(const Scene& scene);
+// The realised size classes of a pour's drawn diameters, one line each (describe.cpp).
+std::string size_classes_text(const PourSettings& pour, const Model& model);
 // The word for the scene's shaking phase, as `info`, the progress and summary.json use it: "shake"
 // on a sieve, "vibrate" on a moving plane floor, "run" otherwise (describe.cpp).
 std::string shaking_phase(const Scene& scene);

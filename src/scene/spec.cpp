@@ -7,6 +7,21 @@
 
 namespace sievedem {
 
+double PourSettings::min_diameter() const {
+  return diameters.empty() ? diameter : *std::min_element(diameters.begin(), diameters.end());
+}
+
+double PourSettings::max_diameter() const {
+  return diameters.empty() ? diameter : *std::max_element(diameters.begin(), diameters.end());
+}
+
+double PourSettings::mean_volume() const {
+  if (diameters.empty()) return M_PI * std::pow(diameter, 3) / 6.0;
+  double v = 0;
+  for (double d : diameters) v += M_PI * d * d * d / 6.0;
+  return v / diameters.size();
+}
+
 std::pair<std::string, int> key_place(const Scene& sc, const std::string& a, const std::string& b,
                                       const std::string& c) {
   for (const std::string* k : {&a, &b, &c})

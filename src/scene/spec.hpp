@@ -13,6 +13,7 @@
 #include "model/model.hpp"
 #include "neighbor/rebuild_rule.hpp"
 #include "run/simulation.hpp"
+#include "scene/size_distribution.hpp"
 
 namespace sievedem {
 
@@ -25,6 +26,7 @@ struct OutputSettings {
   int samples_per_interval = 50;   // profile samples per output interval
   std::string progress = "auto";   // auto | bar | lines | none
   std::string dump = "none";       // none | single (DIR/dump.lammpstrj) | per_snapshot (DIR/dump/NNNNNN.lammpstrj)
+  std::vector<double> partition_times;  // s, the partition curve's times (a pour size distribution's); empty = the end
 };
 
 struct PourSettings {
@@ -37,6 +39,17 @@ struct PourSettings {
   double kinetic_energy_threshold = 0;  // J per particle; 0 = 1e-6·m g d
   double max_time = 0;     // s; 0 = 2 s
   double growth_time = 0;  // s, radius growth (Findrad); 0 = 0.02 s
+  // A size distribution (issue 18; scene/size_distribution.hpp): the law, and the drawn diameter (m)
+  // and material of each sphere, drawn when the scene is read (empty for one diameter). With one,
+  // `diameter` above is the reference σ of the hold-up m_t = Σ V/(A σ): the number-mean diameter
+  // of the draw.
+  SizeDistribution size;
+  std::vector<double> diameters;
+  std::vector<int> materials;
+  bool polydisperse() const { return !diameters.empty(); }
+  double min_diameter() const;  // m, the smallest sphere (the diameter when there is one)
+  double max_diameter() const;  // m
+  double mean_volume() const;   // m³ per sphere
 };
 
 // A scene: what a simulation is made of (SimulationSetup: path, model, particles, state, integrator,
