@@ -71,7 +71,7 @@ const std::vector<std::string> kRunResults = {"checkpoint.h5",          "run.h5"
                                               "series.csv",             "final.csv",     "summary.json",
                                               "profiles_long_term.csv", "fault-snapshot.csv", "holdup.png",
                                               "profiles.png",           "plot.log",      "fault-snapshot.json",
-                                              "dump.lammpstrj"};
+                                              "dump.lammpstrj",         "classes.csv",   "partition.csv"};
 const std::vector<std::string> kRestartKeeps = {"run.h5", "run.xdmf", "series.csv"};
 
 bool is_temporary_of(const std::string& file, const std::string& name) {

@@ -110,6 +110,23 @@ void RunFile::write_provenance(const Provenance& p) {
   flush();
 }
 
+void RunFile::write_table(const std::string& group, const std::vector<Column>& columns,
+                          const std::vector<std::vector<double>>& values) {
+  require_open("write_table");
+  if (columns.size() != values.size())
+    throw IoError(fmt::format("{}: /{} has {} columns but {} value lists", path_, group, columns.size(), values.size()));
+  Group g = create_group(file_.get(), group, path_);
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (values[c].size() != values[0].size())
+      throw IoError(fmt::format("{}: /{}/{} has {} values, /{}/{} {}", path_, group, columns[c].name, values[c].size(), group,
+                                columns[0].name, values[0].size()));
+    check_link_name(columns[c].name, "a column", path_);
+    write_string_attribute(write_double_array(g.get(), columns[c].name, {hsize_t(values[c].size())}, values[c].data(), path_).get(),
+                           "unit", columns[c].unit, path_);
+  }
+  flush();
+}
+
 void RunFile::require_open(const char* operation) const {
   if (!file_) throw IoError(fmt::format("{}: {} after the run file was closed", path_, operation));
 }

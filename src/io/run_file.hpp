@@ -17,6 +17,8 @@
 //   /passage/id            1-D extendible int64, one row per particle that passed the sieve
 //   /passage/time          1-D extendible [s]
 //   /passage/velocity      n×3 extendible [m/s]
+//   /classes, /partition   (a pour with a size distribution, issue 18) one 1-D double dataset per
+//                          column of classes.csv / partition.csv, each with its unit; written by write_table
 //   /provenance            attributes version, commit, build_type, compiler, command_line,
 //                          started_utc, host, scene_file (strings); datasets scene_as_given (the scene
 //                          file's text byte for byte) and scene_resolved (overrides applied, paths
@@ -131,6 +133,11 @@ class RunFile {
   void write_snapshot(double t, const std::vector<int64_t>& id, const double* pos, const double* vel,
                       const double* omega, const std::vector<double>& radius,
                       const SnapshotScene& scene = {});
+
+  // A group of 1-D double datasets, columns[c] with values[c] (all the same length), each with its
+  // unit attribute. Once per group name.
+  void write_table(const std::string& group, const std::vector<Column>& columns,
+                   const std::vector<std::vector<double>>& values);
 
   // One particle that passed the sieve at time t with velocity v (m/s).
   void append_passage(int64_t id, double t, const double v[3]);

@@ -109,6 +109,7 @@ io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& mon) {
     rows.insert(rows.end(), f, f + sizeof(SeriesRow) / sizeof(double));
   }
   c.real["series"] = rows;
+  if (mon.classes() > 0) c.real["series_classes"] = mon.class_rows();  // a pour with a size distribution only
   std::vector<double> pass;
   for (const auto& ps : mon.passages()) {
     const double f[5] = {double(ps.id), ps.time, ps.velocity.x(), ps.velocity.y(), ps.velocity.z()};
@@ -275,7 +276,9 @@ void restore_checkpoint(const io::Checkpoint& c, const std::string& path, Simula
   }
   try {
     mon.unpack(need(c.real, "monitor", path));
-    mon.restore_history(need(c.real, "series", path), need(c.real, "passages", path));
+    const auto classes = c.real.find("series_classes");
+    mon.restore_history(need(c.real, "series", path), need(c.real, "passages", path),
+                        classes == c.real.end() ? std::vector<double>{} : classes->second);
   } catch (const std::length_error& e) {
     throw io::IoError(fmt::format("{}: checkpoint does not fit this run: {}", path, e.what()));
   }

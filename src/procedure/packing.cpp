@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -158,6 +159,27 @@ void write_packing(const std::string& path, const Particles& p, const State& s) 
 
 void install_packing(Scene& scene, const Packing& packing) {
   install_particles(scene, packing.particles, packing.state);
+}
+
+void assign_pour_materials(Packing& pk, const Scene& sc, const std::string& path) {
+  if (!sc.pour || sc.pour->size.law != SizeLaw::discrete) return;
+  const SizeDistribution& s = sc.pour->size;
+  if (std::all_of(s.materials.begin(), s.materials.end(), [&](int m) { return m == s.materials[0]; }) &&
+      s.materials[0] == sc.pour->material)
+    return;  // one material, the one read_packing gave
+  Particles out;
+  const Particles& p = pk.particles;
+  for (std::size_t i = 0; i < p.id.size(); ++i) {
+    const double d = 2 * p.radius[i];
+    const auto k = std::find(s.diameters.begin(), s.diameters.end(), d) - s.diameters.begin();
+    if (k == static_cast<long>(s.diameters.size()))
+      throw SceneError(path, 0, "pour.materials",
+                       fmt::format("sphere id {} has diameter {} m, none of pour.diameters", p.id[i], d),
+                       "a packing poured from this scene (each sphere of one of pour.diameters, whose class names its material)");
+    const int m = s.materials[k];
+    out.add(p.id[i], m, d, sc.model.materials[m].density);
+  }
+  pk.particles = out;
 }
 
 }  // namespace sievedem

@@ -21,6 +21,13 @@ struct Packing {
 // file, the line and the column, and show the text as written (non-printable bytes escaped). The file
 // must be a regular file.
 Packing read_packing(const std::string& path, const Scene& scene, int material);
+
+// A packing holds no materials: where the scene's pour has discrete size classes of several
+// materials (pour.materials), each sphere takes its class's material (and that material's density),
+// the class found by its diameter, which must be one of pour.diameters exactly (as a pour of the
+// scene wrote it); otherwise a SceneError naming the file (path) and pour.materials. Nothing
+// changes for any other scene.
+void assign_pour_materials(Packing& packing, const Scene& scene, const std::string& path);
 // The same from a stream; `path` names it in messages.
 Packing parse_packing(std::istream& in, const std::string& path, const Scene& scene, int material);
 void write_packing(const std::string& path, const Particles& p, const State& s);

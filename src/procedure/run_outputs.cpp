@@ -64,6 +64,8 @@ SieveMonitor::SieveMonitor(const Scene& scene, double sigma, double area, double
     const bool floor_column = n == "floor_y" || n == "floor_collision_frequency";
     if ((!holdup || sieve) && (!floor_column || floor)) series_keep_.push_back(k);
   }
+  // Per-class columns only for a pour with a size distribution on a sieve.
+  if (sieve && scene.pour && scene.pour->polydisperse()) class_edges_ = scene.pour->size.edges;
   // Velocities decorrelate over many steps; sampling every step costs as much as the forces.
   sample_dt_ = interval / std::max(1, o.samples_per_interval);
 }
@@ -76,9 +78,33 @@ std::vector<double> SieveMonitor::written(const std::vector<double>& full_row) c
   return out;
 }
 
+std::vector<double> SieveMonitor::class_values(const State& s, const Particles& p, double floor_y) {
+  const std::size_t n = classes();
+  std::vector<double> v(2 * n, 0.0), remaining(n, 0.0), count(n, 0.0), dsum(n, 0.0);
+  const auto x = s.pos();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const int k = size_class(class_edges_, 2 * p.radius[i]);
+    if (k < 0) continue;  // the reader's edges cover every drawn diameter; a packing's others are not counted
+    remaining[k] += p.mass[i];
+    count[k] += 1, dsum[k] += 2 * p.radius[i];
+    if (x(1, i) - floor_y > p.radius[i]) v[k] += 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
+  }
+  if (class_mass0_.empty()) {
+    class_mass0_ = remaining, class_count0_ = count;
+    for (std::size_t k = 0; k < n; ++k) class_diameter0_.push_back(count[k] > 0 ? dsum[k] / count[k] : 0.0);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    v[k] /= area_ * sigma_;
+    v[n + k] = class_mass0_[k] - remaining[k];
+  }
+  return v;
+}
+
 void SieveMonitor::attach_output(const std::string& h5_path, const std::string& csv_path, double snapshot_interval) {
   std::vector<io::Column> columns;
   for (std::size_t k : series_keep_) columns.push_back(kSeries[k]);
+  for (std::size_t k = 0; k < classes(); ++k) columns.push_back({fmt::format("holdup_class_{}", k + 1), "1"});
+  for (std::size_t k = 0; k < classes(); ++k) columns.push_back({fmt::format("passed_mass_class_{}", k + 1), "kg"});
   h5_ = std::make_unique<io::RunFile>(h5_path, scene_text_, columns);
   csv_ = std::make_unique<io::CsvSeries>(csv_path, columns);
   if (profiles_.zones() > 0) h5_->define_profiles(profiles_.lower(), profiles_.upper(), kProfiles);
@@ -133,10 +159,15 @@ void SieveMonitor::on_output(const Simulation& sim) {
   r.mass_holdup_remaining = h.volume_all / (area_ * sigma_);
   tmass_prev_ = tmass;
   rows_.push_back(r);
-  const std::vector<double> row = written({r.time, r.particles_on_sieve, r.mass_holdup, r.mass_on_sieve, r.mass_flow_rate,
-                                           r.weight_passing, r.floor_collision_frequency, r.kinetic_energy,
-                                           r.rotational_energy, r.elastic_energy, r.floor_y, r.particles_remaining,
-                                           r.mass_holdup_remaining});
+  std::vector<double> row = written({r.time, r.particles_on_sieve, r.mass_holdup, r.mass_on_sieve, r.mass_flow_rate,
+                                     r.weight_passing, r.floor_collision_frequency, r.kinetic_energy,
+                                     r.rotational_energy, r.elastic_energy, r.floor_y, r.particles_remaining,
+                                     r.mass_holdup_remaining});
+  if (classes() > 0) {
+    const std::vector<double> c = class_values(sim.state(), p, fy);
+    class_rows_.insert(class_rows_.end(), c.begin(), c.end());
+    row.insert(row.end(), c.begin(), c.end());
+  }
   collect_passages(sim);
   if (h5_) {
     h5_->append_series(row);
@@ -203,6 +234,11 @@ void SieveMonitor::write_snapshot(const Simulation& sim) {
     next_snapshot_ = snapshot_interval_ * (std::floor((sim.time() + 0.5 * sim.dt()) / snapshot_interval_) + 1);
 }
 
+void SieveMonitor::write_table(const std::string& group, const std::vector<io::Column>& columns,
+                               const std::vector<std::vector<double>>& values) {
+  if (h5_) h5_->write_table(group, columns, values);
+}
+
 void SieveMonitor::close() {
   if (h5_) h5_->close();
   if (csv_) csv_->close();
@@ -213,10 +249,18 @@ std::vector<double> SieveMonitor::pack() const {
   v.insert(v.end(), collisions_.zones().begin(), collisions_.zones().end());
   const auto prof = profiles_.pack();
   v.insert(v.end(), prof.begin(), prof.end());
+  // Size classes (none without a size distribution): count, mass and mean diameter at the first output.
+  if (classes() > 0) {
+    std::vector<double> c0 = class_count0_, m0 = class_mass0_, d0 = class_diameter0_;
+    c0.resize(classes(), -1.0), m0.resize(classes(), -1.0), d0.resize(classes(), -1.0);  // -1: no output yet
+    for (const auto* a : {&c0, &m0, &d0}) v.insert(v.end(), a->begin(), a->end());
+  }
   return v;
 }
 
-std::size_t SieveMonitor::packed_size() const { return 6 + collisions_.zones().size() + profiles_.packed_size(); }
+std::size_t SieveMonitor::packed_size() const {
+  return 6 + collisions_.zones().size() + profiles_.packed_size() + 3 * classes();
+}
 
 void SieveMonitor::unpack(const std::vector<double>& v) {
   if (v.size() != packed_size())
@@ -229,20 +273,33 @@ void SieveMonitor::unpack(const std::vector<double>& v) {
   last_sample_ = v[5];
   collisions_.restore(v[2], v.data() + 6);
   const std::size_t o = 6 + collisions_.zones().size();
-  profiles_.unpack(std::vector<double>(v.begin() + o, v.end()));
+  const std::size_t nc = classes();
+  profiles_.unpack(std::vector<double>(v.begin() + o, v.end() - 3 * nc));
+  if (nc > 0 && v[v.size() - 2 * nc] >= 0) {
+    const auto c = v.end() - 3 * nc;
+    class_count0_.assign(c, c + nc), class_mass0_.assign(c + nc, c + 2 * nc), class_diameter0_.assign(c + 2 * nc, c + 3 * nc);
+  }
 }
 
-void SieveMonitor::restore_history(const std::vector<double>& rows, const std::vector<double>& pass) {
+void SieveMonitor::restore_history(const std::vector<double>& rows, const std::vector<double>& pass,
+                                   const std::vector<double>& class_rows) {
   constexpr std::size_t w = sizeof(SeriesRow) / sizeof(double);
   if (rows.size() % w != 0)
     throw std::length_error(fmt::format("the series holds {} values, not whole rows of {}", rows.size(), w));
+  const std::size_t cw = 2 * classes();
+  if (class_rows.size() != rows.size() / w * cw)
+    throw std::length_error(fmt::format("the per-class series holds {} values, not {} rows of {} ({} size classes)",
+                                        class_rows.size(), rows.size() / w, cw, classes()));
   if (pass.size() % 5 != 0)
     throw std::length_error(fmt::format("the passages hold {} values, not whole rows of 5", pass.size()));
   for (std::size_t k = 0; k + w <= rows.size(); k += w) {
     SeriesRow r;
     std::copy(rows.begin() + k, rows.begin() + k + w, &r.time);
     rows_.push_back(r);
-    const std::vector<double> row = written(std::vector<double>(rows.begin() + k, rows.begin() + k + w));
+    std::vector<double> row = written(std::vector<double>(rows.begin() + k, rows.begin() + k + w));
+    const auto c = class_rows.begin() + k / w * cw;
+    row.insert(row.end(), c, c + cw);
+    class_rows_.insert(class_rows_.end(), c, c + cw);
     if (h5_) h5_->append_series(row);
     if (csv_) csv_->append(row);
   }

@@ -9,7 +9,12 @@
 //   collision frequencies at the floor and per zone: a collision counted once, when a contact
 //   starts (2.7), divided by dtout; a sphere–sphere collision goes to the zone of the midpoint of
 //   the centres (2-7-3);
-//   depth profiles (ZoneProfiles), kinetic, rotational and elastic energy.
+//   depth profiles (ZoneProfiles), kinetic, rotational and elastic energy;
+//   with a pour size distribution (issue 18), per size class k (the pour's class edges, a sphere's
+//   class by its diameter): holdup_class_k = Σ_on,k V_i/(A σ) (the m_t of the class's spheres on
+//   the sieve, σ the pour's number-mean diameter: the classes' m_t add up to mass_holdup) and
+//   passed_mass_class_k = M_k(0) − Σ_remaining,k m_i (kg: the class's mass at the first output
+//   less what has not passed, as mass_holdup_remaining counts it).
 // The thesis's hold-up counts a sphere sitting in an aperture as off the sieve while the floor is
 // up and on it while the floor is down, so it flickers; mass_holdup_remaining counts every sphere
 // that has not yet passed (fallen a diameter below the floor), which only falls.
@@ -77,7 +82,21 @@ class SieveMonitor : public Observer {
   void unpack(const std::vector<double>& v);
   // Series rows and passages of the run before a restart; written to the attached outputs. Throws
   // std::length_error when they are not whole rows.
-  void restore_history(const std::vector<double>& rows, const std::vector<double>& passages);
+  // class_rows: the per-class values of those rows (class_rows()), for a scene with size classes.
+  void restore_history(const std::vector<double>& rows, const std::vector<double>& passages,
+                       const std::vector<double>& class_rows = {});
+  // Size classes (the pour's edges, m; none without a size distribution) and, per series row, the
+  // per-class columns: holdup_class_1..n then passed_mass_class_1..n.
+  std::size_t classes() const { return class_count(class_edges_); }
+  const std::vector<double>& class_edges() const { return class_edges_; }
+  const std::vector<double>& class_rows() const { return class_rows_; }
+  // Each class's spheres at the first output: count, mass (kg), mean diameter (m).
+  const std::vector<double>& class_count0() const { return class_count0_; }
+  const std::vector<double>& class_mass0() const { return class_mass0_; }
+  const std::vector<double>& class_diameter0() const { return class_diameter0_; }
+  // run.h5 /<group> (io::RunFile::write_table); nothing without a run file.
+  void write_table(const std::string& group, const std::vector<io::Column>& columns,
+                   const std::vector<std::vector<double>>& values);
   // The profile rows and snapshots the run before a restart wrote to its run file.
   void restore_run_file(const io::RunFileHistory& history);
   // What the attached run file holds so far (0 without one), for checkpoints.
@@ -101,6 +120,8 @@ class SieveMonitor : public Observer {
   // The series columns this scene has (indices into the full row): the hold-up columns only with a
   // sieve, the floor's only with a sieve or a wall. Checkpoints keep whole rows.
   std::vector<std::size_t> series_keep_;
+  std::vector<double> class_edges_, class_rows_, class_count0_, class_mass0_, class_diameter0_;
+  std::vector<double> class_values(const State& s, const Particles& p, double floor_y);
   std::vector<double> written(const std::vector<double>& full_row) const;
   std::string dump_mode_;                 // [output] dump
   PeriodicBox box_;                       // the cell, for the dump's box

@@ -18,6 +18,7 @@
 #include "io/text_output.hpp"
 #include "procedure/checkpointing.hpp"
 #include "procedure/pour.hpp"
+#include "procedure/size_classes.hpp"
 #include "run/simulation.hpp"
 
 namespace sievedem {
@@ -45,7 +46,8 @@ double floor_area(const Scene& sc) {
 }
 
 void write_summary(const std::string& dir, const Simulation& sim, const std::string& procedure, const ReportKind& kind,
-                   double holdup0, double holdup1, bool interrupted, const io::Provenance& provenance) {
+                   double holdup0, double holdup1, bool interrupted, const io::Provenance& provenance,
+                   const nlohmann::ordered_json& classes = {}) {
   const auto& c = sim.integrator().counters();
   nlohmann::ordered_json fields = {
                       {"procedure", procedure},
@@ -71,6 +73,7 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
     fields["mass_holdup_start"] = io::summary_number(holdup0);
     fields["mass_holdup_end"] = io::summary_number(holdup1);
   }
+  for (const auto& [key, value] : classes.items()) fields[key] = value;  // a pour size distribution's (size_classes.hpp)
   fields["interrupted"] = interrupted ? "yes" : "no";
   fields["provenance"] = io::provenance_json(provenance);
   // Overlaps per contact kind over the run's steps (Simulation::overlap_summary): the largest,
@@ -84,7 +87,8 @@ void write_summary(const std::string& dir, const Simulation& sim, const std::str
     fields["overlap_p99_" + name] = io::summary_number(o.quantile(0.99));
     fields["overlap_time_above_1pct_" + name] = io::summary_number(o.time_above);
   }
-  fields["units"] = std::string("seconds s, dt s, contact_time s; ") + (kind.sieve ? "mass hold-up dimensionless; " : "") + "overlap_max_*, overlap_p99_* "
+  fields["units"] = std::string("seconds s, dt s, contact_time s; ") + (kind.sieve ? "mass hold-up dimensionless; " : "") +
+                    (classes.empty() ? "" : "cut_size_* m, imperfection and d50_over_S2 dimensionless; ") + "overlap_max_*, overlap_p99_* "
                     "fractions of the sphere diameter (sphere_sphere: the smaller of the pair), overlap_time_above_1pct_* s";
   io::write_summary_json(dir + "/summary.json", fields);
 }
@@ -117,7 +121,9 @@ Scene with_run_packing(const Scene& scene) {
   if (scene.packing.empty() || !scene.shake || scene.particles.size() > 0) return scene;
   Scene sc = scene;
   sc.packing = std::filesystem::absolute(resolve_relative(sc.path, sc.packing)).lexically_normal().string();
-  install_packing(sc, read_packing(sc.packing, sc, sc.pour ? sc.pour->material : 0));
+  Packing pk = read_packing(sc.packing, sc, sc.pour ? sc.pour->material : 0);
+  assign_pour_materials(pk, sc, sc.packing);
+  install_packing(sc, pk);
   check_start(sc, sc.packing);
   return sc;
 }
@@ -263,11 +269,26 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
   }
   mon.collect_passages(sim);
   mon.write_snapshot(sim);
+  nlohmann::ordered_json class_fields;
+  std::string class_text;
+  if (mon.classes() > 0 && !mon.rows().empty()) {
+    const double s2 = sc.model.sieve->aperture();
+    const CutSize cut = write_size_class_outputs(dir, mon, s2, sc.output.partition_times);
+    class_fields["size_classes"] = io::summary_number(double(mon.classes()));
+    class_fields["cut_size_d50"] = io::summary_number(cut.d50);
+    class_fields["cut_size_d25"] = io::summary_number(cut.d25);
+    class_fields["cut_size_d75"] = io::summary_number(cut.d75);
+    class_fields["imperfection"] = io::summary_number(cut.imperfection);
+    class_fields["d50_over_S2"] = io::summary_number(cut.d50 / s2);
+    class_text = fmt::format("size classes: cut size d50 = {:.4g} m (d50/S2 = {:.4g}), imperfection (d75 - d25)/(2 d50) = {:.3g}; "
+                             "per class in {}/classes.csv and {}/partition.csv\n",
+                             cut.d50, cut.d50 / s2, cut.imperfection, dir, dir);
+  }
   mon.close();
   write_final_csv(dir + "/final.csv", sim.dynamics().particles(), sim.state());
   write_long_term_profiles(dir + "/profiles_long_term.csv", mon, reference_diameter(sc), mean_floor_y(sc.model));
   const double h1 = mon.holdup(sim);
-  write_summary(dir, sim, procedure, kind, h0, h1, rep.interrupted, opt.provenance);
+  write_summary(dir, sim, procedure, kind, h0, h1, rep.interrupted, opt.provenance, class_fields);
   const auto& c = sim.integrator().counters();
   rep.text += fmt::format("{}: {} steps of dt = {:.4g} s (n = {:.3g} steps per collision) to t = {:.4g} s in {:.1f} s wall ({:.3g} particle-steps/s)\n",
                           kind.phase, c.steps, sim.dt(), sc.integrator.steps_per_collision, sim.time(), sim.wall_seconds(),
@@ -280,6 +301,7 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
   } else {
     rep.text += "energies:\n" + energy_table(mon.rows());
   }
+  rep.text += class_text;
   if (rep.interrupted) rep.text += fmt::format("interrupted: checkpoint written to {}/checkpoint.h5\n", dir);
   rep.text += fmt::format("outputs: {0}/run.h5 (+ .xdmf for ParaView), {0}/series.csv, {0}/final.csv, {0}/summary.json{1}\n",
                           dir, mon.profiles().zones() > 0 ? fmt::format(", {}/profiles_long_term.csv", dir) : "");
@@ -303,6 +325,7 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
   Packing packing;
   if (!do_pour && do_shake && !packing_path.empty()) {
     packing = read_packing(packing_path, sc, sc.pour ? sc.pour->material : 0);
+    assign_pour_materials(packing, sc, packing_path);
     install_packing(sc, packing);  // sizes dt from the packing's spheres: refused past the stability bound
     check_start(sc, packing_path);
   }

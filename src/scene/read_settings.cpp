@@ -1,5 +1,9 @@
 #include "scene/read_settings.hpp"
 
+#include <fmt/format.h>
+
+#include <cmath>
+
 #include <string>
 
 #include "integrate/cvode.hpp"
@@ -100,6 +104,20 @@ void read_output(Table& top, Scene& sc) {
     o.dump = t.string("dump", "\"none\" | \"single\" | \"per_snapshot\"", "none");
     if (o.dump != "none" && o.dump != "single" && o.dump != "per_snapshot")
       t.fail("dump", "\"" + o.dump + "\"", "\"none\" | \"single\" | \"per_snapshot\"");
+    // Times of the partition curve (issue 18; procedure/size_classes.hpp), a pour size distribution's only.
+    if (t.has("partition_times")) {
+      const std::string allowed = fmt::format("an array of increasing times 0 <= t <= run.duration = {:g} s", sc.duration);
+      const toml::value& x = t.raw("partition_times");
+      if (!x.is_array() || x.as_array().empty()) t.fail("partition_times", show(x), allowed);
+      if (!(sc.pour && sc.pour->polydisperse()))
+        t.fail("partition_times", "given without a pour size distribution", "pour.diameters or pour.distribution with it");
+      for (const toml::value& e : x.as_array()) {
+        const double v = e.is_floating() ? e.as_floating() : e.is_integer() ? double(e.as_integer()) : std::nan("");
+        if (!(v >= 0 && v <= sc.duration) || beyond_double(e) || (!o.partition_times.empty() && !(v > o.partition_times.back())))
+          t.fail("partition_times", show(e), allowed);
+        o.partition_times.push_back(v);
+      }
+    }
     t.finish(keys::output);
   }
 }

@@ -450,6 +450,22 @@ const std::vector<Case>& cases() {
       {"sieve", "pour", Kind::type, "[pour]", "growth_time", "\"fast\"", "pour.growth_time", kNotNumber},
       {"sieve", "pour", Kind::range, "[pour]", "growth_time", "-0.01", "pour.growth_time", "0 <= value (s)"},
       {"sieve", "pour", Kind::unknown, "[pour]", "cout", "20", "pour.cout", "did you mean 'count'", {{"[pour]", "count", nullptr}}},
+      // A size distribution (issue 18) instead of pour.diameter.
+      {"sieve", "pour", Kind::type, "[pour]", "diameters", "0.01", "pour.diameters", "an array of at least 1 numbers", {{"[pour]", "diameter", nullptr}}},
+      {"sieve", "pour", Kind::range, "[pour]", "diameters", "[0.0]", "pour.diameters", "1e-09 < value <= 100 (m)", {{"[pour]", "diameter", nullptr}}},
+      {"sieve", "pour", Kind::type, "[pour]", "mass_fractions", "0.5", "pour.mass_fractions", "an array of at least 1 numbers", {{"[pour]", "diameter", nullptr}, {"[pour]", "diameters", "[0.01]"}}},
+      {"sieve", "pour", Kind::range, "[pour]", "mass_fractions", "[1.5]", "pour.mass_fractions", "0 <= value <= 1 (1)", {{"[pour]", "diameter", nullptr}, {"[pour]", "diameters", "[0.01]"}}},
+      {"sieve", "pour", Kind::type, "[pour]", "number_fractions", "[\"all\"]", "pour.number_fractions", "is not a number", {{"[pour]", "diameter", nullptr}, {"[pour]", "diameters", "[0.01]"}}},
+      {"sieve", "pour", Kind::range, "[pour]", "number_fractions", "[0.9]", "pour.number_fractions", "fractions summing to 1", {{"[pour]", "diameter", nullptr}, {"[pour]", "diameters", "[0.01]"}}},
+      {"sieve", "pour", Kind::type, "[pour]", "materials", "\"a\"", "pour.materials", "an array of 1 [[material]] names", {{"[pour]", "diameter", nullptr}, {"[pour]", "diameters", "[0.01]"}, {"[pour]", "number_fractions", "[1.0]"}}},
+      {"sieve", "pour", Kind::range, "[pour]", "materials", "[\"glass\"]", "pour.materials", "[[material]] names", {{"[pour]", "diameter", nullptr}, {"[pour]", "diameters", "[0.01]"}, {"[pour]", "number_fractions", "[1.0]"}}},
+      {"sieve", "pour", Kind::type, "[pour]", "distribution", "1", "pour.distribution", "is not a table", {{"[pour]", "diameter", nullptr}}},
+      {"sieve", "pour", Kind::range, "[pour]", "distribution", "{ kind = \"lognormal\", median = 0.01, geometric_sd = 0.5, min = 0.005, max = 0.015 }", "pour.distribution.geometric_sd", "1 < value <= 10 (1)", {{"[pour]", "diameter", nullptr}}},
+      {"sieve", "pour", Kind::type, "[pour]", "classes", "0.01", "pour.classes", "an array of at least 2 numbers", {{"[pour]", "diameter", nullptr}, {"[pour]", "distribution", "{ kind = \"rosin_rammler\", d63 = 0.01, spread = 4, min = 0.005, max = 0.015 }"}}},
+      {"sieve", "pour", Kind::range, "[pour]", "classes", "[0.006, 0.015]", "pour.classes", "does not cover the bounds", {{"[pour]", "diameter", nullptr}, {"[pour]", "distribution", "{ kind = \"rosin_rammler\", d63 = 0.01, spread = 4, min = 0.005, max = 0.015 }"}}},
+      {"sieve", "output", Kind::type, "[output]", "partition_times", "0.1", "output.partition_times", "an array of increasing times"},
+      {"sieve", "output", Kind::range, "[output]", "partition_times", "[0.05, 0.2]", "output.partition_times", "an array of increasing times 0 <= t <= run.duration = 0.1 s", {{"[pour]", "diameter", nullptr}, {"[pour]", "diameters", "[0.01]"}, {"[pour]", "number_fractions", "[1.0]"}}},
+      {"sieve", "output", Kind::consistency, "[output]", "partition_times", "[0.05]", "output.partition_times", "given without a pour size distribution"},
       {"sieve", "pour", Kind::consistency, "[integrator]", "steps_per_collision", "1.2", "integrator.steps_per_collision", "stability bound"},
 
       // [output]
