@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "io/text_output.hpp"
 #include "procedure/packing.hpp"
 #include "procedure/run_scene.hpp"
@@ -93,7 +95,9 @@ std::vector<double> fields(const std::string& line) {
 }
 
 TEST(SizeClasses, PolydisperseSceneWritesThePerClassOutputs) {
-  const std::string dir = (std::filesystem::temp_directory_path() / "sievedem_psd_test").string();
+  // A folder of this process's own: engineers' test runs share /tmp.
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("sievedem_psd_test." + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   // The README's scene, shortened for the test: 0.1 s of settling at most, 0.05 s of shaking, the
