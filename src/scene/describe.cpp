@@ -150,9 +150,10 @@ std::string describe(const Scene& sc) {
   const auto& ig = sc.integrator;
   if (ig.kind == IntegratorKind::fixed) {
     o += fmt::format("integrator: fixed step, {}\n", to_string(ig.scheme));
-    if (ig.dt > 0) {
+    if (ig.dt > 0 && sc.particles.size() > 0) {
       o += time_step_text(sc);
     } else if (sc.pour) {
+      // (Also with an explicit dt: n, t_c and the bounds need a sphere, and a pour scene has none yet.)
       // The pour's spheres exist only once it runs; their dt is resolved as the run will resolve it,
       // by install_particles on one of them (diameter and material known).
       Scene trial = sc;

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "procedure/checkpointing.hpp"
 
 #include "io/checkpoint.hpp"
@@ -41,7 +43,7 @@ TEST(Checkpointing, RestartFromACheckpointContinuesBitForBit) {
   Simulation b(sc);
   SieveMonitor mb(sc, 0.01, 0.0016, 0.001);
   b.run_until(0.002, 0.001, &mb);
-  const std::string path = ::testing::TempDir() + "/restart_test_checkpoint.h5";
+  const std::string path = ::testing::TempDir() + "/restart_test_checkpoint_" + std::to_string(::getpid()) + ".h5";
   io::write_checkpoint(path, make_checkpoint(b, mb));
 
   const io::Checkpoint c = io::read_checkpoint(path);
@@ -79,7 +81,7 @@ void expect_cvode_restart_bit_for_bit(const std::string& method) {
   Simulation a(sc);
   SieveMonitor ma(sc, 0.01, 0.0016, dt_out);
   a.run_until(t_c, dt_out, &ma);
-  const std::string path = ::testing::TempDir() + "/restart_test_cvode_" + method + ".h5";
+  const std::string path = ::testing::TempDir() + "/restart_test_cvode_" + method + "_" + std::to_string(::getpid()) + ".h5";
   io::write_checkpoint(path, take_checkpoint(a, ma));
   a.run_until(t_end, dt_out, &ma);
 
@@ -121,7 +123,7 @@ TEST(Checkpointing, CvodeBdfRestartsBitForBit) { expect_cvode_restart_bit_for_bi
 TEST(Checkpointing, RestartContinuesTheRunFileBitForBit) {
   const std::vector<std::string> sets = {"run.duration=0.004", "output.interval=0.001", "output.zones=5"};
   const Scene sc = thesis_bed(sets);
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "restart_run_file_test";
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("restart_run_file_test_" + std::to_string(::getpid()));
   for (const char* d : {"a", "b", "r"}) std::filesystem::create_directories(dir / d);
   auto h5 = [&](const char* d) { return (dir / d / "run.h5").string(); };
   auto csv = [&](const char* d) { return (dir / d / "series.csv").string(); };

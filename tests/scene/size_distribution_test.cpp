@@ -215,6 +215,20 @@ TEST(SizeDistribution, InfoPrintsTheRealisedClasses) {
   EXPECT_NE(text.find("realised size classes"), std::string::npos) << text;
 }
 
+// A pour scene with an explicit dt has no sphere yet: info must resolve n, t_c and the bounds on
+// the pour's lightest sphere as it does for steps_per_collision (it printed "n = 0 … t_c = 0 s").
+TEST(SizeDistribution, InfoResolvesAnExplicitDtOnThePoursSphere) {
+  const Scene by_n = parse_scene(scene("diameter = 0.006"), "t.toml");
+  const double dt = pour_dt(by_n);  // t_c / 25 of the 6 mm sphere
+  ASSERT_GT(dt, 0.0);
+  std::string text = scene("diameter = 0.006");
+  const std::string key = "steps_per_collision = 25";
+  text.replace(text.find(key), key.size(), fmt::format("dt = {:.17g}", dt));
+  const std::string info = describe(parse_scene(text, "t.toml"));
+  EXPECT_NE(info.find("n = 25 steps per collision"), std::string::npos) << info;
+  EXPECT_EQ(info.find("t_c = 0 s"), std::string::npos) << info;
+}
+
 TEST(SizeDistribution, ReaderRefusals) {
   using scene_test::refusal;
   struct Case {
