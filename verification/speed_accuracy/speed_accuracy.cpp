@@ -15,7 +15,8 @@
 // the reduced sweep), checked against n/2 (printed): errors below that difference mean nothing. Fixed steps: the worst case over `phases` contact phases
 // (the first contact starts a fraction φ into a step; for d one run). Cost: RHS evaluations
 // (CVODE: its own, the difference-quotient Jacobian's, and the root-function evaluations, each a
-// pass over the contacts like one RHS) and wall seconds of the run loop.
+// pass over the contacts like one RHS), wall seconds and CPU seconds (the process's CPU clock,
+// CLOCK_PROCESS_CPUTIME_ID: what a shared machine's other load does not inflate) of the run loop.
 //
 // Writes speed_accuracy.csv and prints a table of the cheapest run of each integrator that reaches
 // a target error per case; exits 1 when a sanity check fails (errors must fall with n and with
@@ -26,6 +27,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -68,6 +70,7 @@ struct Outcome {
   IntegratorCounters counters;
   long root_evaluations = 0;
   double wall = 0;
+  double cpu = 0;  // s, process CPU time of the run loop
   std::string events;  // CVODE --single: switches by root function
 };
 
@@ -85,20 +88,29 @@ double mass(double d = kDiameter) { return kDensity * M_PI * d * d * d / 6.0; }
 // t_c of two equal spheres (what steps_per_collision refers to).
 double pair_tc(double e) { return walton_contact_time(kK1, kK1 / (e * e), 0.5 * mass()); }
 
-// One run. Its wall time is the least over repetitions that together take at least kTimedSeconds
-// (at most kMaxRepeats): single runs of a few microseconds are otherwise timer noise.
+// One run. Its wall and CPU times are each the least over repetitions that together take at least
+// kTimedSeconds of wall time (at most kMaxRepeats): single runs of a few microseconds are otherwise
+// timer noise.
+double cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 constexpr double kTimedSeconds = 0.02;
 constexpr int kMaxRepeats = 50;
 Outcome run(const std::string& scene_body, const Setting& s, double duration, bool log = false, bool timed = true) {
   const std::string text = scene_body + "[integrator]\n" + s.integrator_toml() + fmt::format("\n[run]\nduration = {:.17g}\n", duration);
   const Scene scene = parse_scene(text, "speed_accuracy");
-  double best = HUGE_VAL, total = 0;
+  double best = HUGE_VAL, best_cpu = HUGE_VAL, total = 0;
   for (int k = 0; k < kMaxRepeats && (k == 0 || (timed && total < kTimedSeconds)); ++k) {
     Simulation again(scene);
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_now();
     again.run_until(duration, 0.0, nullptr);
+    const double c = cpu_now() - c0;
     const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     best = std::min(best, w);
+    best_cpu = std::min(best_cpu, c);
     total += w;
   }
   Simulation sim(scene);
@@ -106,6 +118,7 @@ Outcome run(const std::string& scene_body, const Setting& s, double duration, bo
   sim.run_until(duration, 0.0, nullptr);
   Outcome o;
   o.wall = best;
+  o.cpu = best_cpu;
   o.state = sim.state();
   o.particles = sim.dynamics().particles();
   o.counters = sim.integrator().counters();
@@ -250,7 +263,7 @@ struct Row {
   std::string c, family;
   double value, error;
   long rhs, roots, steps, jac, reinit, events, etf, ncf;
-  double wall;
+  double wall, cpu;
 };
 
 struct Options {
@@ -305,10 +318,10 @@ int main(int argc, char** argv) {
       const Setting s{opt.single_family, opt.single_value};
       const Outcome o = run(c.scene(s, 0.5), s, c.duration, true);
       const IntegratorCounters& k = o.counters;
-      std::printf("%s %s %g: rhs %ld roots %ld steps %ld jacobians %ld reinit %ld events %ld etf %ld ncf %ld rebuilds %ld wall %.3g s\n",
+      std::printf("%s %s %g: rhs %ld roots %ld steps %ld jacobians %ld reinit %ld events %ld etf %ld ncf %ld rebuilds %ld wall %.3g s cpu %.3g s\n",
                   c.name.c_str(), s.family.c_str(), s.value, k.force_evaluations, o.root_evaluations, k.steps,
                   k.jacobian_evaluations, k.reinitialisations, k.root_events, k.error_test_failures, k.convergence_failures,
-                  k.neighbor_rebuilds, o.wall);
+                  k.neighbor_rebuilds, o.wall, o.cpu);
       if (!o.events.empty()) std::printf("  switches: %s\n", o.events.c_str());
     }
     return 0;
@@ -342,12 +355,12 @@ int main(int argc, char** argv) {
     auto record = [&](const std::string& fam, double value, double err, const Outcome& o) {
       rows.push_back({c.name, fam, value, err, o.counters.force_evaluations, o.root_evaluations, o.counters.steps,
                       o.counters.jacobian_evaluations, o.counters.reinitialisations, o.counters.root_events,
-                      o.counters.error_test_failures, o.counters.convergence_failures, o.wall});
-      std::printf("  %-22s %-8.3g error %-10.3g rhs %-9ld roots %-8ld steps %-8ld wall %.3g s\n", fam.c_str(), value, err,
-                  o.counters.force_evaluations, o.root_evaluations, o.counters.steps, o.wall);
+                      o.counters.error_test_failures, o.counters.convergence_failures, o.wall, o.cpu});
+      std::printf("  %-22s %-8.3g error %-10.3g rhs %-9ld roots %-8ld steps %-8ld wall %.3g s cpu %.3g s\n", fam.c_str(), value, err,
+                  o.counters.force_evaluations, o.root_evaluations, o.counters.steps, o.wall, o.cpu);
       std::fflush(stdout);
     };
-    if (c.needs_reference) rows.push_back({c.name, "reference_check", 0, reference_spread, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+    if (c.needs_reference) rows.push_back({c.name, "reference_check", 0, reference_spread, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
     std::printf("case %s\n", c.name.c_str());
     for (const auto& fam : fixed_families)
       for (double n : opt.full ? c.n_full : c.n_reduced) {
@@ -389,10 +402,10 @@ int main(int argc, char** argv) {
   // setting: n (fixed steps) or rtol = atol (CVODE); error: each case's dimensionless measure (above).
   csv << "case [text],integrator [text],setting [1],error [1],rhs_evaluations [1],root_evaluations [1],cost_evaluations [1],"
          "steps [1],jacobians [1],reinitialisations [1],root_events [1],error_test_failures [1],convergence_failures [1],"
-         "wall_seconds [s]\n";
+         "wall_seconds [s],cpu_seconds [s]\n";
   for (const Row& r : rows)
-    csv << fmt::format("{},{},{:.6g},{:.6e},{},{},{},{},{},{},{},{},{},{:.6e}\n", r.c, r.family, r.value, r.error, r.rhs, r.roots,
-                       r.rhs + r.roots, r.steps, r.jac, r.reinit, r.events, r.etf, r.ncf, r.wall);
+    csv << fmt::format("{},{},{:.6g},{:.6e},{},{},{},{},{},{},{},{},{},{:.6e},{:.6e}\n", r.c, r.family, r.value, r.error, r.rhs, r.roots,
+                       r.rhs + r.roots, r.steps, r.jac, r.reinit, r.events, r.etf, r.ncf, r.wall, r.cpu);
   std::printf("wrote %s\n", path.c_str());
 
   // Cheapest run reaching a target error, per case and integrator family.
@@ -407,8 +420,8 @@ int main(int argc, char** argv) {
         if (!b || r.rhs + r.roots < b->rhs + b->roots) b = &r;
       }
     for (const auto& [fam, r] : best)
-      std::printf("  %-22s setting %-8.3g error %-10.3g cost %-10ld wall %.3g s\n", fam.c_str(), r->value, r->error, r->rhs + r->roots,
-                  r->wall);
+      std::printf("  %-22s setting %-8.3g error %-10.3g cost %-10ld wall %.3g s cpu %.3g s\n", fam.c_str(), r->value, r->error,
+                  r->rhs + r->roots, r->wall, r->cpu);
   }
 
   // Sanity checks (the reduced sweep runs in `ctest -L verification`).
