@@ -50,13 +50,15 @@ ERROR_LABEL = {
     "a_head_on": r"error $|e - \sqrt{K_1/K_2}|$ (dimensionless)",
     "b_oblique": r"error max($|\Delta v|, R|\Delta\omega|$) / $v_0$ (dimensionless)",
     "c_cradle": r"error max$_i$ $|\Delta v_i|/v_0$ (dimensionless)",
-    "d_bed": r"error RMS $|\Delta x|$ / d (dimensionless)",
+    "d_bed_height": r"error $|\Delta h|$ / d, bed height (dimensionless)",
+    "d_bed_temperature": r"error $|\Delta T| / T_{ref}$, granular temperature (dimensionless)",
 }
 TITLE = {  # what each case simulates (README.md's table)
     "a_head_on": "(a) head-on: two spheres, e = 0.9",
     "b_oblique": "(b) oblique: sphere on a plane at 45°",
     "c_cradle": "(c) cradle: 10 spheres in a row",
-    "d_bed": "(d) bed: 50 spheres, vibrated plane",
+    "d_bed_height": "(d) bed: 50 spheres, vibrated; height",
+    "d_bed_temperature": "(d) bed: granular temperature",
 }
 COSTS = (("cost_evaluations", "RHS + root evaluations (count)", "evaluations", "1"),
          ("cpu_seconds", "CPU time [s]", "cpu_seconds", "s"))
@@ -82,6 +84,16 @@ def label_points(ax, points, placed, min_gap=34):
         ax.annotate(text, (x, y), fontsize=12, xytext=offset, textcoords="offset points", ha=ha,
                     color=colour)
         placed.append(at)
+
+
+def reference_floor(rows, case):
+    """How far the reference is from its check run: the error, plus its 95 % half-width where it has
+    one (case d); 0 without a check."""
+    for r in rows:
+        if r["case"] == case and r["integrator"] == "reference_check":
+            ci = float(r.get("difference_ci95", "nan"))
+            return float(r["error"]) + (ci if math.isfinite(ci) else 0.0)
+    return 0.0
 
 
 def curve(rows, case, fam, cost):
@@ -123,8 +135,7 @@ def write_crossovers(d, rows, cases):
                     "unit [text]", "crossover_error [1]", "fixed_better [text]", "reference_spread [1]",
                     "resolved [text]"])
         for case in cases:
-            spread = [float(r["error"]) for r in rows if r["case"] == case and r["integrator"] == "reference_check"]
-            floor = spread[0] if spread else 0.0
+            floor = reference_floor(rows, case)
             for fam in FIXED:
                 for cost, _, cname, unit in COSTS:
                     found, everywhere = crossings(curve(rows, case, fam, cost), curve(rows, case, CVODE, cost))
@@ -172,13 +183,21 @@ def main():
                 x = [max(float(r[cost]), 1e-7) for r in sel]
                 y = [max(float(r["error"]), 1e-16) for r in sel]
                 ax.loglog(x, y, line, color=colour, marker=marker, ms=6, lw=1.5, label=fam.replace("_", " "))
+                ci = [float(r.get("difference_ci95", "nan")) for r in sel]
+                if any(math.isfinite(c) for c in ci):  # case d: 95 % interval; hollow where it covers 0
+                    lo = [min(c, 0.95 * yi) if math.isfinite(c) else 0 for c, yi in zip(ci, y)]
+                    hi = [c if math.isfinite(c) else 0 for c in ci]
+                    ax.errorbar(x, y, yerr=[lo, hi], fmt="none", ecolor=colour, elinewidth=1, capsize=3)
+                    hollow = [(xi, yi) for xi, yi, c in zip(x, y, ci) if math.isfinite(c) and yi <= c]
+                    if hollow:
+                        ax.plot(*zip(*hollow), ls="none", marker=marker, ms=9, mfc="white", mec=colour, zorder=3)
                 if fam in LABELLED:
                     text, offset, ha = LABELLED[fam]
                     pending[ax] += [(xi, yi, text(float(r["setting"])), offset, ha, colour)
                                     for r, xi, yi in zip(sel, x, y)]
-            spread = [r for r in rows if r["case"] == case and r["integrator"] == "reference_check"]
-            if spread and float(spread[0]["error"]) > 0:
-                ax.axhline(float(spread[0]["error"]), color="tab:green", ls="--", lw=0.8, label="reference's own spread")
+            floor = reference_floor(rows, case)
+            if floor > 0:
+                ax.axhline(floor, color="tab:green", ls="--", lw=0.8, label="reference's own spread")
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ERROR_LABEL.get(case, "error"))
             ax.grid(True, which="both", alpha=0.3)

@@ -7,13 +7,22 @@
 //   c  cradle    a chain of 10 spheres with gaps of 1e-4 d, struck at one end at 0.5 m/s, μ = 0:
 //                error max_i |Δv_i|/v0 after 1.2 ms (pulse through the chain and back)
 //   d  bed       50 spheres (two layers, periodic 0.0525 m × 0.0525 m cell) on a plane vibrating at
-//                vy = 0.3 cos(2π·50 t) m/s, μ = 0.5, gravity, 0.05 s (0.01 s in the reduced sweep):
-//                the divergence of the final state, RMS |Δx| over the spheres in diameters
+//                vy = 0.3 cos(2π·50 t) m/s, μ = 0.5, gravity, 0.05 s (0.01 s in the reduced sweep),
+//                R replicas (initial jitter from seed 7 + replica; R = 5, 3 reduced): what users
+//                measure, two observables time-averaged over the second half of the run, sampled
+//                every 0.25 ms: the bed height h = mean y of the spheres (case d_bed_height, error
+//                |Δh|/d) and the granular temperature T = mean over spheres of |v − v̄|²/3
+//                (d_bed_temperature, error |ΔT|/T_ref). Δ is the mean over the replicas of the
+//                paired difference (same replica, setting − reference), with its Student-t 95 %
+//                interval (R − 1 degrees of freedom); a setting whose interval covers 0 is as
+//                accurate as the reference can tell. The bed is chaotic: its trajectory diverges
+//                from any reference within the run, its statistics need not.
 // The reference of b and c is CVODE Adams with events at rtol = 1e-11, checked against BDF at the
 // same rtol (printed). For d CVODE at a tight rtol is out of reach (hours: the bed has a switch
-// somewhere at almost every instant), so its reference is velocity Verlet at n = 8000 (1000 in
-// the reduced sweep), checked against n/2 (printed): errors below that difference mean nothing. Fixed steps: the worst case over `phases` contact phases
-// (the first contact starts a fraction φ into a step; for d one run). Cost: RHS evaluations
+// somewhere at almost every instant), so its reference is velocity Verlet at n = 4000 (500 in
+// the reduced sweep), on the same replicas, checked against n/2 (printed). Fixed steps: the worst
+// case over `phases` contact phases (the first contact starts a fraction φ into a step; for d one
+// run per replica). Cost: RHS evaluations
 // (CVODE: its own, the difference-quotient Jacobian's, and the root-function evaluations, each a
 // pass over the contacts like one RHS), wall seconds and CPU seconds (the process's CPU clock,
 // CLOCK_PROCESS_CPUTIME_ID: what a shared machine's other load does not inflate) of the run loop.
@@ -40,6 +49,7 @@
 #include "integrate/fixed_step.hpp"
 #include "scene/scene.hpp"
 #include "run/simulation.hpp"
+#include "study/replica_summary.hpp"
 
 namespace {
 
@@ -72,6 +82,30 @@ struct Outcome {
   double wall = 0;
   double cpu = 0;  // s, process CPU time of the run loop
   std::string events;  // CVODE --single: switches by root function
+  double height = NAN, temperature = NAN;  // m, m²/s²: case d's time means (BedSampler)
+};
+
+// Case d's observables, sampled at each output time from t_from on: the bed height (mean y of the
+// spheres, m) and the granular temperature (mean over spheres of |v − v̄|²/3, m²/s², v̄ the mean
+// velocity), each summed for a time mean.
+struct BedSampler : Observer {
+  double t_from = 0;
+  double sum_h = 0, sum_T = 0;
+  long count = 0;
+  void on_output(const Simulation& sim) override {
+    const State& s = sim.state();
+    if (sim.time() < t_from - 1e-12 || s.size() == 0) return;
+    const double n = static_cast<double>(s.size());
+    Vec3 vbar = Vec3::Zero();
+    double h = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) h += s.pos()(1, i), vbar += s.vel().col(i);
+    vbar /= n;
+    double T = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) T += (s.vel().col(i) - vbar).squaredNorm();
+    sum_h += h / n;
+    sum_T += T / (3.0 * n);
+    ++count;
+  }
 };
 
 std::string materials(double e, double mu) {
@@ -97,16 +131,22 @@ double cpu_now() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 constexpr double kTimedSeconds = 0.02;
+constexpr double kBedSampleInterval = 2.5e-4;  // s: 80 samples a 50 Hz period
 constexpr int kMaxRepeats = 50;
-Outcome run(const std::string& scene_body, const Setting& s, double duration, bool log = false, bool timed = true) {
+// With a sampler (case d), every run stops at multiples of `interval` (CVODE too, as a user's run
+// with outputs would) and the last run's time means are returned.
+Outcome run(const std::string& scene_body, const Setting& s, double duration, bool log = false, bool timed = true,
+            BedSampler* sampler = nullptr, double interval = 0) {
   const std::string text = scene_body + "[integrator]\n" + s.integrator_toml() + fmt::format("\n[run]\nduration = {:.17g}\n", duration);
   const Scene scene = parse_scene(text, "speed_accuracy");
   double best = HUGE_VAL, best_cpu = HUGE_VAL, total = 0;
   for (int k = 0; k < kMaxRepeats && (k == 0 || (timed && total < kTimedSeconds)); ++k) {
     Simulation again(scene);
+    BedSampler scratch;
+    if (sampler) scratch.t_from = sampler->t_from;
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = cpu_now();
-    again.run_until(duration, 0.0, nullptr);
+    again.run_until(duration, interval, sampler ? &scratch : nullptr);
     const double c = cpu_now() - c0;
     const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     best = std::min(best, w);
@@ -115,8 +155,10 @@ Outcome run(const std::string& scene_body, const Setting& s, double duration, bo
   }
   Simulation sim(scene);
   if (auto* cv = dynamic_cast<CvodeIntegrator*>(&sim.integrator())) cv->log_events(log);
-  sim.run_until(duration, 0.0, nullptr);
+  if (sampler) sampler->sum_h = sampler->sum_T = 0, sampler->count = 0;
+  sim.run_until(duration, interval, sampler);
   Outcome o;
+  if (sampler && sampler->count > 0) o.height = sampler->sum_h / sampler->count, o.temperature = sampler->sum_T / sampler->count;
   o.wall = best;
   o.cpu = best_cpu;
   o.state = sim.state();
@@ -149,6 +191,10 @@ struct Case {
   std::vector<double> rtol_full = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
   std::vector<double> rtol_reduced = {1e-4, 1e-7};
   std::vector<double> bdf_full = rtol_full, bdf_reduced = rtol_reduced;  // BDF (dense LU) may be limited
+  // Case d: a scene per replica, how many, and when the time means start (s).
+  std::function<std::string(int replica)> replica_scene;
+  int replicas = 0;
+  double average_from = 0;
 };
 
 double fixed_dt(const Setting& s, double e) { return s.fixed() ? pair_tc(e) / s.value : 0.0; }
@@ -223,20 +269,22 @@ Case bed(bool full) {
   Case c;
   c.name = "d_bed";
   c.duration = full ? 0.05 : 0.01;  // the reduced sweep: the first impacts on the plate
-  c.n_full = {5, 10, 20, 50, 100, 200, 500, 1000, 2000};
+  c.average_from = 0.5 * c.duration;
+  c.replicas = full ? 5 : 3;
+  c.n_full = {5, 10, 20, 50, 100, 200, 500, 1000};
   c.n_reduced = {10, 100};
-  c.rtol_full = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7};
+  c.rtol_full = {1e-3, 1e-4, 1e-5};
   c.rtol_reduced = {1e-4};
-  c.bdf_full = {1e-3, 1e-4};  // a dense LU of ~800 unknowns per Jacobian: about 30 s a run
+  c.bdf_full = {};  // a dense LU of ~800 unknowns per Jacobian: 30–60 s a run, times R replicas
   c.bdf_reduced = {};
   c.phased = false;
   c.needs_reference = true;
-  c.scene = [=](const Setting&, double) {
+  c.replica_scene = [=](int replica) {
     std::string t = "gravity = [0, -9.81, 0]\n\n" + materials(e, mu) +
                     fmt::format("[box]\nperiodic = [\"x\", \"z\"]\nlo = [0, -1, 0]\nhi = [{}, 1, {}]\n\n", L, L) +
                     "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n"
                     "motion = { velocity_amplitude = [0, 0.3, 0], frequency = [0, 50, 0] }\n\n";
-    std::mt19937_64 rng(7);
+    std::mt19937_64 rng(7 + replica);
     std::uniform_real_distribution<double> jitter(-0.02 * kDiameter, 0.02 * kDiameter), vel(-0.05, 0.05);
     for (int layer = 0; layer < 2; ++layer)
       for (int i = 0; i < 5; ++i)
@@ -247,15 +295,9 @@ Case bed(bool full) {
         }
     return t;
   };
-  c.error = [](const Outcome& o, const Outcome* r) {
-    double s = 0;
-    for (std::size_t i = 0; i < o.state.size(); ++i) {
-      Vec3 d = o.state.pos().col(i) - r->state.pos().col(i);
-      for (int k : {0, 2}) d[k] -= L * std::nearbyint(d[k] / L);  // periodic images
-      s += d.squaredNorm();
-    }
-    return std::sqrt(s / o.state.size()) / kDiameter;
-  };
+  const auto replica0 = c.replica_scene;
+  c.scene = [replica0](const Setting&, double) { return replica0(0); };  // --single: replica 0
+  c.error = [](const Outcome&, const Outcome*) { return static_cast<double>(NAN); };  // see bed_sweep
   return c;
 }
 
@@ -264,7 +306,52 @@ struct Row {
   double value, error;
   long rhs, roots, steps, jac, reinit, events, etf, ncf;
   double wall, cpu;
+  double difference = NAN, ci95 = NAN;  // case d: the signed mean difference and its 95 % half-width
 };
+
+// Case d over its replicas: one row per setting for each observable, d_bed_height (Δh/d) and
+// d_bed_temperature (ΔT/T_ref), Δ the mean paired difference against the reference with its
+// Student-t 95 % interval; cost columns are the means per replica.
+struct BedRun {
+  std::vector<Outcome> replicas;
+};
+BedRun bed_runs(const Case& c, const Setting& s, bool timed) {
+  BedRun b;
+  for (int r = 0; r < c.replicas; ++r) {
+    BedSampler sampler;
+    sampler.t_from = c.average_from;
+    b.replicas.push_back(run(c.replica_scene(r), s, c.duration, false, timed, &sampler, kBedSampleInterval));
+  }
+  return b;
+}
+std::vector<Row> bed_rows(const BedRun& b, const BedRun& ref, const std::string& family, double value) {
+  std::vector<double> dh, dT;
+  double T_ref = 0, wall = 0, cpu = 0;
+  long rhs = 0, roots = 0, steps = 0, jac = 0, reinit = 0, events = 0, etf = 0, ncf = 0;
+  const std::size_t R = b.replicas.size();
+  for (std::size_t r = 0; r < R; ++r) {
+    const Outcome &o = b.replicas[r], &q = ref.replicas[r];
+    dh.push_back((o.height - q.height) / kDiameter);
+    dT.push_back(o.temperature - q.temperature);
+    T_ref += q.temperature / R;
+    rhs += o.counters.force_evaluations, roots += o.root_evaluations, steps += o.counters.steps;
+    jac += o.counters.jacobian_evaluations, reinit += o.counters.reinitialisations, events += o.counters.root_events;
+    etf += o.counters.error_test_failures, ncf += o.counters.convergence_failures;
+    wall += o.wall / R, cpu += o.cpu / R;
+  }
+  for (double& x : dT) x /= T_ref;
+  const long n = static_cast<long>(R);
+  std::vector<Row> rows;
+  for (const auto& [name, d] : {std::pair<std::string, const std::vector<double>*>{"d_bed_height", &dh}, {"d_bed_temperature", &dT}}) {
+    const sweep::ReplicaStat st = sweep::replica_stat(*d);
+    Row row{name, family, value, std::abs(st.mean), rhs / n, roots / n, steps / n, jac / n, reinit / n, events / n, etf / n, ncf / n,
+            wall, cpu};
+    row.difference = st.mean;
+    row.ci95 = st.ci95;
+    rows.push_back(row);
+  }
+  return rows;
+}
 
 struct Options {
   std::string out = ".";
@@ -329,20 +416,48 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   std::vector<std::string> failures;
   for (const Case& c : cases) {
-    const bool is_bed = c.name == "d_bed";
+    if (c.replicas > 0) {
+      // Case d. CVODE at tight rtol is out of reach here (see README): the reference is the finest
+      // fixed step on the same replicas, checked against the next coarser one.
+      const double n_ref = opt.full ? 4000 : 500;
+      const Setting sref{"velocity_verlet", n_ref}, scheck{"velocity_verlet", n_ref / 2};
+      const BedRun ref = bed_runs(c, sref, false);
+      std::printf("case %s: %d replicas, time means over [%g, %g] s\n", c.name.c_str(), c.replicas, c.average_from, c.duration);
+      for (int r = 0; r < c.replicas; ++r)
+        std::printf("  reference velocity_verlet n=%g replica %d: h = %.6g m, T = %.6g m^2/s^2 (%.2f s)\n", n_ref, r,
+                    ref.replicas[r].height, ref.replicas[r].temperature, ref.replicas[r].wall);
+      auto add = [&](const std::vector<Row>& rs) {
+        for (const Row& r : rs) {
+          rows.push_back(r);
+          std::printf("  %-18s %-22s %-8.3g difference %-+10.3g ± %-9.3g%s rhs %-9ld roots %-8ld wall %.3g s cpu %.3g s\n",
+                      r.c.c_str(), r.family.c_str(), r.value, r.difference, r.ci95,
+                      std::abs(r.difference) <= r.ci95 ? " (covers 0)" : "           ", r.rhs, r.roots, r.wall, r.cpu);
+          std::fflush(stdout);
+        }
+      };
+      for (Row r : bed_rows(bed_runs(c, scheck, false), ref, "reference_check", n_ref / 2)) add({r});
+      for (const auto& fam : fixed_families)
+        for (double n : opt.full ? c.n_full : c.n_reduced) {
+          try {
+            add(bed_rows(bed_runs(c, {fam, n}, true), ref, fam, n));
+          } catch (const std::exception& e) {
+            std::printf("  %-22s %-8.3g failed: %s\n", fam.c_str(), n, e.what());
+          }
+        }
+      for (const auto& fam : cvode_families)
+        for (double r : fam.find("bdf") != std::string::npos ? (opt.full ? c.bdf_full : c.bdf_reduced)
+                                                             : (opt.full ? c.rtol_full : c.rtol_reduced)) {
+          try {
+            add(bed_rows(bed_runs(c, {fam, r}, true), ref, fam, r));
+          } catch (const std::exception& e) {
+            std::printf("  %-22s %-8.3g failed: %s\n", fam.c_str(), r, e.what());
+          }
+        }
+      continue;
+    }
     Outcome ref;
     double reference_spread = NAN;
-    if (c.needs_reference && is_bed) {
-      // CVODE at tight rtol is out of reach here (see README): the reference is the finest fixed
-      // step, checked against the next coarser one.
-      const double n_ref = opt.full ? 8000 : 1000;
-      const Setting sref{"velocity_verlet", n_ref}, scheck{"velocity_verlet", n_ref / 2};
-      ref = run(c.scene(sref, 0.5), sref, c.duration, false, false);
-      const Outcome check = run(c.scene(scheck, 0.5), scheck, c.duration, false, false);
-      reference_spread = c.error(check, &ref);
-      std::printf("%s: reference velocity_verlet n=%g (%.2f s); n=%g differs by %.3g\n", c.name.c_str(), n_ref, ref.wall, n_ref / 2,
-                  c.error(check, &ref));
-    } else if (c.needs_reference) {
+    if (c.needs_reference) {
       const double rt = 1e-11;
       const Setting sref{"cvode_adams", rt};
       ref = run(c.scene(sref, 0), sref, c.duration, false, false);
@@ -402,20 +517,28 @@ int main(int argc, char** argv) {
   // setting: n (fixed steps) or rtol = atol (CVODE); error: each case's dimensionless measure (above).
   csv << "case [text],integrator [text],setting [1],error [1],rhs_evaluations [1],root_evaluations [1],cost_evaluations [1],"
          "steps [1],jacobians [1],reinitialisations [1],root_events [1],error_test_failures [1],convergence_failures [1],"
-         "wall_seconds [s],cpu_seconds [s]\n";
+         "wall_seconds [s],cpu_seconds [s],difference [1],difference_ci95 [1]\n";
   for (const Row& r : rows)
-    csv << fmt::format("{},{},{:.6g},{:.6e},{},{},{},{},{},{},{},{},{},{:.6e},{:.6e}\n", r.c, r.family, r.value, r.error, r.rhs, r.roots,
-                       r.rhs + r.roots, r.steps, r.jac, r.reinit, r.events, r.etf, r.ncf, r.wall, r.cpu);
+    csv << fmt::format("{},{},{:.6g},{:.6e},{},{},{},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e}\n", r.c, r.family, r.value, r.error, r.rhs, r.roots,
+                       r.rhs + r.roots, r.steps, r.jac, r.reinit, r.events, r.etf, r.ncf, r.wall, r.cpu, r.difference, r.ci95);
   std::printf("wrote %s\n", path.c_str());
 
-  // Cheapest run reaching a target error, per case and integrator family.
-  const std::map<std::string, double> target = {{"a_head_on", 1e-6}, {"b_oblique", 1e-4}, {"c_cradle", 1e-4}, {"d_bed", 1e-2}};
-  std::printf("\ncheapest run with error below the target (cost = RHS + root evaluations)\n");
-  for (const Case& c : cases) {
-    std::printf("%s (error < %g)\n", c.name.c_str(), target.at(c.name));
+  // Cheapest run reaching a target error, per case and integrator family; for case d's observables
+  // the target is the reference's own accuracy: the interval of the difference covers 0.
+  const std::map<std::string, double> target = {{"a_head_on", 1e-6}, {"b_oblique", 1e-4}, {"c_cradle", 1e-4}};
+  std::printf("\ncheapest run with error below the target (cost = RHS + root evaluations, per replica for d)\n");
+  std::vector<std::string> names;
+  for (const Row& r : rows)
+    if (std::find(names.begin(), names.end(), r.c) == names.end()) names.push_back(r.c);
+  for (const std::string& name : names) {
+    const auto t = target.find(name);
+    const bool statistical = t == target.end();
+    if (statistical) std::printf("%s (95 %% interval of the difference covers 0)\n", name.c_str());
+    else std::printf("%s (error < %g)\n", name.c_str(), t->second);
     std::map<std::string, const Row*> best;
     for (const Row& r : rows)
-      if (r.c == c.name && r.family != "reference_check" && r.error < target.at(c.name)) {
+      if (r.c == name && r.family != "reference_check" &&
+          (statistical ? std::abs(r.difference) <= r.ci95 : r.error < t->second)) {
         const Row*& b = best[r.family];
         if (!b || r.rhs + r.roots < b->rhs + b->roots) b = &r;
       }
