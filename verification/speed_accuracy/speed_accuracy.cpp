@@ -186,7 +186,7 @@ struct Case {
   std::function<double(const Outcome&, const Outcome* ref)> error;  // ref null for a
   bool needs_reference;
   bool phased;
-  std::vector<double> n_full = {5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};
+  std::vector<double> n_full = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};  // n = 5 is refused (n >= 7.05)
   std::vector<double> n_reduced = {10, 100, 1000};
   std::vector<double> rtol_full = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
   std::vector<double> rtol_reduced = {1e-4, 1e-7};
@@ -271,7 +271,7 @@ Case bed(bool full) {
   c.duration = full ? 0.05 : 0.01;  // the reduced sweep: the first impacts on the plate
   c.average_from = 0.5 * c.duration;
   c.replicas = full ? 5 : 3;
-  c.n_full = {5, 10, 20, 50, 100, 200, 500, 1000};
+  c.n_full = {10, 20, 50, 100, 200, 500, 1000};
   c.n_reduced = {10, 100};
   c.rtol_full = {1e-3, 1e-4, 1e-5};
   c.rtol_reduced = {1e-4};
@@ -373,7 +373,7 @@ Options parse(int argc, char** argv) {
       for (char ch : std::string(argv[++i])) o.cases.push_back(std::string(1, ch));
     } else if (a == "--help" || a == "-h") {
       std::printf("usage: verify_speed_accuracy [--out DIR] [--full] [--cases abcd]\n"
-                  "  --full       the whole sweep (label long): n = 5..1e4, rtol = 1e-3..1e-10, 8 phases\n"
+                  "  --full       the whole sweep (label long): n = 10..1e4, rtol = 1e-3..1e-10, 8 phases\n"
                   "  --cases STR  a subset of the cases a, b, c, d\n"
                   "  --single FAMILY VALUE  one run of each case (no reference): its cost and counters\n");
       std::exit(0);
