@@ -340,6 +340,9 @@ std::vector<Row> bed_rows(const BedRun& b, const BedRun& ref, const std::string&
     wall += o.wall / R, cpu += o.cpu / R;
   }
   for (double& x : dT) x /= T_ref;
+  for (std::size_t r = 0; r < R; ++r)
+    if (!std::isfinite(dh[r]) || !std::isfinite(dT[r]))
+      throw std::runtime_error(fmt::format("replica {}: no bed sample in the averaging window (duration too short?)", r));
   const long n = static_cast<long>(R);
   std::vector<Row> rows;
   for (const auto& [name, d] : {std::pair<std::string, const std::vector<double>*>{"d_bed_height", &dh}, {"d_bed_temperature", &dT}}) {
@@ -560,6 +563,18 @@ int main(int argc, char** argv) {
     for (const auto& fam : {"cvode_adams", "cvode_bdf"})
       if (!(err_of(fam, 1e-7) < err_of(fam, 1e-4)) || !(err_of(fam, 1e-7) < 1e-6))
         failures.push_back(std::string(fam) + ": the head-on error does not fall below 1e-6 at rtol = 1e-7");
+  }
+  // Case d: the reference must resolve the coarsest fixed step's error, or the bed's figures say
+  // nothing: its difference from the check run plus the interval below that error.
+  for (const std::string name : {"d_bed_height", "d_bed_temperature"}) {
+    const Row *check = nullptr, *coarse = nullptr;
+    for (const Row& r : rows)
+      if (r.c == name && r.family == "reference_check") check = &r;
+      else if (r.c == name && r.family == "velocity_verlet" && (!coarse || r.value < coarse->value)) coarse = &r;
+    if (check && coarse && !(check->error + check->ci95 < coarse->error))
+      failures.push_back(fmt::format("{}: the reference's spread {:.3g} does not resolve velocity Verlet n = {:g}'s error {:.3g}"
+                                     " (raise the reference's n or the replicas)",
+                                     name, check->error + check->ci95, coarse->value, coarse->error));
   }
   for (const auto& f : failures) std::printf("FAIL: %s\n", f.c_str());
   return failures.empty() ? 0 : 1;
