@@ -29,7 +29,8 @@
 //
 // Writes speed_accuracy.csv and prints a table of the cheapest run of each integrator that reaches
 // a target error per case; exits 1 when a sanity check fails (errors must fall with n and with
-// rtol on case a, CVODE with events must reach 1e-6 on case a), 2 on a usage error.
+// rtol on case a, CVODE with events must reach 1e-6 on case a, case d's reference must resolve
+// velocity Verlet's error at its coarsest n), 2 on a usage error.
 #include <fmt/format.h>
 
 #include <algorithm>
