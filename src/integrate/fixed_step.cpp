@@ -15,14 +15,22 @@ constexpr long kParallelParticles = 20000;
 namespace {
 
 // x_i += (h·c_i)·f_i for the 3-vectors of n particles (a kick: v += h F/m, or ω += h T/I).
+// Below the threshold the loop is plain C++, not an OpenMP region with a false if clause: such a
+// region still builds and frees a one-thread team (malloc, futex) at every call, ~1 µs, which was
+// most of a two-sphere step.
 void kick_block(double* x, const double* f, const double* c, long n, double h) {
-#if defined(SIEVEDEM_HAVE_OPENMP)
-#pragma omp parallel for schedule(static) if (n > kParallelParticles)
-#endif
-  for (long i = 0; i < n; ++i) {
+  auto body = [=](long i) {
     const double a = h * c[i];
     for (int k = 0; k < 3; ++k) x[3 * i + k] += a * f[3 * i + k];
+  };
+#if defined(SIEVEDEM_HAVE_OPENMP)
+  if (n > kParallelParticles) {
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) body(i);
+    return;
   }
+#endif
+  for (long i = 0; i < n; ++i) body(i);
 }
 
 }  // namespace
@@ -40,7 +48,11 @@ void drift(State& s, double dt) {
   const double* v = s.vel_ptr();
   const long m = 3 * static_cast<long>(s.size());
 #if defined(SIEVEDEM_HAVE_OPENMP)
-#pragma omp parallel for schedule(static) if (m > 3 * kParallelParticles)
+  if (m > 3 * kParallelParticles) {  // (as kick_block: no OpenMP region for small beds)
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < m; ++k) x[k] += v[k] * dt;
+    return;
+  }
 #endif
   for (long k = 0; k < m; ++k) x[k] += v[k] * dt;
 }
