@@ -51,6 +51,9 @@
 #include "integrate/fixed_step.hpp"
 #include "scene/scene.hpp"
 #include "run/simulation.hpp"
+#include "../output_file.hpp"
+
+using sievedem::verification::open_output;
 
 namespace {
 
@@ -98,7 +101,7 @@ void head_on(const std::string& dir) {
     const char* name;
     double d1, d2;
   };
-  std::ofstream csv(dir + "/head_on.csv");
+  std::ofstream csv = open_output(dir + "/head_on.csv");
   csv << "pair [text],e [1],method [text],rtol [1],e_measured [1],e_error [1],e_bound [1],tc_error [s],tc_bound [s],steps [1],"
          "rhs_evaluations [1],root_evaluations [1]\n";
   std::printf("1. head-on: |Δe| and |Δt_c| against their bounds\n%-8s %-4s %-6s %-7s %-11s %-11s %-11s %-11s %s\n", "pair", "e", "method",
@@ -177,7 +180,7 @@ void oblique(const std::string& dir) {
   };
   // One quantity a column: the rebound components (velocities and R·ω, m/s) here, the gross-sliding
   // impulse ratio (1) in gross_sliding.csv.
-  std::ofstream csv(dir + "/oblique.csv"), gross(dir + "/gross_sliding.csv");
+  std::ofstream csv = open_output(dir + "/oblique.csv"), gross = open_output(dir + "/gross_sliding.csv");
   csv << "case [text],integrator [text],component [text],value [m/s],reference [m/s],difference [m/s],tolerance [m/s]\n";
   gross << "integrator [text],impulse_ratio [1],reference [1],difference [1],tolerance [1]\n";
   std::printf("\n2. oblique impacts with friction (μ = 0.8): CVODE rtol = 1e-9 against velocity Verlet n = 1e4\n");
@@ -246,7 +249,7 @@ class Overlap : public Observer {
 void rest_drop(const std::string& dir) {
   constexpr double d = 0.01, T = 0.2;
   const double alpha_s = mass(d) * kG / kK1;
-  std::ofstream csv(dir + "/rest_drop.csv"), series(dir + "/rest_drop_series.csv");
+  std::ofstream csv = open_output(dir + "/rest_drop.csv"), series = open_output(dir + "/rest_drop_series.csv");
   // One row an integrator, one column a check (max |α/α_s − 1| at rest; the relative change of the
   // peak-to-peak overlap between 0.10–0.15 s and 0.15–0.20 s after the drop; the lowest α/α_s then).
   csv << "integrator [text],rest_deviation [1],rest_allowed [1],drop_amplitude_change [1],drop_change_allowed [1],"

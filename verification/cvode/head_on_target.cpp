@@ -60,6 +60,9 @@
 #include "integrate/fixed_step.hpp"
 #include "run/simulation.hpp"
 #include "scene/scene.hpp"
+#include "../output_file.hpp"
+
+using sievedem::verification::open_output;
 
 namespace {
 
@@ -161,7 +164,7 @@ int main(int argc, char** argv) {
     }
   places.push_back({"corner", Vec3(0.05, -0.05, 0.05)});
   const Vec3 dir = Vec3(1, 2, 2) / 3.0;
-  std::ofstream csv(out + "/head_on_target.csv");
+  std::ofstream csv = open_output(out + "/head_on_target.csv");
   csv << "method [text],place [text],x [m],y [m],z [m],drift [m/s],gap [m],rtol [1],e_error [1],tc_rel_error [1],"
          "rhs_evaluations [1],root_evaluations [1],steps [1],meets_target [text]\n";
   std::printf("\n%-6s %-9s %-6s | worst over 8 gaps: %-10s %-12s %-5s %-5s\n", "method", "place", "drift", "|Δe|", "|Δt_c|/t_c", "RHS",
@@ -204,7 +207,7 @@ int main(int argc, char** argv) {
   }
 
   // ---- where the error meets the floor: |x| swept at one gap, no drift, Adams ----
-  std::ofstream fl(out + "/head_on_floor.csv");
+  std::ofstream fl = open_output(out + "/head_on_floor.csv");
   fl << "method [text],x [m],drift [m/s],gap [m],e_error [1],tc_rel_error [1],absolute_state_floor [1],rhs_evaluations [1],"
         "root_evaluations [1]\n";
   std::printf("floor sweep (Adams, gap %.3e m, contact point at (x, 0, 0)): |Δe| against sqrt(N_c)·u·|x|/(e·A) of an absolute state\n",

@@ -71,6 +71,9 @@
 #include "scene/scene.hpp"
 #include "core/errors.hpp"
 #include "run/simulation.hpp"
+#include "../output_file.hpp"
+
+using sievedem::verification::open_output;
 
 namespace {
 
@@ -393,7 +396,7 @@ int main(int argc, char** argv) {
                                       : std::vector<double>{1e-1, 1e-2, 1e-4, 1e-10};
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
-  std::ofstream csv(out + "/extremes.csv");
+  std::ofstream csv = open_output(out + "/extremes.csv");
   if (ec || !csv) {
     std::fprintf(stderr, "verify_extremes: cannot write %s/extremes.csv\n", out.c_str());
     return 1;

@@ -44,6 +44,9 @@
 
 #include "run/simulation.hpp"
 #include "scene/scene.hpp"
+#include "../output_file.hpp"
+
+using sievedem::verification::open_output;
 
 namespace {
 
@@ -205,7 +208,7 @@ int main(int argc, char** argv) {
         rows.push_back(r);
       }
     }
-    std::ofstream f(out + "/mesh_passage.csv");
+    std::ofstream f = open_output(out + "/mesh_passage.csv");
     f << "lattice [text],d [m],d_over_S2 [1],bump_diameter [m],S2 [m],drops [1],clean [1],p_dem [1],ci999_low [1],"
          "ci999_high [1],p_theory [1],p_geometric_mc [1],p_gaudin [1],witness_disagreements [1]\n";
     for (const Row& r : rows)

@@ -51,6 +51,9 @@
 #include "scene/scene.hpp"
 #include "run/simulation.hpp"
 #include "study/replica_summary.hpp"
+#include "../output_file.hpp"
+
+using sievedem::verification::open_output;
 
 namespace {
 
@@ -517,7 +520,7 @@ int main(int argc, char** argv) {
   }
 
   const std::string path = opt.out + "/speed_accuracy.csv";
-  std::ofstream csv(path);
+  std::ofstream csv = open_output(path);
   // setting: n (fixed steps) or rtol = atol (CVODE); error: each case's dimensionless measure (above).
   csv << "case [text],integrator [text],setting [1],error [1],rhs_evaluations [1],root_evaluations [1],cost_evaluations [1],"
          "steps [1],jacobians [1],reinitialisations [1],root_events [1],error_test_failures [1],convergence_failures [1],"

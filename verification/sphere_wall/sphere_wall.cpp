@@ -51,6 +51,9 @@
 #include "scene/scene.hpp"
 #include "contact/material.hpp"
 #include "run/simulation.hpp"
+#include "../output_file.hpp"
+
+using sievedem::verification::open_output;
 
 namespace {
 
@@ -259,14 +262,7 @@ Options parse_args(int argc, char** argv) {
   return o;
 }
 
-std::ofstream open_csv(const std::string& path) {
-  std::ofstream f(path);
-  if (!f) {
-    std::fprintf(stderr, "verify_sphere_wall: cannot write %s\n", path.c_str());
-    std::exit(2);
-  }
-  return f;
-}
+std::ofstream open_csv(const std::string& path) { return open_output(path); }
 
 }  // namespace
 

@@ -75,6 +75,9 @@
 #include "integrate/fixed_step.hpp"
 #include "scene/scene.hpp"
 #include "run/simulation.hpp"
+#include "../output_file.hpp"
+
+using sievedem::verification::open_output;
 
 namespace {
 
@@ -461,7 +464,7 @@ int main(int argc, char** argv) {
   // Files.
   const std::string csv = opt.out + "/two_sphere.csv";
   {
-    std::ofstream f(csv);
+    std::ofstream f = open_output(csv);
     if (!f) {
       std::fprintf(stderr, "verify_two_sphere: cannot write %s\n", csv.c_str());
       return 2;
@@ -480,7 +483,7 @@ int main(int argc, char** argv) {
                        r.roundoff_e, r.roundoff_t, opt.phases);
   }
   {
-    std::ofstream f(opt.out + "/two_sphere_orders.csv");
+    std::ofstream f = open_output(opt.out + "/two_sphere_orders.csv");
     // n_used: the n of the fit, space-separated (text); pass: yes or NO.
     f << "study [text],pair [text],scheme [text],e_nominal [1],quantity [text],n_used [text],order [1],required [1],pass [text]\n";
     for (const Order& o : orders)
