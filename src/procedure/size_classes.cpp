@@ -38,6 +38,13 @@ std::vector<ClassResult> class_results(const SieveMonitor& mon) {
     r.passed_mass = v[(rows - 1) * w + n + k];
     for (std::size_t j = 0; j < rows; ++j) r.passed_mass_at.push_back(v[j * w + n + k]);
     r.passed_fraction = r.mass > 0 ? r.passed_mass / r.mass : std::numeric_limits<double>::quiet_NaN();
+    // A class that was there and passed nothing: W(t) = W0 at every row, fitted exactly by k = 0
+    // with zero residuals (standard error 0), not a missing fit. NaN stays for an empty class.
+    if (r.mass > 0 && rows >= 2 && !(r.passed_mass > 0)) {
+      bool none = true;
+      for (double m : r.passed_mass_at) none = none && m == 0;
+      if (none) r.rate = 0, r.rate_error = 0;
+    }
     if (rows < 4 || !(r.passed_mass > 0)) continue;
     theory::Curve c;
     for (std::size_t j = 0; j < rows; ++j) c.t.push_back(mon.rows()[j].time), c.y.push_back(r.mass - v[j * w + n + k]);

@@ -6,7 +6,8 @@
 //     mass passed, T_k = passed_mass_class_k / M_k(0), against x = d_mean,k / S2 at chosen times (the
 //     end of the run by default), with the first-order rate constant k of the class
 //     (theory::fit_standish with one class on the class's mass not yet passed, W(t) = W0 exp(−k t),
-//     thesis eq. 1-2-10) and its standard error (NaN for a class that did not pass, or no fit);
+//     thesis eq. 1-2-10) and its standard error (0 and 0 for a class present that passed nothing:
+//     W(t) = W0 is fitted exactly by k = 0; NaN for an empty class, or no fit);
 //   the cut size d50 (T = 1/2) and the imperfection I = (d75 − d25)/(2 d50) (summary.json), d25 and
 //     d75 the sizes passing 75 % and 25 % (retained 25 % and 75 %: d75 > d25 on a falling curve).
 #pragma once

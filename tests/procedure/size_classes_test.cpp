@@ -162,6 +162,9 @@ TEST(SizeClasses, PolydisperseSceneWritesThePerClassOutputs) {
   EXPECT_NEAR(fields(partition[4])[0], 0.05, 0.5 * one.integrator.dt);
   // The 12 mm class cannot pass S2 = 10.8 mm.
   EXPECT_EQ(fields(partition[6])[5], 0.0);
+  // Present and passing nothing: its rate constant is 0 (W = W0 fitted exactly), not NaN.
+  EXPECT_EQ(fields(partition[6])[6], 0.0) << partition[6];
+  EXPECT_EQ(fields(partition[6])[7], 0.0) << partition[6];
   EXPECT_NE(read_file_text(dir + "/summary.json").find("\"cut_size_d50\""), std::string::npos);
   std::filesystem::remove_all(dir);
 }
