@@ -15,13 +15,15 @@ double SieveMesh::cell_z() const {
 
 std::vector<Vec3> SieveMesh::centres() const {
   std::vector<Vec3> c;
+  // An open deck's last column, at x = L (and a triangular odd row's at −S/2), closes its end.
+  const int last = open_x() ? along_x() : along_x() - 1;
   if (lattice == Lattice::rectangular) {
-    for (int i = 0; i < apertures; ++i)
+    for (int i = 0; i <= last; ++i)
       for (int k = 0; k < apertures; ++k) c.emplace_back(i * pitch, floor_y, k * pitch);
   } else {
     const double row = pitch * std::sqrt(3.0) / 2.0;
     for (int k = 0; k < apertures; ++k)
-      for (int i = 0; i < apertures; ++i)
+      for (int i = open_x() ? -(k % 2) : 0; i <= last; ++i)
         c.emplace_back((i + 0.5 * (k % 2)) * pitch, floor_y, k * row);
   }
   return c;

@@ -21,12 +21,18 @@ struct SieveMesh {
   Lattice lattice = Lattice::rectangular;
   double pitch = 0.0;          // S, m
   int apertures = 0;           // nsieve
+  // An open deck ([deck]): x is not periodic, the deck runs x in [0, L], L = apertures_x·S, and the
+  // bumps close both ends (columns at x = 0 and x = L; a triangular lattice's odd rows also one at
+  // x = −S/2), so that no aperture at an end is wider than the lattice's.
+  int apertures_x = 0;         // apertures along x of an open deck; 0 = nsieve, periodic
   double bump_diameter = 0.0;  // db2, m
   double floor_y = 0.0;        // m
   int material = 0;
   BoundaryMotion motion;
 
-  double cell_x() const { return apertures * pitch; }
+  bool open_x() const { return apertures_x > 0; }
+  int along_x() const { return open_x() ? apertures_x : apertures; }
+  double cell_x() const { return along_x() * pitch; }
   double cell_z() const;
   double area() const { return cell_x() * cell_z(); }  // A, m²
   static double aperture_factor(Lattice l);            // √2 or 2/√3

@@ -43,4 +43,16 @@ void State::remove(std::size_t k) {
   --n_;
 }
 
+void State::append(const Vec3& x, const Vec3& v, const Vec3& w) {
+  std::vector<double> y;
+  y.reserve(9 * (n_ + 1));
+  const Vec3* add[3] = {&x, &v, &w};
+  for (int block = 0; block < 3; ++block) {
+    y.insert(y.end(), y_.begin() + 3 * n_ * block, y_.begin() + 3 * n_ * (block + 1));
+    for (int c = 0; c < 3; ++c) y.push_back((*add[block])[c]);
+  }
+  y_.swap(y);
+  ++n_;
+}
+
 }  // namespace sievedem

@@ -50,6 +50,7 @@ class State {
   const double* omega_ptr() const { return y_.data() + 6 * n_; }
 
   void remove(std::size_t k);  // drops particle k from all three blocks, keeping order
+  void append(const Vec3& x, const Vec3& v, const Vec3& w);  // a new last particle (a feed)
 
  private:
   std::size_t n_ = 0;

@@ -621,6 +621,13 @@ void ForceField::remove_particle(State& s, std::size_t k) {
   rebuild_neighbors(s, last_build_t_);
 }
 
+void ForceField::add_particle(State& s, int64_t id, int material, double diameter, const Vec3& x, const Vec3& v) {
+  wall_hist_.resize(wall_hist_.size() + model_.walls.size());
+  s.append(x, v, Vec3::Zero());
+  particles_.add(id, material, diameter, model_.materials[material].density);
+  rebuild_neighbors(s, last_build_t_);
+}
+
 void ForceField::restore_histories(const std::vector<uint64_t>& pk, const std::vector<ContactHistory>& ph,
                                  const std::vector<uint64_t>& bk, const std::vector<ContactHistory>& bh,
                                  const std::vector<ContactHistory>& wh) {

@@ -100,6 +100,8 @@ class ForceField {
 
   // Removes particle k (state, constants, contact histories), keeping the others' order.
   void remove_particle(State& s, std::size_t k);
+  // Appends a particle (a feed's insertion; id unused so far) with no contact history.
+  void add_particle(State& s, int64_t id, int material, double diameter, const Vec3& x, const Vec3& v);
 
   // Contact lists and histories, for checkpoints and tests.
   const std::vector<IndexPair>& pairs() const { return pairs_; }

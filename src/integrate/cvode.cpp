@@ -35,6 +35,9 @@ std::string CvodeIntegrator::name() const {
   return s;
 }
 void CvodeIntegrator::on_particle_removed(std::size_t) { impl_->stale = true; }
+void CvodeIntegrator::on_particle_added(const Vec3&) {
+  throw std::logic_error("CVODE with a growing particle count: the scene reader refuses [feed] with integrator.kind = \"cvode\"");
+}
 double CvodeIntegrator::step_size() const { return impl_->h_last > 0 ? impl_->h_last : impl_->set.nominal_step; }
 const CvodeSettings& CvodeIntegrator::settings() const { return impl_->set; }
 const CvodeCounters& CvodeIntegrator::cvode_counters() const { return impl_->cc; }

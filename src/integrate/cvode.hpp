@@ -93,6 +93,7 @@ class CvodeIntegrator : public TimeIntegrator {
   // The removal has already happened in ForceField and State; the next advance() rebuilds the
   // CVODE problem (modes and tangential forces are carried by contact key).
   void on_particle_removed(std::size_t k) override;
+  void on_particle_added(const Vec3&) override;  // refused: the scene reader refuses a feed with CVODE
   double step_size() const override;  // the last step's length (s); nominal_step before the first
 
   const CvodeSettings& settings() const;

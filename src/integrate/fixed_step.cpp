@@ -92,6 +92,13 @@ void FixedStep::on_particle_removed(std::size_t k) {
     if (v->size() >= 3 * (k + 1)) v->erase(v->begin() + 3 * k, v->begin() + 3 * (k + 1));
 }
 
+void FixedStep::on_particle_added(const Vec3& force) {
+  if (!primed_) return;  // the first step evaluates all forces anyway
+  for (int c = 0; c < 3; ++c) forces_.force.push_back(force[c]);
+  if (forces_.torque.size() + 3 == forces_.force.size())
+    for (int c = 0; c < 3; ++c) forces_.torque.push_back(0.0);
+}
+
 StabilityBound stability_bound(const Model& m, const Particles& p) {
   StabilityBound b;
   if (p.size() == 0) return b;

@@ -33,6 +33,7 @@ class FixedStep : public TimeIntegrator {
   std::string name() const override { return to_string(scheme_); }
   double step_size() const override { return dt_; }
   void on_particle_removed(std::size_t k) override;
+  void on_particle_added(const Vec3& force) override;
 
   // Verlet carries the last forces between steps: part of a checkpoint.
   bool primed() const { return primed_; }

@@ -30,6 +30,9 @@ class TimeIntegrator {
   // Particle k has been removed from the state (it passed the sieve): drop what the integrator
   // keeps per particle (Verlet's last forces, CVODE's internal state).
   virtual void on_particle_removed(std::size_t k) = 0;
+  // A particle has been appended (a feed's insertion), touching nothing: `force` is the force on
+  // it now (its weight), for a scheme that keeps the last forces (velocity Verlet's first kick).
+  virtual void on_particle_added(const Vec3& force) = 0;
   // The nominal step (fixed step: dt; adaptive: the last step taken), s.
   virtual double step_size() const = 0;
 };

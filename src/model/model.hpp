@@ -19,6 +19,9 @@ struct Model {
   std::vector<PlaneWall> walls;
   std::optional<SieveMesh> sieve;
   std::optional<Vec3> gravity;   // m/s²
+  // An open end (an inclined deck's discharge, [deck]): a sphere whose centre passes x > discharge_x
+  // leaves the simulation and is counted as discharged.
+  std::optional<double> discharge_x;  // m
 
   const ContactLaw& law(int a, int b) const { return laws[a * materials.size() + b]; }
   void build_laws();

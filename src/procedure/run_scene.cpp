@@ -17,6 +17,7 @@
 #include "io/summary_json.hpp"
 #include "io/text_output.hpp"
 #include "procedure/checkpointing.hpp"
+#include "procedure/feed.hpp"
 #include "procedure/pour.hpp"
 #include "procedure/size_classes.hpp"
 #include "run/simulation.hpp"
@@ -33,6 +34,7 @@ std::string resolve_relative(const std::string& scene_path, const std::string& f
 
 double reference_diameter(const Scene& sc) {
   if (sc.pour) return sc.pour->diameter;
+  if (sc.feed) return sc.feed->size.diameter;  // the feed's diameter, or its pool's number mean
   const auto& r = sc.particles.radius;
   double s = 0;
   for (double x : r) s += 2 * x;
@@ -227,7 +229,7 @@ void plot(const std::string& dir, const RunOptions& opt, const ReportKind& kind,
 }
 
 RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOptions& opt, const std::string& procedure,
-                RunReport rep) {
+                RunReport rep, Feed* feed = nullptr) {
   const std::string dir = opt.output_dir;
   sim.set_stop_flag(opt.stop);
   const double interval = sc.output.interval > 0 ? sc.output.interval : sc.duration / 100;
@@ -267,7 +269,8 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
     });
     // Spheres that fell since the last output row go into the log the checkpoint saves.
     mon.collect_passages(sim);
-    if (ck > 0 || sim.stopped()) io::write_checkpoint(dir + "/checkpoint.h5", take_checkpoint(sim, mon));
+    // A fed run has no checkpoint (its feed's state is not in one; the reader refuses its interval).
+    if (!feed && (ck > 0 || sim.stopped())) io::write_checkpoint(dir + "/checkpoint.h5", take_checkpoint(sim, mon));
     if (sim.stopped()) {
       rep.interrupted = true;
       break;
@@ -290,6 +293,12 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
                              "per class in {}/classes.csv and {}/partition.csv\n",
                              cut.d50, cut.d50 / s2, cut.imperfection, dir, dir);
   }
+  if (feed) {
+    feed->step(sim);  // the last discharges
+    // Named: a range-for over items() of a temporary would outlive the json it iterates.
+    const nlohmann::ordered_json fed = feed->write_outputs(dir, mon.passages(), sim, &class_text);
+    for (const auto& [key, value] : fed.items()) class_fields[key] = value;
+  }
   mon.close();
   write_final_csv(dir + "/final.csv", sim.dynamics().particles(), sim.state());
   write_long_term_profiles(dir + "/profiles_long_term.csv", mon, reference_diameter(sc), mean_floor_y(sc.model));
@@ -302,13 +311,18 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
   // Only what the scene builds is reported: the hold-up, its flow and the passages need a sieve.
   if (kind.sieve) {
     rep.text += "mass hold-up m_t(t):\n" + holdup_table(mon.rows(), kg_per_holdup);
-    rep.text += fmt::format("{} of {} particles passed the sieve\n", mon.passages().size(),
-                            mon.passages().size() + sim.state().size());
+    // A fed deck's discharged spheres were particles too.
+    const std::size_t out = feed ? feed->discharged().size() : 0;
+    rep.text += fmt::format("{} of {} particles passed the sieve{}\n", mon.passages().size(),
+                            mon.passages().size() + sim.state().size() + out,
+                            feed ? fmt::format(", {} were discharged past the deck's end", out) : "");
   } else {
     rep.text += "energies:\n" + energy_table(mon.rows());
   }
   rep.text += class_text;
-  if (rep.interrupted) rep.text += fmt::format("interrupted: checkpoint written to {}/checkpoint.h5\n", dir);
+  if (rep.interrupted)
+    rep.text += feed ? "interrupted: a fed run writes no checkpoint (its outputs so far are written)\n"
+                     : fmt::format("interrupted: checkpoint written to {}/checkpoint.h5\n", dir);
   rep.text += fmt::format("outputs: {0}/run.h5 (+ .xdmf for ParaView), {0}/series.csv, {0}/final.csv, {0}/summary.json{1}\n",
                           dir, mon.profiles().zones() > 0 ? fmt::format(", {}/profiles_long_term.csv", dir) : "");
   plot(dir, opt, kind, mon.profiles().zones() > 0, rep.text);
@@ -335,7 +349,7 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
     install_packing(sc, packing);  // sizes dt from the packing's spheres: refused past the stability bound
     check_start(sc, packing_path);
   }
-  if (do_shake && !do_pour && packing_path.empty() && sc.particles.size() == 0)
+  if (do_shake && !do_pour && packing_path.empty() && sc.particles.size() == 0 && !sc.feed)
     throw SceneError(sc.path, 0, "run.packing", "no particles to shake", "a packing (run.packing or --from) or [[particle]] entries");
   // Warned before anything is written: outputs every few steps of a long run fill a disk.
   if (do_shake) {
@@ -368,6 +382,12 @@ RunReport run_scene_steps(const Scene& scene_in, const RunOptions& opt) {
   mon.attach_output(dir + "/run.h5", dir + "/series.csv", sc.output.snapshot_interval);
   mon.write_provenance(run_opt.provenance);
   const std::string phase = report_kind(sc).phase;
+  if (sc.feed) {
+    Feed feed(sc, sim);
+    feed.step(sim);  // the spheres due at t = 0
+    sim.set_feed([&feed](Simulation& s) { feed.step(s); });
+    return shake(sim, mon, sc, run_opt, "feed_and_" + phase, rep, &feed);
+  }
   return shake(sim, mon, sc, run_opt, do_pour ? "pour_and_" + phase : phase, rep);
 }
 
@@ -389,6 +409,9 @@ bool run_finished(const std::filesystem::path& summary) {
 RunReport restart_run_steps(const std::string& path, const RunOptions& opt) {
   const io::Checkpoint c = io::read_checkpoint(path);
   const Scene sc = scene_from_checkpoint(c, path, opt.restart_sets);
+  if (sc.feed)  // the reader refuses a fed scene's checkpoint interval; a checkpoint of one is not restartable
+    throw SceneError(path, 0, "feed", "a checkpoint of a fed scene ([feed]): the feed's state (next insertion, position stream) is not in it",
+                     "a fresh run of the scene: fed runs are not restartable");
   // The run file so far, read before the continued one replaces it (a restart into the same folder).
   const io::RunFileHistory history = run_file_history(c, path);
   // A checkpoint at the end of a finished run has no step left: refused before the folder is touched

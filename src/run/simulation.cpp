@@ -253,6 +253,12 @@ void Simulation::run_until(double t_end, double interval, Observer* obs,
       if (!gone.empty()) energy_fresh_ = true;  // a removed sphere takes its energy with it
       passages_.insert(passages_.end(), gone.begin(), gone.end());
     }
+    if (setup_.model.discharge_x) {
+      auto out = remove_discharged();
+      if (!out.empty()) energy_fresh_ = true;
+      discharges_.insert(discharges_.end(), out.begin(), out.end());
+    }
+    if (feed_) feed_(*this);
     if (interval > 0 && t_ >= t_out - 0.5 * integrator_->step_size()) {
       if (obs) obs->on_output(*this);
       t_out = next_output(t_out);
@@ -276,12 +282,35 @@ std::vector<Simulation::Passed> Simulation::remove_passed() {
   for (std::size_t i = state_.size(); i-- > 0;) {
     const double r = dyn_->particles().radius[i];
     if (state_.pos()(1, i) < floor_y - 2 * r) {
-      out.push_back({dyn_->particles().id[i], t_, state_.vel().col(i)});
+      out.push_back({dyn_->particles().id[i], t_, state_.vel().col(i), state_.pos().col(i)});
       dyn_->remove_particle(state_, i);
       integrator_->on_particle_removed(i);
     }
   }
   return out;
+}
+
+std::vector<Simulation::Passed> Simulation::remove_discharged() {
+  std::vector<Passed> out;
+  if (!setup_.model.discharge_x) return out;
+  // Past the end and not already dropping through the mesh plane (those leave as passed, below it).
+  const double end = *setup_.model.discharge_x;
+  const double floor_y = setup_.model.sieve ? setup_.model.sieve->floor_y + setup_.model.sieve->motion.displacement(t_).y() : -HUGE_VAL;
+  for (std::size_t i = state_.size(); i-- > 0;)
+    if (state_.pos()(0, i) > end && state_.pos()(1, i) > floor_y - dyn_->particles().radius[i]) {
+      out.push_back({dyn_->particles().id[i], t_, state_.vel().col(i), state_.pos().col(i)});
+      dyn_->remove_particle(state_, i);
+      integrator_->on_particle_removed(i);
+    }
+  return out;
+}
+
+void Simulation::add_particle(int64_t id, int material, double diameter, const Vec3& x, const Vec3& v) {
+  dyn_->add_particle(state_, id, material, diameter, x, v);
+  const Particles& p = dyn_->particles();
+  const Vec3 g = setup_.model.gravity ? *setup_.model.gravity : Vec3::Zero();
+  integrator_->on_particle_added(p.mass.back() * g);
+  energy_fresh_ = true;  // the new sphere brings its energy
 }
 
 }  // namespace sievedem

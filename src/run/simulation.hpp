@@ -67,8 +67,18 @@ class Simulation {
     int64_t id;
     double time;
     Vec3 velocity;
+    Vec3 position = Vec3::Zero();  // m, the centre when it was removed
   };
   std::vector<Passed> remove_passed();
+  // Removes particles whose centre is past the model's open end, x > discharge_x (an inclined
+  // deck's discharge), unless already below the mesh plane by more than their radius; the run
+  // loop does after every step, into take_discharges().
+  std::vector<Passed> remove_discharged();
+  std::vector<Passed> take_discharges() const { return std::move(discharges_); }
+  // Appends a particle (a feed): it must touch nothing (its force is then its weight).
+  void add_particle(int64_t id, int material, double diameter, const Vec3& x, const Vec3& v);
+  // Called after every step's removals (a feed inserting spheres), before the output check.
+  void set_feed(std::function<void(Simulation&)> feed) { feed_ = std::move(feed); }
   // Passages since the last call (the run loop removes passed particles after every step).
   std::vector<Passed> take_passages() const { return std::move(passages_); }
 
@@ -90,6 +100,8 @@ class Simulation {
   double t_ = 0;
   double wall_ = 0;
   mutable std::vector<Passed> passages_;
+  mutable std::vector<Passed> discharges_;
+  std::function<void(Simulation&)> feed_;
   const std::atomic<bool>* stop_ = nullptr;  // drained by the observer that logs them
 };
 

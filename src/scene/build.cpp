@@ -141,6 +141,7 @@ void resolve_time_step(Scene& sc) {
 void build_scene(Scene& sc, const ParticleName& name_of) {
   Model& m = sc.model;
   m.build_laws();
+  const IntegratorSettings as_read = sc.integrator;
   if (sc.particles.size() > 0) {
     resolve_time_step(sc);
     check_start_state(sc, name_of);
@@ -150,6 +151,25 @@ void build_scene(Scene& sc, const ParticleName& name_of) {
     pour_trial_particle(*sc.pour, m, trial.particles);
     trial.state = State(1);
     resolve_time_step(trial);
+  }
+  if (sc.feed) {
+    // The fed spheres exist only once the run inserts them: dt from the lightest of them and the
+    // scene's own particles, resolved from the step keys as read.
+    Scene trial = sc;
+    trial.integrator = as_read;
+    pour_trial_particle(sc.feed->size, m, trial.particles);
+    trial.state = State(trial.particles.size());
+    resolve_time_step(trial);
+    sc.integrator = trial.integrator;
+    // The default skin (0.2 of the smallest radius, rebuild_rule.hpp) is taken from the spheres
+    // present when the force field is made: none, or only the scene's own, in a fed run. The
+    // smallest of the pool and the scene's own spheres instead.
+    if (sc.neighbor.skin == 0) {
+      const PourSettings& p = sc.feed->size;
+      double r = p.polydisperse() ? 0.5 * *std::min_element(p.diameters.begin(), p.diameters.end()) : 0.5 * p.diameter;
+      if (sc.particles.size() > 0) r = std::min(r, sc.particles.min_radius());
+      sc.neighbor.skin = 0.2 * r;
+    }
   }
 }
 

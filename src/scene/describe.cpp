@@ -139,8 +139,11 @@ std::string describe(const Scene& sc) {
   }
   if (m.sieve) {
     const auto& s = *m.sieve;
-    o += fmt::format("sieve: {} lattice, pitch S = {:.6g} m, {} apertures per side, cell {:.6g} x {:.6g} m, bump diameter db2 = {:.6g} m, aperture S2 = {:.6g} m\n",
-                     s.lattice == Lattice::rectangular ? "rectangular" : "triangular", s.pitch, s.apertures, s.cell_x(),
+    o += fmt::format("sieve: {} lattice, pitch S = {:.6g} m, {}, cell {:.6g} x {:.6g} m, bump diameter db2 = {:.6g} m, aperture S2 = {:.6g} m\n",
+                     s.lattice == Lattice::rectangular ? "rectangular" : "triangular", s.pitch,
+                     s.open_x() ? fmt::format("{} apertures along x (an open deck) x {} across", s.along_x(), s.apertures)
+                                : fmt::format("{} apertures per side", s.apertures),
+                     s.cell_x(),
                      s.cell_z(), s.bump_diameter, s.aperture());
     if (s.motion.moving())
       o += fmt::format("sieve motion: vamp [{:.10g}, {:.10g}, {:.10g}] m/s, frequency [{:.10g}, {:.10g}, {:.10g}] Hz\n",
@@ -160,6 +163,14 @@ std::string describe(const Scene& sc) {
       Particles one;
       pour_trial_particle(*sc.pour, m, one);
       install_particles(trial, one, State(1));
+      o += time_step_text(trial);
+    } else if (sc.feed) {
+      // The fed spheres exist only once the run inserts them: dt as build_scene resolved it, on the
+      // feed's lightest sphere and the scene's own.
+      Scene trial = sc;
+      Particles with = sc.particles;
+      pour_trial_particle(sc.feed->size, m, with);
+      install_particles(trial, with, State(with.size()));
       o += time_step_text(trial);
     } else {
       o += fmt::format("time step: n = {:.4g} steps per collision (dt fixed once the particles are known)\n",

@@ -6,7 +6,13 @@
 namespace sievedem::keys {
 
 inline const std::vector<std::string> top = {"gravity", "material", "particle", "wall", "box", "integrator",
-                                             "run", "neighbor", "sieve", "pour", "output", "watchdog"};
+                                             "run", "neighbor", "sieve", "pour", "output", "watchdog",
+                                             "deck", "feed"};
+// [deck] (an inclined screen) and [feed] (a continuous feed; with the [pour] size keys).
+inline const std::vector<std::string> deck = {"inclination", "g", "apertures_along"};
+inline const std::vector<std::string> feed = {"rate", "length", "heights", "velocity", "seed", "window_start",
+                                              "diameter", "material", "diameters", "mass_fractions",
+                                              "number_fractions", "materials", "distribution", "classes"};
 inline const std::vector<std::string> material = {"name", "density", "stiffness", "restitution", "friction",
                                                   "tangential_stiffness_ratio", "normal_model",
                                                   // the peers' laws (hooke, hertz; history, mindlin)

@@ -43,20 +43,24 @@ void increasing(Table& t, const std::string& k, const std::vector<double>& v) {
       t.fail(k, fmt::format("{:g} m after {:g} m", v[i], v[i - 1]), "strictly increasing values (m)");
 }
 
+}  // namespace
+
 // [pour] diameter, or diameters with mass_fractions or number_fractions (and materials), or
 // distribution = { kind, median, geometric_sd | d63, spread, min, max } with classes; then the draw
 // (scene/size_distribution.hpp) and σ = the number-mean diameter of the draw.
 void read_size_distribution(Table& t, PourSettings& p, const MaterialIndex& materials, const Model& model) {
   const Range size = between(1e-9, 100, "m", true);
   const int given = int(t.has("diameter")) + int(t.has("diameters")) + int(t.has("distribution"));
-  const std::string one_of = "exactly one of pour.diameter, pour.diameters (with mass_fractions or number_fractions), "
-                             "pour.distribution";
+  // The table's own names ([pour] or [feed]).
+  const std::string one_of = "exactly one of " + t.key("diameter") + ", " + t.key("diameters") +
+                             " (with mass_fractions or number_fractions), " + t.key("distribution");
   if (given == 0) t.fail_missing("diameter", one_of);
   if (given > 1) t.fail(t.has("diameters") ? "diameters" : "distribution", "given with another size key", one_of);
   for (const char* k : {"mass_fractions", "number_fractions", "materials"})
-    if (t.has(k) && !t.has("diameters")) t.fail(k, "given without pour.diameters", "pour.diameters with it, or no " + std::string(k));
+    if (t.has(k) && !t.has("diameters")) t.fail(k, "given without " + t.key("diameters"), t.key("diameters") + " with it, or no " + std::string(k));
   if (t.has("classes") && !t.has("distribution"))
-    t.fail("classes", "given without pour.distribution", "class edges only for a continuous pour.distribution (discrete classes are the diameters)");
+    t.fail("classes", "given without " + t.key("distribution"),
+           "class edges only for a continuous " + t.key("distribution") + " (discrete classes are the diameters)");
   if (t.has("diameter")) {
     p.diameter = t.number("diameter", size);
     return;
@@ -69,8 +73,8 @@ void read_size_distribution(Table& t, PourSettings& p, const MaterialIndex& mate
     const std::size_t n = s.diameters.size();
     if (t.has("mass_fractions") == t.has("number_fractions"))
       t.fail(t.has("mass_fractions") ? "number_fractions" : "diameters",
-             t.has("mass_fractions") ? "given with pour.mass_fractions" : "no fractions",
-             "exactly one of pour.mass_fractions, pour.number_fractions");
+             t.has("mass_fractions") ? "given with " + t.key("mass_fractions") : std::string("no fractions"),
+             "exactly one of " + t.key("mass_fractions") + ", " + t.key("number_fractions"));
     const std::string fk = t.has("mass_fractions") ? "mass_fractions" : "number_fractions";
     std::vector<double> f = numbers(t, fk, between(0, 1, "1"), n);
     if (f.size() != n) t.fail(fk, fmt::format("{} fractions for {} diameters", f.size(), n), fmt::format("{} fractions, one per diameter", n));
@@ -150,8 +154,6 @@ void read_size_distribution(Table& t, PourSettings& p, const MaterialIndex& mate
   for (double x : p.diameters) sum += x;
   p.diameter = sum / p.diameters.size();
 }
-
-}  // namespace
 
 std::vector<std::pair<std::string, int>> read_particles(Table& top, Scene& sc, const MaterialIndex& materials) {
   Model& m = sc.model;

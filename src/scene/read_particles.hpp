@@ -19,4 +19,8 @@ std::vector<std::pair<std::string, int>> read_particles(Table& top, Scene& scene
 // returns the line of pour.aperture (0 when not given), for the check against the shaking aperture.
 int read_pour(Table& top, Scene& scene, const MaterialIndex& materials);
 
+// The size keys of [pour] (and [feed]): diameter, or diameters with mass_fractions or
+// number_fractions (and materials), or distribution with classes; draws p.count diameters from p.seed.
+void read_size_distribution(Table& t, PourSettings& p, const MaterialIndex& materials, const Model& model);
+
 }  // namespace sievedem::reading

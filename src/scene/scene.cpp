@@ -10,6 +10,7 @@
 
 #include "scene/keys.hpp"
 #include "scene/read_boundaries.hpp"
+#include "scene/read_feed.hpp"
 #include "scene/read_materials.hpp"
 #include "scene/read_particles.hpp"
 #include "scene/read_settings.hpp"
@@ -116,6 +117,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   }
   read_sieve(top, sc, materials, sigma_hint);
   read_walls(top, sc, materials, sigma_hint);
+  read_deck(top, sc, materials);
   const std::vector<std::pair<std::string, int>> particle_at = read_particles(top, sc, materials);
   const int pour_aperture_line = read_pour(top, sc, materials);
   read_integrator(top, sc);
@@ -123,11 +125,12 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   read_run(top, sc);
   read_output(top, sc);
   read_watchdog(top, sc);
+  read_feed(top, sc, materials);
 
   top.finish(keys::top);
 
   // Consistency across tables.
-  if (sc.particles.size() == 0 && !sc.pour && sc.packing.empty()) {
+  if (sc.particles.size() == 0 && !sc.pour && sc.packing.empty() && !sc.feed) {
     const auto [file, line] = key_place(sc, "run.packing", "run.procedure", "run.duration");
     throw SceneError(file, line, "particle", "no particles", "[[particle]] entries, a [pour] table or run.packing");
   }
@@ -137,7 +140,8 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
         // vn2 = v²/(g σ) and α scale with one σ: a size distribution has none to give them.
         throw SceneError(place.first, place.second, key, "the thesis's motion parameters with a pour size distribution",
                          "velocity_amplitude and frequency (m/s, Hz): alpha, vn2 and gamma scale with one diameter");
-  const double dmax = std::max(2 * sc.particles.max_radius(), sc.pour ? sc.pour->max_diameter() : 0.0);
+  const double dmax = std::max({2 * sc.particles.max_radius(), sc.pour ? sc.pour->max_diameter() : 0.0,
+                                sc.feed ? sc.feed->size.max_diameter() : 0.0});
   for (int k = 0; k < 3; ++k)
     if (m.box.periodic[k] && m.box.length(k) <= 2 * dmax) {
       // The sieve's cell sets x and z; [box] the rest.

@@ -52,6 +52,31 @@ struct PourSettings {
   double mean_volume() const;   // m³ per sphere
 };
 
+// An inclined screen deck (issue 18 item 5; [deck]): the mesh stays in the x-z plane and gravity
+// is tilted instead, g = |g| (sin θ, −cos θ, 0), so the bed flows towards +x. Not periodic along x:
+// a back plate (a plane wall at x = 0 moving with the mesh) and an open discharge end at
+// x = L = apertures_along · S, past which a sphere leaves as discharged (oversize product).
+struct DeckSettings {
+  double inclination = 0;  // θ, rad (read in degrees)
+  double g = 0;            // |g|, m/s²
+  int apertures_along = 0; // mesh apertures along x (the deck's length L = apertures_along · S)
+  double length = 0;       // L, m
+};
+
+// A continuous feed ([feed]; procedure/feed.hpp): spheres inserted at a mass rate in a region
+// above the deck's upstream end, x in [back plate excursion + r, length − r], the centre y in
+// floor_y + [heights[0] + r, heights[1] − r], any z; sizes drawn from the feed's own size
+// distribution (the [pour] keys), positions from their own seeded stream.
+struct FeedSettings {
+  double rate = 0;                // kg/s
+  double length = 0;              // L_feed, m (x extent of the region from the back plate)
+  double height_lo = 0, height_hi = 0;  // m above the mesh plane floor_y
+  Vec3 velocity = Vec3::Zero();   // m/s, each sphere's initial velocity
+  double window_start = 0;        // s, start of the steady-state window of the efficiencies
+  PourSettings size;              // the size distribution and the diameters drawn (count = the pool)
+  uint64_t seed = 1;
+};
+
 // A scene: what a simulation is made of (SimulationSetup: path, model, particles, state, integrator,
 // neighbour and watchdog settings; [watchdog] max_overlap and max_energy_rise fill the last) and
 // the procedure and outputs that run it.
@@ -60,6 +85,8 @@ struct Scene : SimulationSetup {
   OutputSettings output;
   double duration = 0;     // s
   std::optional<PourSettings> pour;
+  std::optional<DeckSettings> deck;  // an inclined deck ([deck])
+  std::optional<FeedSettings> feed;  // a continuous feed ([feed])
   bool shake = false;      // [run] procedure includes shaking
   std::string packing;     // [run] packing: a packing file to start the shake from
   std::optional<double> shake_aperture;  // S2 for shaking when the pour used another
