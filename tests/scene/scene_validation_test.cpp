@@ -114,9 +114,37 @@ Base sieve_base() {
           {"[run]", {{"duration", "0.1"}, {"procedure", "\"pour_and_shake\""}}}};
 }
 
+// An inclined deck fed continuously ([deck], [feed]; no top-level gravity: the deck tilts it).
+Base deck_base() {
+  return {{"", {}},
+          kMaterial,
+          {"[sieve]",
+           {{"lattice", "\"rectangular\""},
+            {"pitch", "0.01"},
+            {"apertures", "3"},
+            {"aperture", "0.0108"},
+            {"floor_y", "0.0"},
+            {"material", "\"a\""}}},
+          {"[sieve.motion]",
+           {{"velocity_amplitude", "[0.2, 0.3836, 0.0]"}, {"frequency", "[122.1, 122.1, 0.0]"}, {"phase", "[0.0, 0.0, 0.0]"}}},
+          {"[deck]", {{"inclination", "10.0"}, {"g", "9.81"}, {"apertures_along", "8"}}},
+          {"[feed]",
+           {{"rate", "0.02"},
+            {"length", "0.03"},
+            {"heights", "[0.01, 0.05]"},
+            {"velocity", "[0.0, 0.0, 0.0]"},
+            {"seed", "1"},
+            {"window_start", "0.05"},
+            {"diameter", "0.006"},
+            {"material", "\"a\""}}},
+          {"[integrator]", {{"kind", "\"fixed\""}, {"steps_per_collision", "25"}}},
+          {"[run]", {{"duration", "0.1"}}}};
+}
+
 Base base_named(const std::string& name) {
   if (name == "particles") return particles_base();
   if (name == "cvode") return cvode_base();
+  if (name == "deck") return deck_base();
   return sieve_base();
 }
 
@@ -496,6 +524,50 @@ const std::vector<Case>& cases() {
       {"particles", "watchdog", Kind::range, "[watchdog]", "max_energy_rise", "-1.0", "watchdog.max_energy_rise", "0 <= value (of the energy scale; 0 = no check)"},
       {"particles", "watchdog", Kind::unknown, "[watchdog]", "max_overlapp", "0.1", "watchdog.max_overlapp", "did you mean 'max_overlap'"},
 
+      // [deck] and [feed] (an inclined, fed screen)
+      {"deck", "top", Kind::type, "", "deck", "1", "deck", "is not a table", {}, "[deck]"},
+      {"deck", "top", Kind::type, "", "feed", "1", "feed", "is not a table", {}, "[feed]"},
+      {"deck", "deck", Kind::type, "[deck]", "inclination", "\"steep\"", "deck.inclination", kNotNumber},
+      {"deck", "deck", Kind::range, "[deck]", "inclination", "50.0", "deck.inclination", "0 <= value <= 45 (deg)"},
+      {"deck", "deck", Kind::type, "[deck]", "g", "\"earth\"", "deck.g", kNotNumber},
+      {"deck", "deck", Kind::range, "[deck]", "g", "0.0", "deck.g", "0 < value <= 1000 (m/s^2)"},
+      {"deck", "deck", Kind::type, "[deck]", "apertures_along", "8.5", "deck.apertures_along", kNotInteger},
+      {"deck", "deck", Kind::range, "[deck]", "apertures_along", "0", "deck.apertures_along", "integer 1 <= value <= 100000"},
+      {"deck", "deck", Kind::unknown, "[deck]", "inclinaton", "10.0", "deck.inclinaton", "did you mean 'inclination'", {{"[deck]", "inclination", nullptr}}},
+      {"deck", "deck", Kind::consistency, "", "gravity", "[0.0, -9.81, 0.0]", "deck.inclination", "given together with the top-level gravity vector", {}, nullptr, 0},
+      {"deck", "feed", Kind::type, "[feed]", "rate", "\"fast\"", "feed.rate", kNotNumber},
+      {"deck", "feed", Kind::range, "[feed]", "rate", "0.0", "feed.rate", "0 < value <= 100 (kg/s)"},
+      {"deck", "feed", Kind::consistency, "[output]", "checkpoint_interval", "0.05", "feed.rate", "a fed run cannot be checkpointed", {}, nullptr, 0},
+      {"deck", "feed", Kind::consistency, "[integrator]", "kind", "\"cvode\"", "feed.rate", "integrator.kind = \"fixed\"", {{"[integrator]", "steps_per_collision", nullptr}}, nullptr, 0},
+      {"deck", "feed", Kind::type, "[feed]", "length", "true", "feed.length", kNotNumber},
+      {"deck", "feed", Kind::range, "[feed]", "length", "0.5", "feed.length", "within the deck length L = 0.08 m"},
+      {"deck", "feed", Kind::consistency, "[feed]", "length", "0.004", "feed.length", "the back plate's x excursion"},
+      {"deck", "feed", Kind::type, "[feed]", "heights", "0.01", "feed.heights", "[lo, hi] m above sieve.floor_y"},
+      {"deck", "feed", Kind::range, "[feed]", "heights", "[0.0, 0.05]", "feed.heights", "[lo, hi] m above sieve.floor_y"},
+      {"deck", "feed", Kind::type, "[feed]", "velocity", "\"down\"", "feed.velocity", kVec},
+      {"deck", "feed", Kind::range, "[feed]", "velocity", "[0.0, -200.0, 0.0]", "feed.velocity", "-200"},
+      {"deck", "feed", Kind::type, "[feed]", "seed", "1.5", "feed.seed", kNotInteger},
+      {"deck", "feed", Kind::range, "[feed]", "seed", "-1", "feed.seed", "integer 0 <= value"},
+      {"deck", "feed", Kind::type, "[feed]", "window_start", "\"late\"", "feed.window_start", kNotNumber},
+      {"deck", "feed", Kind::range, "[feed]", "window_start", "0.1", "feed.window_start", "0 <= value < 0.1 (s, within run.duration = 0.1 s)"},
+      {"deck", "feed", Kind::type, "[feed]", "diameter", "\"6 mm\"", "feed.diameter", kNotNumber},
+      {"deck", "feed", Kind::range, "[feed]", "diameter", "0.0", "feed.diameter", "1e-09 < value <= 100 (m)"},
+      {"deck", "feed", Kind::type, "[feed]", "material", "1", "feed.material", kNotString},
+      {"deck", "feed", Kind::range, "[feed]", "material", "\"glass\"", "feed.material", "is not a [[material]] name"},
+      {"deck", "feed", Kind::type, "[feed]", "diameters", "0.01", "feed.diameters", "an array of at least 1 numbers", {{"[feed]", "diameter", nullptr}}},
+      {"deck", "feed", Kind::range, "[feed]", "diameters", "[0.0]", "feed.diameters", "1e-09 < value <= 100 (m)", {{"[feed]", "diameter", nullptr}}},
+      {"deck", "feed", Kind::type, "[feed]", "mass_fractions", "0.5", "feed.mass_fractions", "an array of at least 1 numbers", {{"[feed]", "diameter", nullptr}, {"[feed]", "diameters", "[0.006]"}}},
+      {"deck", "feed", Kind::range, "[feed]", "mass_fractions", "[1.5]", "feed.mass_fractions", "0 <= value <= 1 (1)", {{"[feed]", "diameter", nullptr}, {"[feed]", "diameters", "[0.006]"}}},
+      {"deck", "feed", Kind::type, "[feed]", "number_fractions", "[\"all\"]", "feed.number_fractions", "is not a number", {{"[feed]", "diameter", nullptr}, {"[feed]", "diameters", "[0.006]"}}},
+      {"deck", "feed", Kind::range, "[feed]", "number_fractions", "[0.9]", "feed.number_fractions", "fractions summing to 1", {{"[feed]", "diameter", nullptr}, {"[feed]", "diameters", "[0.006]"}}},
+      {"deck", "feed", Kind::type, "[feed]", "materials", "\"a\"", "feed.materials", "an array of 1 [[material]] names", {{"[feed]", "diameter", nullptr}, {"[feed]", "diameters", "[0.006]"}, {"[feed]", "number_fractions", "[1.0]"}}},
+      {"deck", "feed", Kind::range, "[feed]", "materials", "[\"glass\"]", "feed.materials", "[[material]] names", {{"[feed]", "diameter", nullptr}, {"[feed]", "diameters", "[0.006]"}, {"[feed]", "number_fractions", "[1.0]"}}},
+      {"deck", "feed", Kind::type, "[feed]", "distribution", "1", "feed.distribution", "is not a table", {{"[feed]", "diameter", nullptr}}},
+      {"deck", "feed", Kind::range, "[feed]", "distribution", "{ kind = \"lognormal\", median = 0.008, geometric_sd = 0.5, min = 0.005, max = 0.01 }", "feed.distribution.geometric_sd", "1 < value <= 10 (1)", {{"[feed]", "diameter", nullptr}}},
+      {"deck", "feed", Kind::type, "[feed]", "classes", "0.01", "feed.classes", "an array of at least 2 numbers", {{"[feed]", "diameter", nullptr}, {"[feed]", "distribution", "{ kind = \"rosin_rammler\", d63 = 0.008, spread = 4, min = 0.005, max = 0.01 }"}}},
+      {"deck", "feed", Kind::range, "[feed]", "classes", "[0.006, 0.01]", "feed.classes", "does not cover the bounds", {{"[feed]", "diameter", nullptr}, {"[feed]", "distribution", "{ kind = \"rosin_rammler\", d63 = 0.008, spread = 4, min = 0.005, max = 0.01 }"}}},
+      {"deck", "feed", Kind::unknown, "[feed]", "rat", "0.02", "feed.rat", "did you mean 'rate'", {{"[feed]", "rate", nullptr}}},
+
       // Start state of [[particle]] entries.
       {"particles", "particle", Kind::consistency, "[[particle]]", "position", "[0.01, 0.004, 0.01]", "particle[0].position", "overlaps wall[0]"},
       {"particles", "particle", Kind::consistency, "[[particle]]", "position", "[0.01, -0.02, 0.01]", "particle[0].position", "outside the box"},
@@ -520,7 +592,7 @@ std::string scene_text(const Case& c, int* line) {
 }
 
 TEST(SceneValidation, BaseScenesAreValid) {
-  for (const char* name : {"particles", "cvode", "sieve"}) {
+  for (const char* name : {"particles", "cvode", "sieve", "deck"}) {
     const std::string text = render(base_named(name)).text;
     EXPECT_NO_THROW(parse_scene(text, "test.toml")) << name << ":\n" << text;
   }
@@ -560,10 +632,11 @@ TEST(SceneValidation, TheTableCoversEveryKeyOfSceneKeys) {
       {"integrator_cvode", &keys::integrator_cvode}, {"neighbor", &keys::neighbor},
       {"run", &keys::run},           {"sieve", &keys::sieve},
       {"pour", &keys::pour},         {"output", &keys::output},     {"watchdog", &keys::watchdog},
-      {"motion", &keys::motion},     {"motion_thesis", &keys::motion_thesis}};
+      {"motion", &keys::motion},     {"motion_thesis", &keys::motion_thesis},
+      {"deck", &keys::deck},         {"feed", &keys::feed}};
   // Keys with no range: tables, free text, booleans.
   const std::set<std::string> rangeless = {"top.material", "top.particle", "top.wall", "top.box", "top.integrator",
-                                           "top.run", "top.neighbor", "top.sieve", "top.pour", "top.output", "top.watchdog",
+                                           "top.run", "top.neighbor", "top.sieve", "top.pour", "top.output", "top.watchdog", "top.deck", "top.feed",
                                            "wall.motion", "sieve.motion", "run.packing", "integrator_cvode.events"};
   std::set<std::string> typed, ranged, unknown;
   for (const Case& c : cases()) {
