@@ -15,3 +15,9 @@ add_test(NAME long.screens_near_mesh
          COMMAND ${SCREENS_PYTHON} ${SCREENS_DIR}/run_study.py --full --sievedem $<TARGET_FILE:sievedem_cli>
                  -o ${CMAKE_CURRENT_BINARY_DIR}/full)
 set_tests_properties(long.screens_near_mesh PROPERTIES LABELS long TIMEOUT 7200)
+# verification.inclined (label verification, ~10 s): the inclined-screen sweep reduced to 0.4 s runs,
+# inclined.py on it, the mass balance and the geometric zero of the oversize class.
+add_test(NAME verification.inclined
+         COMMAND ${SCREENS_PYTHON} ${SCREENS_DIR}/check_inclined.py $<TARGET_FILE:sievedem_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/inclined)
+set_tests_properties(verification.inclined PROPERTIES LABELS verification TIMEOUT 180)

@@ -70,7 +70,8 @@ def run_one(bin_, feed, seed, a, out):
 
 def class_k(run_dir, feed):
     """k per class of one run from its partition.csv (the last time). A class of which nothing passed has
-    k = 0 (W(t) = W0: partition.csv gives nan, there being nothing to fit); nan with mass passed is refused."""
+    k = 0 (W(t) = W0: partition.csv gives 0, or nan from a build before it did); nan with mass passed is
+    refused."""
     rows = read_rows(os.path.join(run_dir, "partition.csv"))
     t_end = max(float(r["time [s]"]) for r in rows)
     rows = [r for r in rows if float(r["time [s]"]) == t_end]
