@@ -311,11 +311,13 @@ RunReport shake(Simulation& sim, SieveMonitor& mon, const Scene& sc, const RunOp
   // Only what the scene builds is reported: the hold-up, its flow and the passages need a sieve.
   if (kind.sieve) {
     rep.text += "mass hold-up m_t(t):\n" + holdup_table(mon.rows(), kg_per_holdup);
-    // A fed deck's discharged spheres were particles too.
-    const std::size_t out = feed ? feed->discharged().size() : 0;
+    // An open deck's discharged spheres were particles too (without a feed, nothing else takes them
+    // from the simulation; a restart counts those since it started).
+    const bool open = sc.model.discharge_x.has_value();
+    const std::size_t out = feed ? feed->discharged().size() : open ? sim.take_discharges().size() : 0;
     rep.text += fmt::format("{} of {} particles passed the sieve{}\n", mon.passages().size(),
                             mon.passages().size() + sim.state().size() + out,
-                            feed ? fmt::format(", {} were discharged past the deck's end", out) : "");
+                            open ? fmt::format(", {} were discharged past the deck's end", out) : "");
   } else {
     rep.text += "energies:\n" + energy_table(mon.rows());
   }
