@@ -20,6 +20,7 @@
 #include "procedure/run_outputs.hpp"
 #include "procedure/run_scene.hpp"
 #include "run/simulation.hpp"
+#include "scene/scene.hpp"
 
 namespace sievedem {
 namespace {
@@ -62,6 +63,67 @@ TEST(Checkpointing, RestartFromACheckpointContinuesBitForBit) {
   for (std::size_t k = 0; k < ma.rows().size(); ++k) EXPECT_EQ(mr.rows()[k].kinetic_energy, ma.rows()[k].kinetic_energy);
   const auto pa = ma.profiles().long_term().granular_temperature, pr = mr.profiles().long_term().granular_temperature;
   for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_EQ(pr[k], pa[k]);
+}
+
+// An inclined open deck ([deck], no feed) restarts bit for bit: tilted gravity, the back plate, a
+// sphere discharged past x = L before the checkpoint and one passing the mesh after it.
+TEST(Checkpointing, AnInclinedDeckRestartsBitForBit) {
+  const Scene sc = parse_scene(R"([[material]]
+name = "a"
+density = 1200.0
+stiffness = 1.55e5
+restitution = 0.9
+friction = 0.8
+[sieve]
+pitch = 0.01
+apertures = 3
+aperture = 0.0108
+material = "a"
+motion = { velocity_amplitude = [0.0, 0.3836, 0.0], frequency = [0.0, 122.1, 0.0] }
+[deck]
+inclination = 15.0
+apertures_along = 4
+[[particle]]
+diameter = 0.006
+position = [0.01, 0.01, 0.005]
+[[particle]]
+diameter = 0.012
+position = [0.02, 0.02, 0.015]
+[[particle]]
+diameter = 0.006
+position = [0.035, 0.012, 0.025]
+velocity = [0.3, 0.0, 0.0]
+[integrator]
+kind = "fixed"
+steps_per_collision = 25
+[run]
+duration = 0.06
+)", "deck.toml");
+  Simulation a(sc);
+  SieveMonitor ma(sc, 0.01, 0.0012, 0.01);  // σ, the deck area A (m²), the interval
+  a.run_until(0.06, 0.01, &ma);
+
+  Simulation b(sc);
+  SieveMonitor mb(sc, 0.01, 0.0012, 0.01);
+  b.run_until(0.03, 0.01, &mb);
+  EXPECT_EQ(b.take_discharges().size(), 1u);  // the fast sphere left past L = 0.04 m before it
+  mb.collect_passages(b);
+  const std::size_t passed_before = mb.passages().size();
+  const std::string path = ::testing::TempDir() + "/restart_deck_checkpoint_" + std::to_string(::getpid()) + ".h5";
+  io::write_checkpoint(path, make_checkpoint(b, mb));
+  const io::Checkpoint c = io::read_checkpoint(path);
+  const Scene sc2 = scene_from_checkpoint(c, path);
+  Simulation r(sc2);
+  SieveMonitor mr(sc2, 0.01, 0.0012, 0.01);
+  restore_checkpoint(c, path, r, mr);
+  r.run_until(0.06, 0.01, &mr);
+  std::remove(path.c_str());
+  mr.collect_passages(r);
+  EXPECT_GT(mr.passages().size(), passed_before);  // a passage after the restart
+  ASSERT_EQ(r.state().size(), a.state().size());
+  EXPECT_EQ(r.time(), a.time());
+  for (std::size_t k = 0; k < a.state().data().size(); ++k)
+    ASSERT_EQ(r.state().data()[k], a.state().data()[k]) << "component " << k;
 }
 
 // Issue 14 item 8: CVODE restarts bit for bit. The uninterrupted run takes its checkpoint as shake()
