@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 #include <tuple>
 
@@ -97,7 +98,11 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   if (sets.empty()) {
     sc.text = text;
   } else {  // serialised only when --set changed it (it costs as much as the parse)
+    // Every float to max_digits10 (17) significant digits, so that the text parses back to the same
+    // doubles: toml11 writes at the stream's precision, 6 by default, and a restart from a run given
+    // --set re-read phase = 1.5707963 as 1.5708 (not bit for bit, a different scene).
     std::ostringstream os;
+    os.precision(std::numeric_limits<double>::max_digits10);
     os << root;
     // Sets that change nothing (a restart's run.duration as it was) leave the text as written.
     sc.text = root == as_written ? text : os.str();

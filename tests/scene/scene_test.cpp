@@ -48,6 +48,20 @@ TEST(Scene, SetOverridesAKeyWithATomlValue) {
   EXPECT_EQ(sc.model.gravity->y(), -9.81);
 }
 
+TEST(Scene, TheTextOfASceneGivenSetsParsesBackToTheSameNumbers) {
+  // The text a checkpoint keeps and a restart re-reads: with --set it is the TOML tree serialised.
+  // At toml11's default 6 digits 0.00499 stays, 1.5707963 became 1.5708: every double must survive.
+  std::string text = kTwoSpheres;
+  text.replace(text.find("velocity = [0.5, 0.0, 0.0]"), std::string("velocity = [0.5, 0.0, 0.0]").size(),
+               "velocity = [0.5, 0.0, 0.0]\nangular_velocity = [1.5707963, 0.123456789012345, 1e-7]");
+  const Scene a = parse_scene(text, "two.toml", {"material.0.friction=0.5"});
+  ASSERT_NE(a.text, text);  // serialised: the set changed it
+  const Scene b = parse_scene(a.text, "two.toml");
+  ASSERT_EQ(a.state.size(), b.state.size());
+  for (std::size_t k = 0; k < a.state.data().size(); ++k) EXPECT_EQ(a.state.data()[k], b.state.data()[k]) << k;
+  EXPECT_EQ(a.model.materials[0].friction, b.model.materials[0].friction);
+}
+
 
 
 
