@@ -104,6 +104,8 @@ def stop_reason(sweep_dir, name):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("sweep_dir")
+    ap.add_argument("--restitution", type=float, default=0.9,
+                    help="e of the scene's material (thesis-sieve.toml: 0.9), for the restitution error bound")
     ap.add_argument("-o", "--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "figures"))
     a = ap.parse_args()
     every = read_index(a.sweep_dir)
@@ -253,20 +255,37 @@ def main():
     L.append("")
 
     L.append("## Choice of n and K1\n")
-    base = [r for r in rows if r["k1x"] == 1.0 and r["cmp"]]
-    ok_n = [r for r in base if r["cmp"]["verdict"] == "no change resolved" and abs(r["cmp"]["rel_lo"]) <= 0.10
-            and abs(r["cmp"]["rel_hi"]) <= 0.10 and r["stopped"] == 0]
-    # Coarsest n such that every finer n also passes.
-    chosen_n = n_ref
-    for r in sorted(base, key=lambda r: -r["n"]):
-        if r in ok_n:
-            chosen_n = r["n"]
-        else:
+    # Time step. Two requirements: the step's own accuracy on one collision (the restitution error bound
+    # of src/integrate/fixed_step.hpp, |Δe|/e <= (ω1·dt)²/4·(1 + 1/e²) with ω1·dt = π(1+e)/(2n), for the
+    # sphere–sphere contact, the shortest) at most 1 %, and no resolved change of q against n_ref at
+    # this one and every finer n. Equivalence (the whole interval within ±10 % of q_ref, the size of the
+    # study's effects) is reported, not required: with a chaotic bed it needs ~R·(CI/10 %)² pairs.
+    e = a.restitution
+    def e_err(n):
+        w = math.pi * (1 + e) / (2 * n)
+        return w * w / 4 * (1 + 1 / (e * e))
+    base = sorted((r for r in rows if r["k1x"] == 1.0), key=lambda r: -r["n"])
+    chosen = n_ref
+    for r in base:
+        c = r["cmp"]
+        if r["n"] != n_ref and (c is None or c["verdict"] != "no change resolved" or r["stopped"]):
             break
-    L.append(f"- Time step: n = {chosen_n} is the coarsest n from which every finer n's q agrees with n = {n_ref}'s "
-             "(paired test not significant) with its whole 95 % interval within ±10 % of q_ref (the size of the "
-             "effects the study judges) and no run stopped.")
-    # The stiffness series: every K1 factor at the n the stiffer settings were run at.
+        if e_err(r["n"]) <= 0.01:
+            chosen = r["n"]
+    rc = next(r for r in base if r["n"] == chosen)
+    c = rc["cmp"]
+    equiv = c and abs(c["rel_lo"]) <= 0.10 and abs(c["rel_hi"]) <= 0.10
+    L.append(f"- Time step: **n = {chosen}** (dt = {rc['dt']:.3g} s), the coarsest n whose predicted restitution error "
+             f"on a sphere–sphere collision is ≤ 1 % ({100*e_err(chosen):.2f} % at e = {e:g}; n = "
+             + ", ".join(f"{r['n']}: {100*e_err(r['n']):.2g} %" for r in base if r["n"] != chosen) +
+             f") and at which, as at every finer n, q shows no resolved change against n = {n_ref}"
+             + (f" (Δq/q = {100*c['rel']:+.1f} %, 95 % CI {100*c['rel_lo']:+.1f} … {100*c['rel_hi']:+.1f} %)" if c else "")
+             + (". Its interval lies within ±10 %: equivalence shown." if equiv else
+                f". Equivalence within ±10 % is **not** shown at this resolution: the 95 % interval is wider; "
+                f"{c['need'] if c else '?'} pairs would resolve a 5 % change.") )
+    # Stiffness: the softest K1 whose 99th-percentile overlap of every contact kind is within 1 % of σ
+    # (the thesis's rule, on the p99 so that a rare impact does not decide it) and whose stiffer
+    # neighbours change q unresolvably.
     stiff = sorted([r for r in rows if r["n"] == min((x["n"] for x in rows if x["k1x"] != 1.0), default=-1)],
                    key=lambda r: r["k1x"])
     for r in stiff:
@@ -276,7 +295,15 @@ def main():
         eff = (f"Δq/q = {100*c['rel']:+.1f} % ({100*c['rel_lo']:+.1f} … {100*c['rel_hi']:+.1f} %), {c['verdict']}"
                if c else "reference")
         L.append(f"- K1 × {r['k1x']:g} (n = {r['n']}): largest p99 overlap {100*p99:.2f} % of σ, largest overlap "
-                 f"{100*mx:.2f} %; {eff}.")
+                 f"{100*mx:.2f} %, wall {r['wall']:.3g} s per run; {eff}.")
+    soft = next((r for r in stiff if max(r[f"overlap_p99_{k}"] for k in KINDS) <= 0.01
+                 and all(x["cmp"] is None or x["cmp"]["verdict"] == "no change resolved" for x in stiff
+                         if x["k1x"] > r["k1x"])), None)
+    if soft:
+        L.append(f"- Stiffness: **K1 × {soft['k1x']:g}**, the softest whose 99th-percentile overlap of every contact "
+                 "kind is within 1 % of σ (the thesis's rule) and above which no stiffer K1 changes q resolvably.")
+    else:
+        L.append("- Stiffness: no K1 of the series meets the 1 % rule with an unresolved effect of stiffening.")
     L.append("")
     text = "\n".join(L) + "\n"
     with open(os.path.join(a.out, "sensitivity.md"), "w") as f:
