@@ -40,6 +40,7 @@ const CvodeSettings& CvodeIntegrator::settings() const { return impl_->set; }
 const CvodeCounters& CvodeIntegrator::cvode_counters() const { return impl_->cc; }
 void CvodeIntegrator::log_events(bool on) { impl_->logging = on; }
 void CvodeIntegrator::stall_budget(long steps) { impl_->stall_steps = steps; }
+void CvodeIntegrator::event_budget(long steps) { impl_->event_steps = steps; }
 const std::vector<CvodeEvent>& CvodeIntegrator::events() const { return impl_->log; }
 CvodeIntegrator::Saved CvodeIntegrator::save() const { return impl_->save(); }
 void CvodeIntegrator::resume(Saved saved) {

@@ -101,6 +101,9 @@ class CvodeIntegrator : public TimeIntegrator {
   // Stall guard: the most steps allowed while the time advances less than 1e-2 of the shortest
   // contact time (default kStallSteps in cvode/impl.hpp); for tests.
   void stall_budget(long steps);
+  // Per-event budget: the most steps shorter than 1e-9·√(m*/K1) of the contact in charge allowed
+  // between two switches (default kEventSteps in cvode/impl.hpp, cvode/step_caps.cpp); for tests.
+  void event_budget(long steps);
   const std::vector<CvodeEvent>& events() const;
 
   // Restarts bit for bit (checkpoints, procedure/checkpointing.cpp). save() is everything the

@@ -428,6 +428,67 @@ TEST(CvodeStiff, AStallIsAFaultThatNamesTheContactAndTheRemedy) {
   }
 }
 
+// Impacts of the extremes grid (verification/extremes, its scene built the same way): glass
+// (ρ = 2500 kg/m³, K1 = 1e9 N/m, ratk 0.773), 1 m/s at 80° from the normal, a 4 mm sphere on a plane
+// wall or against a 40 mm sphere (centre of mass at rest), the contact starting after half an
+// impact overlap of free flight. duration: the grid's, t_hit + 3·t_c + the force-free tail of the
+// released overlap (CVODE's first step depends on it, and with it the whole step sequence).
+std::string grid_impact(bool wall, double e, double mu, double rtol, double& duration) {
+  const double rho = 2500, d1 = 0.004, d2 = 0.04, k1 = 1e9, th = 80 * M_PI / 180, un = std::cos(th), ut = std::sin(th);
+  const double m1 = rho * M_PI * d1 * d1 * d1 / 6, m2 = rho * M_PI * d2 * d2 * d2 / 6, M = m1 + m2;
+  const double mstar = wall ? m1 : m1 * m2 / M;
+  const double alpha_s = un / std::sqrt(k1 / mstar), gap = 0.5 * alpha_s, t_hit = gap / un;
+  duration = t_hit + 3 * walton_contact_time(k1, k1 / (e * e), mstar) + 2 * alpha_s * (1 - e * e) / (e * un);
+  std::string s = fmt::format(
+      "[[material]]\nname = \"glass\"\ndensity = {}\nstiffness = {}\nrestitution = {}\nfriction = {}\n"
+      "tangential_stiffness_ratio = 0.773\n",
+      rho, k1, e, mu);
+  auto particle = [](double d, double x, double y, double vx, double vy) {
+    return fmt::format("[[particle]]\ndiameter = {:.17g}\nposition = [{:.17g}, {:.17g}, 0]\nvelocity = [{:.17g}, {:.17g}, 0]\n", d, x, y,
+                       vx, vy);
+  };
+  if (wall) {
+    s += particle(d1, -ut * t_hit, 0.5 * d1 + gap, ut, -un) + "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n";
+  } else {
+    const double sep = 0.5 * (d1 + d2) + gap;
+    s += particle(d1, -sep * m2 / M, -m2 / M * ut * t_hit, m2 / M * un, m2 / M * ut);
+    s += particle(d2, sep * m1 / M, m1 / M * ut * t_hit, -m1 / M * un, -m1 / M * ut);
+  }
+  return s + fmt::format("[integrator]\nkind = \"cvode\"\nmethod = \"bdf\"\nrtol = {0}\natol = {0}\n[run]\nduration = {1:.17g}\n", rtol,
+                         duration);
+}
+
+TEST(CvodeStiff, AStallAtAContactEventIsAFaultNamingTheContactAndItsMode) {
+  // Issue 14 item 1: the per-event step budget (step_caps.cpp). The 4/40 mm glass pair at 80°,
+  // μ = 2, e = 0.05, BDF at rtol = atol = 1e-12 takes steps of 5e-18 s (2e-11 of √(m*/K1)) from the
+  // start of the contact, below what moves the coordinates, and recovers by itself after ~2.5e4 of
+  // them (the full extremes grid: a pass; the default budget is 1e5). A budget of 1000
+  // (event_budget()) stops it at the 1001st such step since the switch, fast (~1000 steps per 0.2 s
+  // of one BDF pair; 5 s allows for a machine 25× busier), naming the pair, its mode and what to
+  // change.
+  double duration;
+  Simulation sim(parse_scene(grid_impact(false, 0.05, 2.0, 1e-12, duration), "t"));
+  cvode_of(sim).event_budget(1000);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    sim.run_until(duration, 0.0, nullptr);
+    FAIL() << "no fault";
+  } catch (const NumericalFault& f) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string what = f.what();
+    EXPECT_EQ(f.kind, NumericalFault::Kind::integrator);
+    EXPECT_NE(what.find("CVODE stalled at one contact: 1001 steps shorter than the minimum step"), std::string::npos) << what;
+    EXPECT_NE(what.find("particle id 0 – particle id 1"), std::string::npos) << what;
+    EXPECT_NE(what.find("(loading, sticking, overlap 0 m"), std::string::npos) << what;  // its mode, at its start
+    EXPECT_NE(what.find("rtol = 1e-12"), std::string::npos) << what;
+    EXPECT_NE(what.find("method = \"adams\""), std::string::npos) << what;
+    EXPECT_NE(what.find("kind = \"fixed\""), std::string::npos) << what;
+    EXPECT_EQ(f.ids, (std::vector<int64_t>{0, 1}));
+    EXPECT_LT(f.step, 2000) << what;  // the budget, not the stall guard (2e5 steps)
+    EXPECT_LT(wall, 5.0);
+  }
+}
+
 TEST(Cvode, TheEnergyWatchdogWatchesCvodeToo) {
   // Issue 14: the energy check was off for CVODE, so e = 3.32 (energy ×11) passed. Energy put in
   // from outside mid-run (velocities doubled, no work done by any boundary) now stops the run.

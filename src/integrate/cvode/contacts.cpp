@@ -245,6 +245,8 @@ void CvodeIntegrator::Impl::setup(State& s, double t) {
   start_solver(s, t, old_slots, true);
   t_mark = t_anchor = t;
   steps_mark = ctr.steps;
+  short_steps = 0;
+  t_event = t;
   retries = 0;
   retry_cap = HUGE_VAL;
   last_event_contact = -1;

@@ -191,6 +191,8 @@ void CvodeIntegrator::Impl::switch_contact(Contact& c, const bool fired[kRoots],
     else c.masked &= normal_bits;
     c.masked |= static_cast<uint8_t>(1u << root);
     last_event_contact = static_cast<int>(&c - contacts.data());
+    short_steps = 0;  // the per-event budget (step_caps.cpp)
+    t_event = t;
     ++ctr.root_events;
     if (late) ++cc.late_events;
     note(t, c, root, b0, late);

@@ -4,7 +4,8 @@
 //                  callbacks, the right-hand side, error weights, one step and advance()
 //   contacts.cpp   the candidate-contact table, slots, build_contacts/classify, scales, setup
 //   events.cpp     root functions, masks and noise, switches, step-end events (and without them)
-//   step_caps.cpp  the step caps, the penetration retry, the stall guard and its faults
+//   step_caps.cpp  the step caps, the penetration retry, the stall guard, the per-event budget and
+//                  their faults
 // A contact's geometry and forces at (t, z) are defined here, inline.
 #pragma once
 #include <nvector/nvector_serial.h>
@@ -28,6 +29,10 @@ namespace sievedem {
 struct CvodeIntegrator::Impl {
   static constexpr int kRoots = 5;  // root functions per candidate contact (g0..g4, events.cpp)
   static constexpr long kStallSteps = 200000;  // the stall guard's budget of steps (step_caps.cpp)
+  // The per-event budget (step_caps.cpp): steps shorter than kMinStepShare·√(m*/K1) of the contact
+  // in charge, allowed between two switches.
+  static constexpr double kMinStepShare = 1e-9;
+  static constexpr long kEventSteps = 100000;
 
   // A candidate contact and its frozen mode (events.cpp).
   struct Contact {
@@ -103,6 +108,10 @@ struct CvodeIntegrator::Impl {
   int last_event_contact = -1;
   long stall_steps = kStallSteps;
   double t_anchor = 0;  // the last contact start (or setup)
+  // Per-event budget (step_caps.cpp): steps below the minimum step since the last switch.
+  long short_steps = 0;
+  double t_event = 0;  // s, the last switch (or setup)
+  long event_steps = kEventSteps;
   // Penetration (a separated candidate found overlapping at a step end): the step is redone from
   // its start z0 with a stop time at half its length, so that the start root is located.
   std::vector<double> z0;
@@ -272,6 +281,8 @@ struct CvodeIntegrator::Impl {
   std::vector<int64_t> culprit_ids() const;
   [[noreturn]] void fault(const std::string& what) const;
   void watch_progress();
+  double min_step(const Contact& c) const;
+  void watch_event_budget();
   int penetrated(double t0, double t1) const;
   bool redo_penetrated_step(double t0, double t1);
 };

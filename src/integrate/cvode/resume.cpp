@@ -127,6 +127,10 @@ void CvodeIntegrator::Impl::apply_resume(State& s, double t) {
   }
   retries = static_cast<int>(I[7]);
   retry_cap = R[11];
+  // The per-event budget starts afresh here, in the run that wrote the save as in the one that read
+  // it (it is not saved: it decides only whether to stop, and both paths count alike from here).
+  short_steps = 0;
+  t_event = t;
 }
 
 }  // namespace sievedem

@@ -353,6 +353,7 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
   h_last = tret - t0;
   if (capped && tret == tstop) ++cc.capped_steps;
   watch_progress();
+  watch_event_budget();
   if (set.events && redo_penetrated_step(t0, tret)) return;  // a contact start stepped over
   retries = 0;
   retry_cap = HUGE_VAL;

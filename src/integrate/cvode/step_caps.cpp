@@ -14,9 +14,10 @@
 // Penetration: a separated candidate found overlapping by more than ε at a step end that it began
 // apart was stepped over; the step is redone from its start with a stop time at half its length
 // (up to 40 halvings, then the contact starts late). Stalls: more than 2e5 steps without progress
-// (1e-2 of the shortest contact time, or the time since the last contact start, whichever is less)
-// and any failed CVode call are a NumericalFault (kind integrator) naming the contact, its branch
-// and stick/slide mode, and what to change.
+// (1e-2 of the shortest contact time, or the time since the last contact start, whichever is less),
+// more than 1e5 steps shorter than 1e-9·√(m*/K1) of one contact since its last switch (the
+// per-event budget), and any failed CVode call are a NumericalFault (kind integrator) naming the
+// contact, its branch and stick/slide mode, and what to change.
 #include "integrate/cvode/impl.hpp"
 
 #include <cvode/cvode.h>
@@ -152,6 +153,39 @@ void CvodeIntegrator::Impl::watch_progress() {
                     "the switching law has no solution at this tolerance near this contact: change rtol = {:.3g} (up or "
                     "down by 10×), try method = \"{}\", or use the fixed step (kind = \"fixed\")",
                     taken, t_cur - t_mark, t_mark, (t_cur - t_mark) / taken, tc_min, t_anchor, ctr.root_events, set.rtol,
+                    set.method == Multistep::bdf ? "adams" : "bdf"));
+}
+
+// Per-event budget (issue 14 item 1): a step shorter than the minimum step h_min of the contact in
+// charge (culprit(): the one that switched last, else the touching one with the shortest t_c) is
+// counted; more than kEventSteps of them since the last switch are a fault that names the contact
+// and its mode. h_min = kMinStepShare·τ, τ = √(m*/K1) the contact's own time scale (t_c =
+// (π/2)(1+e)τ). An honest step of a smooth piece is far longer: Adams at order 1 and the tightest
+// tolerance the scene allows (100·u) errs by (h/τ)²·α_s per step, so it takes h ≥ τ·√(100·u) ≈
+// 1.5e-7·τ; 1e-9·τ is 150× below that and still ~1e6·u·t at the times of these runs. Shorter steps
+// come from a root located a hair after a restart (a few per switch), and from steps that no
+// longer move the coordinates: at a branch end as μN → 0 (issue 14: 1e-17 s steps with α − α0 a
+// few ulps of the coordinate), and at the start of a frictional contact under BDF at rtol ≤ 1e-12,
+// whose absolute coordinates (no local origins, solver.cpp) resolve 3e-18 m at 2 cm from the
+// origin. The latter
+// recovers by itself, after up to 2.5e4 such steps in the extremes grid (fewer than 5e4 everywhere
+// in it); the budget is 2× that, and stops a stall that does not recover in half the steps of the
+// stall guard above (2e5).
+double CvodeIntegrator::Impl::min_step(const Contact& c) const {
+  return kMinStepShare * std::sqrt(c.mstar / c.law->normal.k1);
+}
+
+void CvodeIntegrator::Impl::watch_event_budget() {
+  const Contact* c = culprit();
+  if (!c) return;
+  const double h_min = min_step(*c);
+  if (!(h_last < h_min)) return;
+  if (++short_steps <= event_steps) return;
+  fault(fmt::format("CVODE stalled at one contact: {} steps shorter than the minimum step h_min = {:.3g} s ({:.0e} of the "
+                    "contact's time scale sqrt(m*/K1) = {:.3g} s) since its last switch at t = {:.9g} s (the last step "
+                    "{:.3g} s); at this tolerance the steps cannot follow this contact's law: change rtol = {:.3g} "
+                    "(up or down by 10×), try method = \"{}\", or use the fixed step (kind = \"fixed\")",
+                    short_steps, h_min, kMinStepShare, h_min / kMinStepShare, t_event, h_last, set.rtol,
                     set.method == Multistep::bdf ? "adams" : "bdf"));
 }
 
