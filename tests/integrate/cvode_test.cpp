@@ -458,6 +458,29 @@ std::string grid_impact(bool wall, double e, double mu, double rtol, double& dur
                          duration);
 }
 
+TEST(CvodeStiff, ABranchEndTheStepsCannotReachIsSwitchedThere) {
+  // Issue 14's Zeno stall as μN → 0 in slide mode (e = 0.05, μ = 2, BDF at rtol = atol = 1e-10): the
+  // steps shrank to 1e-17 s with α − α0 = 1e-18 m, a few ulps of the coordinate, and the release
+  // root's sign change was never seen; the stall guard stopped the run after 2e5 steps. The end is
+  // now switched within its noise once a step is shorter than the minimum step (stuck_at_end()),
+  // and the impact is right: the wall's normal is fixed, so e_num = −v_y′/u0 is the head-on one,
+  // within the grid's CVODE bound B_e = 2·N·√n_y·(rtol + atol)·v0/u0 (n_y = 9 + 3·8 stored-force
+  // components); no energy gained beyond round-off; the sphere off the wall at the end.
+  double duration;
+  Simulation sim(parse_scene(grid_impact(true, 0.05, 2.0, 1e-10, duration), "t"));
+  const double e0 = kinetic(sim), un = std::cos(80 * M_PI / 180);
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run_until(duration, 0.0, nullptr);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const long steps = sim.integrator().counters().steps;
+  const double B = 2.0 * steps * std::sqrt(9.0 + 24.0) * 2e-10 / un;
+  EXPECT_NEAR(sim.state().vel()(1, 0) / un, 0.05, B) << steps << " steps";
+  EXPECT_LE(kinetic(sim), e0 * (1 + 1e-9));
+  EXPECT_GT(sim.state().pos()(1, 0), 0.002);
+  EXPECT_LT(steps, 20000);  // the stall took 2e5 (the stall guard's budget)
+  EXPECT_LT(wall, 5.0);
+}
+
 TEST(CvodeStiff, AStallAtAContactEventIsAFaultNamingTheContactAndItsMode) {
   // Issue 14 item 1: the per-event step budget (step_caps.cpp). The 4/40 mm glass pair at 80°,
   // μ = 2, e = 0.05, BDF at rtol = atol = 1e-12 takes steps of 5e-18 s (2e-11 of √(m*/K1)) from the

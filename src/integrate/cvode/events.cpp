@@ -20,7 +20,7 @@
 // end a root found below its threshold is switched there ("late event", counted): −ε, except the
 // ends of the normal branches (α < 0 while touching, α < α0 while unloading), whose threshold is 0
 // because beyond them the frozen formula is an attractive force — a branch is never continued past
-// its end. ε is per contact: (rtol + atol) × the contact's own scale, α_s = w·√(m*/K1) from its
+// its end (+ε once the steps have stalled short of it, stuck_at_end()). ε is per contact: (rtol + atol) × the contact's own scale, α_s = w·√(m*/K1) from its
 // approach speed w at the start, α_max once loading has ended, v_s its relative speed, K1·α_s for
 // forces, floored by what the error weights resolve (tol·L, rtol·V_s + atol·V, tol·K1·L). A stick
 // root that reaches the cap where sliding would not go on (m < 0) is masked without a switch (the
@@ -219,8 +219,19 @@ bool CvodeIntegrator::Impl::noop_slide(const Contact& c, int r, double t) const 
 
 double CvodeIntegrator::Impl::late_threshold(const Contact& c, int r) const {
   const bool touching = c.branch == NormalBranch::loading || c.branch == NormalBranch::unloading;
-  if ((r == 0 && touching) || (r == 2 && c.branch == NormalBranch::unloading)) return 0.0;
+  if ((r == 0 && touching) || (r == 2 && c.branch == NormalBranch::unloading)) return stuck_at_end(c) ? root_noise(c, r) : 0.0;
   return -root_noise(c, r);
+}
+
+// A branch end the steps cannot reach: the last step was shorter than the contact's minimum step
+// (min_step(), step_caps.cpp) while the overlap closes (α̇ < 0). Then the end is switched as soon as
+// its root is within its noise, the resolution of the positions: the steps had shrunk so far that a
+// step no longer moved the coordinates (issue 14: 1e-17 s steps with α − α0 = 1e-18 m, a few ulps
+// of the coordinate, as μN → 0 in slide mode), and the root's last sign change was never seen. The
+// force left out, K2·ε at most for the ε/|α̇| the end was away, is round-off against m·u0.
+bool CvodeIntegrator::Impl::stuck_at_end(const Contact& c) const {
+  if (!(h_last > 0.0 && h_last < min_step(c))) return false;
+  return geometry(c, t_cur, z.data()).alpha_dot < 0.0;
 }
 
 // Applies the roots that fired, then settles each touched contact: a switch can leave another

@@ -268,6 +268,7 @@ struct CvodeIntegrator::Impl {
   void switch_contact(Contact& c, const bool fired[kRoots], double t, bool late);
   bool noop_slide(const Contact& c, int r, double t) const;
   double late_threshold(const Contact& c, int r) const;
+  bool stuck_at_end(const Contact& c) const;
   void apply(double t, const std::vector<int>& fired_index, bool late);
   bool step_end_events(double t);
   bool step_end_no_events(double t);

@@ -164,10 +164,9 @@ void CvodeIntegrator::Impl::watch_progress() {
 // tolerance the scene allows (100·u) errs by (h/τ)²·α_s per step, so it takes h ≥ τ·√(100·u) ≈
 // 1.5e-7·τ; 1e-9·τ is 150× below that and still ~1e6·u·t at the times of these runs. Shorter steps
 // come from a root located a hair after a restart (a few per switch), and from steps that no
-// longer move the coordinates: at a branch end as μN → 0 (issue 14: 1e-17 s steps with α − α0 a
-// few ulps of the coordinate), and at the start of a frictional contact under BDF at rtol ≤ 1e-12,
-// whose absolute coordinates (no local origins, solver.cpp) resolve 3e-18 m at 2 cm from the
-// origin. The latter
+// longer move the coordinates: at a branch end as μN → 0 (switched there, stuck_at_end(),
+// events.cpp), and at the start of a frictional contact under BDF at rtol ≤ 1e-12, whose absolute
+// coordinates (no local origins, solver.cpp) resolve 3e-18 m at 2 cm from the origin. The latter
 // recovers by itself, after up to 2.5e4 such steps in the extremes grid (fewer than 5e4 everywhere
 // in it); the budget is 2× that, and stops a stall that does not recover in half the steps of the
 // stall guard above (2e5).
