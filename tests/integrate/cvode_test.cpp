@@ -74,7 +74,9 @@ TEST(Cvode, HeadOnSwitchesAtTheKinksAndReachesTheExactRestitution) {
     EXPECT_NEAR(ev[0].t, 2e-5, 1e-15);
     const IntegratorCounters& c = sim.integrator().counters();
     EXPECT_EQ(c.root_events, 4);
-    EXPECT_EQ(c.reinitialisations, 5);  // the first CVodeInit and one restart per switch
+    // The first CVodeInit and one restart per switch but the last: released → separated leaves
+    // the right-hand side the same (no force on either side), so CVODE keeps its history.
+    EXPECT_EQ(c.reinitialisations, 4);
     EXPECT_GT(c.force_evaluations, c.steps);
     if (std::string(method) == "bdf") {
       EXPECT_GT(c.jacobian_evaluations, 0);

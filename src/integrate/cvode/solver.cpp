@@ -377,8 +377,26 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
       }
     }
     if (real) {
+      // A switch from released to separated of a contact without a stored force leaves the
+      // right-hand side the same function (no force on either side), so CVODE's history stays
+      // valid, also over the part of the step past the root that CVODE has already taken: no
+      // restart (issue 14 item 4; on the cradle 8 % fewer RHS + root evaluations at equal error).
+      bool same_rhs = true;
+      std::vector<std::size_t> fired_contacts;
+      for (std::size_t k = 0; k < rootsfound.size(); ++k) {
+        if (!rootsfound[k]) continue;
+        const Contact& c = contacts[k / kRoots];
+        if (c.branch != NormalBranch::released || c.slot >= 0) same_rhs = false;
+        fired_contacts.push_back(k / kRoots);
+      }
       apply(tret, rootsfound, false);
-      again = true;
+      for (std::size_t k : fired_contacts)
+        if (contacts[k].branch != NormalBranch::separated || contacts[k].slot >= 0) same_rhs = false;
+      if (same_rhs) {
+        update_masks(tret, true);  // what restart() does besides CVodeReInit
+        write_histories(tret);
+      }
+      again = !same_rhs;
     } else {
       again = step_end_events(tret);
     }
