@@ -21,3 +21,9 @@ add_test(NAME verification.inclined
          COMMAND ${SCREENS_PYTHON} ${SCREENS_DIR}/check_inclined.py $<TARGET_FILE:sievedem_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/inclined)
 set_tests_properties(verification.inclined PROPERTIES LABELS verification TIMEOUT 180)
+# long.screens_report (label long, ~10 min on 2 cores): the whole report (make_screens_report.py, README.md
+# here) into the build folder; the pytest of python.screens_stats checks its refusals (mixed builds, run lengths).
+add_test(NAME long.screens_report
+         COMMAND ${SCREENS_PYTHON} ${SCREENS_DIR}/make_screens_report.py --build ${PROJECT_BINARY_DIR}
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/report)
+set_tests_properties(long.screens_report PROPERTIES LABELS long TIMEOUT 7200)
