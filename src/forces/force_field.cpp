@@ -149,6 +149,18 @@ void ForceField::build_lists(const State& s) {
     bump_image_.swap(fresh_image_);
   }
   plan_threads(static_cast<int>(s.size()));
+  mark_touching();
+}
+
+// The force loop's marks (pair_was_, bump_was_): 1 where a contact may hold a history or a slot
+// value from the last evaluation. After a build or a restore, every history that says touching
+// (the slots are cleared: a slot is written afresh by every touching evaluation).
+void ForceField::mark_touching() {
+  pair_was_.resize(pairs_.size());
+  for (std::size_t k = 0; k < pairs_.size(); ++k) pair_was_[k] = pair_hist_[k].touching ? 1 : 0;
+  bump_was_.resize(bump_pairs_.size());
+  for (std::size_t k = 0; k < bump_pairs_.size(); ++k) bump_was_[k] = bump_hist_[k].touching ? 1 : 0;
+  std::fill(slots_.value.begin(), slots_.value.end(), 0.0);
 }
 
 // The threads' shares: contiguous runs of the pair list (cut where the first particle changes,
@@ -386,6 +398,7 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
   const int n = static_cast<int>(s.size());
   if (static_cast<int>(thread_stats_.size()) != threads_ || (threads_ > 1 && slots_.slot_j.size() != pairs_.size()))
     plan_threads(n);
+  if (pair_was_.size() != pairs_.size() || bump_was_.size() != bump_pairs_.size()) mark_touching();
   const int T = threads_;
   out.force.resize(3 * static_cast<std::size_t>(n));
   out.torque.resize(3 * static_cast<std::size_t>(n));
@@ -432,28 +445,65 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
     std::fill(Tq + 3 * i0, Tq + 3 * i1, 0.0);
     if (T > 1) barrier();
 
-    // Sphere–sphere, by runs of pairs with the same first particle i (the list is sorted by key,
-    // so each particle's run is contiguous and, the plan never cutting a run, one thread's): i's
-    // state is loaded once and its force and torque summed in registers. The partner j may belong
-    // to another thread: then its share goes to the pair's slot.
+    // Sphere–sphere (the thread's share of the half list), in two passes: most listed pairs are
+    // within the skin but not touching.
     const int32_t* slot_j = T > 1 ? slots_.slot_j.data() : nullptr;
     double* slot_value = T > 1 ? slots_.value.data() : nullptr;
     const IndexPair* pr = pairs_.data();
     const uint8_t* img = pair_image_.data();
+    const double* shift = shifts_.shift[0].data();
     ContactHistory* hist = pair_hist_.data();
-    std::size_t k = pair_chunk_[tid];
-    const std::size_t k_end = pair_chunk_[tid + 1];
-    while (k < k_end) {
-      const int i = pr[k].i;
-      const Vec3 xi = load3(x, i);
-      const double Ri = R[i];
-      Vec3 vi = Vec3::Zero(), wi = Vec3::Zero();
-      if constexpr (Law::kVelocity) {
-        vi = load3(v, i);
-        if (rot) wi = Ri * load3(w, i);
+    uint8_t* was = pair_was_.data();
+    const std::size_t k0 = pair_chunk_[tid], k_end = pair_chunk_[tid + 1];
+    // Blocks of kBlock listed pairs, each in two passes, so that pass 2 finds in cache what pass 1
+    // loaded (one pass over the whole list first lost that on a 10⁴-sphere bed).
+    // Pass 1, the cheap test for every listed pair: d = x_j − x_i + s and |d|² in the same
+    // operations and order as separation() and Eigen's squaredNorm() (so the same bits decide),
+    // no branches; kept are the touching pairs and those that touched at the last evaluation
+    // (their histories and slots are reset in pass 2, exactly as the one-pass loop did: a pair
+    // left out is one that neither touches nor touched, whose history and slot are already clear).
+    // Pass 2, the law for the kept pairs, by runs with the same first particle i (the list is
+    // sorted by key, so each particle's run is contiguous and, the plan never cutting a run, one
+    // thread's; a run may span blocks): i's state is loaded once and its force and torque summed
+    // in registers, added in list order as before (a run with nothing kept would add +0: skipping
+    // it changes no bit). The partner j may belong to another thread: then its share goes to the
+    // pair's slot.
+    constexpr std::size_t kBlock = 256;
+    std::vector<uint32_t>& touch = st.touch;
+    if (touch.size() < kBlock) touch.resize(kBlock);
+    uint32_t* buf = touch.data();
+    int i = -1;
+    Vec3 xi = Vec3::Zero(), vi = Vec3::Zero(), wi = Vec3::Zero(), fi = Vec3::Zero(), ti = Vec3::Zero();
+    double Ri = 0.0;
+    for (std::size_t kb = k0; kb < k_end; kb += kBlock) {
+      const std::size_t kb_end = std::min(k_end, kb + kBlock);
+      std::size_t m = 0;
+      for (std::size_t k = kb; k < kb_end; ++k) {
+        const int a = pr[k].i, j = pr[k].j;
+        const double* s3 = shift + 3 * img[k];
+        const double dx = x[3 * j] - x[3 * a] + s3[0], dy = x[3 * j + 1] - x[3 * a + 1] + s3[1],
+                     dz = x[3 * j + 2] - x[3 * a + 2] + s3[2];
+        const double dist2 = dx * dx + dy * dy + dz * dz;
+        const double rsum = R[a] + R[j];
+        buf[m] = static_cast<uint32_t>(k);
+        m += static_cast<std::size_t>((dist2 < rsum * rsum) | (was[k] != 0));
       }
-      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-      for (; k < k_end && pr[k].i == i; ++k) {
+      for (std::size_t q = 0; q < m; ++q) {
+        const std::size_t k = buf[q];
+        if (pr[k].i != i) {
+          if (i >= 0) {
+            add3(F, i, fi);
+            if (rot) add3(Tq, i, Ri * ti);
+          }
+          i = pr[k].i;
+          xi = load3(x, i);
+          Ri = R[i];
+          if constexpr (Law::kVelocity) {
+            vi = load3(v, i);
+            if (rot) wi = Ri * load3(w, i);
+          }
+          fi = Vec3::Zero(), ti = Vec3::Zero();
+        }
         const int j = pr[k].j;
         const Vec3& sh = shifts_[img[k]];
         const Vec3 d = separation(load3(x, j), xi, sh);
@@ -461,10 +511,12 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
         const double rsum = Ri + R[j];
         ContactHistory& h = hist[k];
         if (dist2 >= rsum * rsum) {
+          was[k] = 0;
           if (h.touching) h = ContactHistory{};
           if (slot_j != nullptr && slot_j[k] >= 0) std::fill_n(slot_value + 6 * static_cast<std::size_t>(slot_j[k]), 6, 0.0);
           continue;
         }
+        was[k] = 1;
         ContactGeometry g = law_geometry(sphere_frame(d, dist2, rsum), dt_inc);
         const ContactLaw& law = L.get(mat[i], mat[j]);
         if constexpr (Law::kVelocity) {
@@ -491,6 +543,8 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
         }
         if (want) note(st, 0, r, g.overlap, 2 * std::min(Ri, R[j]), {ContactEvent::pair, i, j});
       }
+    }
+    if (i >= 0) {
       add3(F, i, fi);
       if (rot) add3(Tq, i, Ri * ti);
     }
@@ -507,38 +561,64 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
       if (bumps || nw > 0 || model_.gravity) barrier();
     }
 
-    // Sphere–bump.
+    // Sphere–bump, in the same two passes (pass 1: c = c_b + u, d = c − x_i + s as in pass 2).
     if (bumps) {
       const IndexPair* bp = bump_pairs_.data();
       const uint8_t* bimg = bump_image_.data();
+      const double* shift = shifts_.shift[0].data();
+      const double* bc = bump_centre_[0].data();
       ContactHistory* bh = bump_hist_.data();
+      uint8_t* bwas = bump_was_.data();
       const double rb = bump_radius_;
-      for (std::size_t k = bump_chunk_[tid]; k < bump_chunk_[tid + 1]; ++k) {
-        const int i = bp[k].i, b = bp[k].j;
-        const Vec3& sh = shifts_[bimg[k]];
-        const Vec3 c = bump_centre_[b] + bump_u;
-        const Vec3 d = separation(c, load3(x, i), sh);
-        const double rsum = R[i] + rb;
-        const double dist2 = d.squaredNorm();
-        ContactHistory& h = bh[k];
-        if (dist2 >= rsum * rsum) {
-          if (h.touching) h = ContactHistory{};
-          continue;
+      const double u0 = bump_u[0], u1 = bump_u[1], u2 = bump_u[2];
+      const std::size_t b0 = bump_chunk_[tid], b_end = bump_chunk_[tid + 1];
+      constexpr std::size_t kBlock = 256;  // as for the pairs: pass 2 in the cache pass 1 filled
+      std::vector<uint32_t>& touch = st.touch;
+      if (touch.size() < kBlock) touch.resize(kBlock);
+      uint32_t* buf = touch.data();
+      for (std::size_t kb = b0; kb < b_end; kb += kBlock) {
+        const std::size_t kb_end = std::min(b_end, kb + kBlock);
+        std::size_t m = 0;
+        for (std::size_t k = kb; k < kb_end; ++k) {
+          const int i = bp[k].i, b = bp[k].j;
+          const double* s3 = shift + 3 * bimg[k];
+          const double dx = (bc[3 * b] + u0) - x[3 * i] + s3[0], dy = (bc[3 * b + 1] + u1) - x[3 * i + 1] + s3[1],
+                       dz = (bc[3 * b + 2] + u2) - x[3 * i + 2] + s3[2];
+          const double dist2 = dx * dx + dy * dy + dz * dz;
+          const double rsum = R[i] + rb;
+          buf[m] = static_cast<uint32_t>(k);
+          m += static_cast<std::size_t>((dist2 < rsum * rsum) | (bwas[k] != 0));
         }
-        ContactGeometry g = law_geometry(sphere_frame(d, dist2, rsum), dt_inc);
-        const ContactLaw& law = L.get(mat[i], bump_material);
-        if constexpr (Law::kVelocity) {
-          g.v = load3(v, i) - bump_v;
-          if (rot) add_rolling(g.v, R[i], load3(w, i), g.n);
+        for (std::size_t q = 0; q < m; ++q) {
+          const std::size_t k = buf[q];
+          const int i = bp[k].i, b = bp[k].j;
+          const Vec3& sh = shifts_[bimg[k]];
+          const Vec3 c = bump_centre_[b] + bump_u;
+          const Vec3 d = separation(c, load3(x, i), sh);
+          const double rsum = R[i] + rb;
+          const double dist2 = d.squaredNorm();
+          ContactHistory& h = bh[k];
+          if (dist2 >= rsum * rsum) {
+            bwas[k] = 0;
+            if (h.touching) h = ContactHistory{};
+            continue;
+          }
+          bwas[k] = 1;
+          ContactGeometry g = law_geometry(sphere_frame(d, dist2, rsum), dt_inc);
+          const ContactLaw& law = L.get(mat[i], bump_material);
+          if constexpr (Law::kVelocity) {
+            g.v = load3(v, i) - bump_v;
+            if (rot) add_rolling(g.v, R[i], load3(w, i), g.n);
+          }
+          if constexpr (Law::kMass) g.m_eff = mass[i];
+          if constexpr (Law::kRadius) g.r_eff = R[i] * rb / rsum;
+          const ContactResult r = L.eval(law, g, h);
+          add3(F, i, r.force);
+          if (rot) add3(Tq, i, R[i] * cross(g.n, r.tangential));
+          // The flowing sphere's diameter: the watchdog's limit is a fraction of the bed's spheres,
+          // not of the 3.34 mm bumps (issue 14).
+          if (want) note(st, 1, r, g.overlap, 2 * R[i], {ContactEvent::bump, i, b});
         }
-        if constexpr (Law::kMass) g.m_eff = mass[i];
-        if constexpr (Law::kRadius) g.r_eff = R[i] * rb / rsum;
-        const ContactResult r = L.eval(law, g, h);
-        add3(F, i, r.force);
-        if (rot) add3(Tq, i, R[i] * cross(g.n, r.tangential));
-        // The flowing sphere's diameter: the watchdog's limit is a fraction of the bed's spheres,
-        // not of the 3.34 mm bumps (issue 14).
-        if (want) note(st, 1, r, g.overlap, 2 * R[i], {ContactEvent::bump, i, b});
       }
       if (T > 1 && (nw > 0 || model_.gravity)) barrier();
     }
@@ -636,6 +716,7 @@ void ForceField::restore_histories(const std::vector<uint64_t>& pk, const std::v
   bump_hist_ = carry_histories(
       bump_pairs_.size(), [&](std::size_t k) { return bump_pairs_[k].key; }, bk.size(), bk, bh);
   if (wh.size() == wall_hist_.size()) wall_hist_ = wh;
+  mark_touching();
 }
 
 double kinetic_energy(const State& s, const Particles& p) {

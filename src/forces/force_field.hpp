@@ -158,6 +158,7 @@ class ForceField {
     double elastic_energy = 0.0;
     int contacts = 0;
     OverlapKindStats overlap[3];
+    std::vector<uint32_t> touch;  // the force loop's kept contacts (list indices), pass 1 to pass 2
   };
   struct ContactSlots {
     std::vector<int32_t> slot_j;           // per pair: −1 = the thread owns the second particle
@@ -166,6 +167,7 @@ class ForceField {
     std::vector<std::vector<int32_t>> incoming_particle;
   };
   void plan_threads(int n);
+  void mark_touching();
   template <class Law> void evaluate_with(const Law& law, double t, double t_mid, double dt_inc, const State& s,
                                           Forces& out, EvaluationStats* stats);
   ImageShifts shifts_{PeriodicBox{}};
@@ -176,6 +178,7 @@ class ForceField {
   int threads_ = 1;
   std::vector<std::size_t> pair_chunk_, bump_chunk_;  // threads_ + 1 bounds each
   ContactSlots slots_;
+  std::vector<uint8_t> pair_was_, bump_was_;  // per listed contact: touched at the last evaluation
   std::vector<ThreadStats> thread_stats_;
   std::vector<IndexPair> fresh_pairs_;
   std::vector<uint8_t> fresh_image_;

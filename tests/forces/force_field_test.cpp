@@ -192,6 +192,54 @@ void translate(State& s, const Vec3& by) {
   for (std::size_t i = 0; i < s.size(); ++i) s.pos().col(i) += by;
 }
 
+// Issue 15, item 3: the force loop evaluates the law only for the pairs and bumps its first pass
+// keeps. A contact that ends while still listed (within the skin) must have its history reset at
+// once, as the one-pass loop did, and so must a touching history restored into a listed contact
+// that no longer touches (a checkpoint's); a loop that kept only touching contacts would leave
+// both histories touching, and the next contact would start from their α_max and spring.
+TEST(ForceField, EndedContactWithinTheSkinIsReset) {
+  Bed b = make_bed(true, 2);
+  b.model.gravity.reset();
+  ForceField dyn(b.model, b.particles, NeighborSettings{});
+  const double r0 = b.particles.radius[0], r1 = b.particles.radius[1], rb = dyn.bump_radius();
+  const Vec3 c = dyn.bump_centres()[0];
+  // Sphere 0 on bump 0 and sphere 1 on sphere 0, each 1 % of r0 deep; the skin is 0.2·min R.
+  const double gap = 0.01 * r0, lift = 0.05 * std::min(r0, r1);
+  b.state.pos().col(0) = c + Vec3(0, r0 + rb - gap, 0);
+  b.state.pos().col(1) = b.state.pos().col(0) + Vec3(0, r0 + r1 - gap, 0);
+  b.state.vel().setZero();
+  b.state.omega().setZero();
+  dyn.rebuild_neighbors(b.state, 0.0);
+  Forces f;
+  dyn.evaluate(0.0, 0.0, 1e-6, b.state, f);
+  ASSERT_EQ(dyn.pairs().size(), 1u);
+  ASSERT_GE(dyn.bumps().size(), 1u);
+  auto touching = [&] {
+    int k = 0;
+    for (const ContactHistory& h : dyn.pair_history()) k += h.touching;
+    for (const ContactHistory& h : dyn.bump_history()) k += h.touching;
+    return k;
+  };
+  ASSERT_EQ(touching(), 2) << "the pair and the bump touch";
+  const ContactHistory touched_pair = dyn.pair_history()[0];
+  // Lift both spheres apart by less than the skin (no rebuild: the lists still hold them).
+  b.state.pos().col(0) += Vec3(0, lift, 0);
+  b.state.pos().col(1) += Vec3(0, 3 * lift, 0);
+  ASSERT_FALSE(dyn.maintain_neighbors(b.state, 1e-6, 1e-6));
+  dyn.evaluate(1e-6, 1e-6, 1e-6, b.state, f);
+  ASSERT_EQ(dyn.pairs().size(), 1u);
+  EXPECT_EQ(touching(), 0);
+  EXPECT_EQ(dyn.pair_history()[0].alpha_max, 0.0);
+  // A restored touching history on the listed, separated pair: reset at the next evaluation.
+  std::vector<uint64_t> pk{dyn.pairs()[0].key}, bk;
+  std::vector<ContactHistory> ph{touched_pair}, bh;
+  dyn.restore_histories(pk, ph, bk, bh, dyn.wall_history());
+  ASSERT_EQ(touching(), 1);
+  dyn.evaluate(2e-6, 2e-6, 1e-6, b.state, f);
+  EXPECT_EQ(touching(), 0);
+  EXPECT_EQ(dyn.pair_history()[0].alpha_max, 0.0);
+}
+
 // Issue 15, item 2: a uniform translation moves no pair closer, so it does not invalidate the
 // pair list (the old rule rebuilt once any sphere had moved skin/2).
 TEST(ForceField, TranslatedBedKeepsItsLists) {
