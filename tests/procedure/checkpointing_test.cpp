@@ -21,6 +21,7 @@
 #include "procedure/run_scene.hpp"
 #include "run/simulation.hpp"
 #include "scene/scene.hpp"
+#include "../scene/deck_scene_util.hpp"
 
 namespace sievedem {
 namespace {
@@ -68,22 +69,9 @@ TEST(Checkpointing, RestartFromACheckpointContinuesBitForBit) {
 // An inclined open deck ([deck], no feed) restarts bit for bit: tilted gravity, the back plate, a
 // sphere discharged past x = L before the checkpoint and one passing the mesh after it.
 TEST(Checkpointing, AnInclinedDeckRestartsBitForBit) {
-  const Scene sc = parse_scene(R"([[material]]
-name = "a"
-density = 1200.0
-stiffness = 1.55e5
-restitution = 0.9
-friction = 0.8
-[sieve]
-pitch = 0.01
-apertures = 3
-aperture = 0.0108
-material = "a"
-motion = { velocity_amplitude = [0.0, 0.3836, 0.0], frequency = [0.0, 122.1, 0.0] }
-[deck]
-inclination = 15.0
-apertures_along = 4
-[[particle]]
+  const Scene sc = parse_scene(inclined_deck_scene(
+      "motion = { velocity_amplitude = [0.0, 0.3836, 0.0], frequency = [0.0, 122.1, 0.0] }",
+      "inclination = 15.0\napertures_along = 4", R"([[particle]]
 diameter = 0.006
 position = [0.01, 0.01, 0.005]
 [[particle]]
@@ -98,7 +86,7 @@ kind = "fixed"
 steps_per_collision = 25
 [run]
 duration = 0.06
-)", "deck.toml");
+)"), "deck.toml");
   Simulation a(sc);
   SieveMonitor ma(sc, 0.01, 0.0012, 0.01);  // σ, the deck area A (m²), the interval
   a.run_until(0.06, 0.01, &ma);

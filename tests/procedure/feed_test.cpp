@@ -10,6 +10,7 @@
 
 #include "core/constants.hpp"
 #include "scene/scene.hpp"
+#include "../scene/deck_scene_util.hpp"
 
 namespace sievedem {
 namespace {
@@ -17,28 +18,11 @@ namespace {
 constexpr double kDensity = 1200.0;  // kg/m³
 
 std::string deck_scene(const std::string& deck, const std::string& rest, const std::string& motion) {
-  return R"([[material]]
-name = "a"
-density = 1200.0
-stiffness = 1.55e5
-restitution = 0.9
-friction = 0.8
-
-[sieve]
-pitch = 0.01
-apertures = 3
-aperture = 0.0108
-material = "a"
-)" + motion + R"(
-
-[deck]
-)" + deck + R"(
-
-[integrator]
+  return inclined_deck_scene(motion, deck, R"([integrator]
 kind = "fixed"
 scheme = "velocity_verlet"
 steps_per_collision = 25
-)" + rest;
+)" + rest);
 }
 
 const char* const kShaking = "motion = { velocity_amplitude = [0.2, 0.3836, 0.0], frequency = [122.1, 122.1, 0.0] }";

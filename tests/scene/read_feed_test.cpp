@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/constants.hpp"
+#include "deck_scene_util.hpp"
 #include "scene_test_util.hpp"
 
 namespace sievedem {
@@ -18,25 +19,8 @@ std::string fed_scene(const std::string& deck = "inclination = 10.0\napertures_a
                       const std::string& feed = "rate = 0.02\nlength = 0.02\nheights = [0.01, 0.03]\n"
                                                 "diameters = [0.006, 0.012]\nmass_fractions = [0.5, 0.5]",
                       const std::string& extra = "") {
-  return R"([[material]]
-name = "a"
-density = 1200.0
-stiffness = 1.55e5
-restitution = 0.9
-friction = 0.8
-
-[sieve]
-pitch = 0.01
-apertures = 3
-aperture = 0.0108
-material = "a"
-motion = { velocity_amplitude = [0.2, 0.3836, 0.0], frequency = [122.1, 122.1, 0.0] }
-
-[deck]
-)" + deck + R"(
-
-[feed]
-)" + feed + R"(
+  return inclined_deck_scene("motion = { velocity_amplitude = [0.2, 0.3836, 0.0], frequency = [122.1, 122.1, 0.0] }",
+                             deck, "[feed]\n" + feed + R"(
 
 [integrator]
 kind = "fixed"
@@ -44,7 +28,7 @@ steps_per_collision = 25
 
 [run]
 duration = 0.2
-)" + extra;
+)" + extra);
 }
 
 TEST(ReadDeck, TiltsGravityOpensXAndAddsTheBackPlate) {
