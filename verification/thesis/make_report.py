@@ -3,8 +3,11 @@
 sections 3.2, 3.3 and 4.2? Disagreement is a finding, not a failure (the script exits 0 whenever the
 inputs could be read).
 
-    make_report.py --matrix SWEEP_DIR [--dt SWEEP_DIR] [--case1 RUN_DIR] [--figures DIR] [-o REPORT.md]
-                   [--note TEXT]
+    make_report.py --matrix SWEEP_DIR [--case5 SWEEP_DIR] [--case1 RUN_OR_SWEEP_DIR] [--dt SWEEP_DIR]
+                   [--figures DIR] [-o REPORT.md] [--note TEXT]
+
+--case5 and --case1 (sweeps with replicas) must come from the matrix's build: the report refuses
+(exit 2) to mix builds.
 
 Flow rate q: the index's flow_rate, −dm_t/dt by least squares from t = 0 until the hold-up halves (the whole run when it does not)
 (see `sievedem sweep`). Normal vibration energy per unit mass, in units of g σ: E_n = v_2²/(gσ) = α² Vn²;
@@ -40,7 +43,7 @@ PER_RUN = {"started_utc", "date", "time", "host", "command_line", "pid",
            "working_directory"}  # src/io/provenance.hpp writes started_utc, host, command_line
 
 
-def one_build(sweep_dir, rows):
+def one_build(sweep_dir, rows, check_settings=True):
     """Refuses (exit 2) a matrix whose complete cases come from different builds or settings: every case's
     summary.json "provenance" (less its per-run fields) must be the same, and so must dt and the
     simulated duration. Returns a one-line description of the build for the report."""
@@ -56,7 +59,7 @@ def one_build(sweep_dir, rows):
         builds[ident].append(r["name"])
     settings = defaultdict(list)
     for r in rows:
-        settings[(r["dt"], round(r["simulated_seconds"], 6))].append(r["name"])
+        settings[(r["dt"], round(r["simulated_seconds"], 6)) if check_settings else ()].append(r["name"])
     for what, groups in (("builds", builds), ("settings (dt, simulated duration)", settings)):
         if len(groups) > 1:
             (a_, ca), (b_, cb) = list(groups.items())[:2]
@@ -69,6 +72,21 @@ def one_build(sweep_dir, rows):
     return ", ".join(f"{k} {json.loads(v)}" for k, v in ident) or "no provenance recorded in summary.json"
 
 
+# What names a build across studies of different scenes (scene_file differs between them).
+BUILD_KEYS = ("version", "commit", "build_type", "compiler")
+
+
+def build_of(sweep_dir, rows):
+    """The build of a sweep's first complete case, as BUILD_KEYS (one_build has checked the rest agree)."""
+    for r in rows:
+        p = os.path.join(sweep_dir, "cases", r["name"], "summary.json")
+        if os.path.exists(p):
+            with open(p) as f:
+                prov = json.load(f).get("provenance", {})
+            return ", ".join(f"{k} {prov.get(k)}" for k in BUILD_KEYS)
+    return "no provenance recorded"
+
+
 def smean(xs):
     xs = list(xs)
     return statistics.mean(xs) if xs else math.nan
@@ -78,8 +96,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     here = os.path.dirname(os.path.abspath(__file__))
     ap.add_argument("--matrix", required=True)
-    ap.add_argument("--dt")
-    ap.add_argument("--case1")
+    ap.add_argument("--dt", help="an older single-seed dt study (dt-sensitivity*.toml); the replicated one is "
+                    "figures/sensitivity.md, quoted when present")
+    ap.add_argument("--case5", help="the Case 5 sweep (its runs must be the matrix's build)")
+    ap.add_argument("--case1", help="the Case 1 run or sweep with replicas (the matrix's build)")
     ap.add_argument("--figures", default=os.path.join(here, "figures"))
     ap.add_argument("-o", "--out", default=os.path.join(here, "REPORT.md"))
     ap.add_argument("--note", action="append", default=[], help="a line for 'What was run'")
@@ -89,6 +109,15 @@ def main():
 
     rows = [r for r in read_index(a.matrix) if r["status"] == "complete"]
     build = one_build(a.matrix, rows)
+    for what, d in (("Case 5", a.case5), ("Case 1", a.case1)):
+        if d and (os.path.exists(os.path.join(d, "index.csv")) or os.path.exists(os.path.join(d, "index.h5"))):
+            other = [r for r in read_index(d) if r["status"] == "complete"]
+            one_build(d, other, check_settings=False)  # one build within it, too
+            b = build_of(d, other)
+            if other and b != build_of(a.matrix, rows):
+                print(f"make_report.py: {what} ({d}) comes from another build than the matrix ({a.matrix}): "
+                      f"{b} against {build_of(a.matrix, rows)}; rerun it with the matrix's build", file=sys.stderr)
+                sys.exit(2)
     reps = defaultdict(list)  # cell → q of each complete replica
     for r in rows:
         reps[key(r)].append(r["flow_rate"])
@@ -121,7 +150,7 @@ def main():
       f"that would resolve it. "
       f"Wall time per case on this shared 2-core machine: median {statistics.median(walls):.0f} s "
       f"(range {min(walls):.0f}–{max(walls):.0f} s, two cases at a time).")
-    w(f"- Build: {build}. Generated {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC from "
+    w(f"- Build: {build_of(a.matrix, rows)} (every run of the matrix, Case 5 and Case 1 checked to be this build). Generated {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC from "
       f"`{' '.join(os.path.basename(x) if i == 0 else x for i, x in enumerate(sys.argv))}`.")
     for n in a.note:
         w(f"- {n}")
@@ -343,12 +372,61 @@ def main():
         w("\n" + open(tab).read())
     note = os.path.join(a.figures, "case5_note.txt")
     if os.path.exists(note):
-        w("Case 5 (Richman–Wang, Figures A3.9–A3.13): " + open(note).read().strip() + "\n")
+        w("## Case 5: measured against the Richman–Wang prediction (Figures A3.9–A3.13)\n")
+        w(open(note).read().strip() + "\n")
+        t5 = os.path.join(a.figures, "case5.md")
+        if os.path.exists(t5):
+            w(open(t5).read() + "\n")
+        c5 = os.path.join(a.figures, "case5_cells.csv")
+        if os.path.exists(c5):
+            cl = read_csv(c5)
+            off = [c for c in cl if num(c["p"]) < ts.ALPHA]
+            w(f"The thesis (3.4): \"the plots from the simulations do not compare well with those from the theoretical "
+              f"predictions\" (its Table 3.6: μ = 0.8, Vn² = 3, the cells above; its figure captions A3.9–A3.13 list "
+              f"Vn² = 0…3 instead, which Table 3.6 contradicts). Test per cell: ln(measured/predicted) = 0 by Student's t "
+              f"over the replicas at α = {ts.ALPHA}. The ratio differs from 1 in {len(off)} of {len(cl)} cells "
+              f"(measured/predicted {min(num(c['ratio_geometric_mean']) for c in cl):.3g} … "
+              f"{max(num(c['ratio_geometric_mean']) for c in cl):.3g}). Verdict on the thesis's statement: "
+              f"**{'agrees' if len(off) == len(cl) else ('unresolved' if not off else 'agrees in part')}**"
+              f"{'' if len(off) == len(cl) else f' ({len(cl) - len(off)} cell(s) not resolved from 1)'}.\n")
 
-    # Time step.
+    # Overlaps against the thesis's own rule (about 1 % of the diameter), per contact kind and α.
+    w("## Overlaps (the thesis's rule: about 1 % of σ)\n")
+    w("Per α over the matrix's complete runs (summary.json; fractions of the flowing sphere's diameter; p99: the "
+      "upper edge of the quarter-octave bin holding the 99th percentile of the contacts' overlaps over the run; time: "
+      "seconds of the run with some contact above 1 % of σ):\n")
+    w("| μ | α | runs | sphere–sphere max | p99 (median over runs) | sphere–bump max | p99 (median) | time above 1 % (median) [s] |")
+    w("|---|---|---|---|---|---|---|---|")
+    ov = defaultdict(list)
+    for r in rows:
+        pth = os.path.join(a.matrix, "cases", r["name"], "summary.json")
+        if os.path.exists(pth):
+            with open(pth) as f:
+                sj = json.load(f)
+            ov[(round(r["mu"], 6), round(r["alpha"], 6))].append(sj)
+    for (mu, al), js in sorted(ov.items()):
+        g_ = lambda k: [float(j.get(k, math.nan)) for j in js]
+        tab = [max(g_("overlap_max_sphere_sphere")), statistics.median(g_("overlap_p99_sphere_sphere")),
+               max(g_("overlap_max_sphere_bump")), statistics.median(g_("overlap_p99_sphere_bump"))]
+        tabv = statistics.median([max(x, y) for x, y in zip(g_("overlap_time_above_1pct_sphere_sphere"),
+                                                             g_("overlap_time_above_1pct_sphere_bump"))])
+        w(f"| {mu} | {al:g} | {len(js)} | " + " | ".join(f"{100 * x:.2f} %" for x in tab) + f" | {tabv:.3g} |")
+    w("")
+
+    # Time step and stiffness: the replicated study (issue 16 item 4) when its table is committed; the older
+    # single-seed dt study's table only when --dt was given.
+    sens = os.path.join(here, "figures", "sensitivity.md")
+    if os.path.exists(sens):
+        w("## Time step and stiffness (the default case; its own study and build, named in it)\n")
+        w("From `verification/thesis/sensitivity.py` on `scenes/sweeps/sensitivity.toml` (issue 16 item 4), which "
+          "chose this study's n = 25 and K1 = 1.55e5 N/m; quoted as committed, not rerun here:\n")
+        w(open(sens).read())
+        p = os.path.join(here, "figures", "sensitivity.png")
+        if os.path.exists(p):
+            w(f"\n![time step and stiffness]({rel(p)})\n")
     md = os.path.join(a.figures, "dt_sensitivity.md")
-    if os.path.exists(md):
-        w("## Time-step sensitivity (default scene)\n")
+    if a.dt and os.path.exists(md):
+        w("## Time-step sensitivity, single seeds (default scene)\n")
         w(open(md).read())
         p = os.path.join(a.figures, "dt_sensitivity.png")
         if os.path.exists(p):
@@ -374,14 +452,34 @@ def main():
             mid = 0.15 * (y[-1] - y[0]) < y[kn] - y[0] < 0.85 * (y[-1] - y[0])
             dec = sum(W[i + 1] <= W[i] for i in range(kW, len(W) - 1)) / max(1, len(W) - 1 - kW)
             kmin = min(range(len(W)), key=lambda i: W[i])
-            w(f"- Temperature highest at the floor: {'yes' if lowest else 'no'} (W peaks at y/σ = {y[kW]:.1f}, "
-              f"W = {W[kW]:.2f}); decreasing upwards: in {100 * dec:.0f} % of the zone steps above the peak — W falls "
-              f"to its minimum {W[kmin]:.3f} at y/σ = {y[kmin]:.1f} and then rises again to {W[-1]:.2f} in the dilute "
-              f"top of the bed. Verdict: "
-              f"{'**agrees**' if lowest and dec > 0.7 else ('**partly**' if lowest else '**disagrees**')}"
-              f"{'' if dec > 0.7 else ' (highest at the floor, but not monotone: a temperature rise at the free surface the thesis does not report)'}.")
-            w(f"- Solid fraction peaks inside the bed: {'yes' if mid else 'no'} (ν = {nu[kn]:.2f} at y/σ = {y[kn]:.1f} "
-              f"of a bed {y[-1]:.1f}σ high). Verdict: {'**agrees**' if mid else '**disagrees**'}.")
+            shape = (f"W peaks at y/σ = {y[kW]:.1f} (W = {W[kW]:.2f}) in the mean profile; above the peak W falls in "
+                     f"{100 * dec:.0f} % of the zone steps, to its minimum {W[kmin]:.3f} at y/σ = {y[kmin]:.1f}, and "
+                     f"rises again to {W[-1]:.2f} in the dilute top of the bed (description)")
+            reps_csv = os.path.join(a.figures, "case1_replicas.csv")
+            if os.path.exists(reps_csv):
+                br = read_csv(reps_csv)
+                # Per bed d = W(lowest occupied zone) − the largest W above it: > 0 where the floor is the hottest
+                # zone. Taking the max over the zones above biases d low, against the thesis (conservative).
+                tW = ts.paired([num(r["W_floor"]) - num(r["W_max_above"]) for r in br],
+                               "W(floor zone) − largest W above it per bed, t")
+                # Per bed the ν peak's height as a fraction of the occupied bed, f = (y_peak − y_floor)/(y_top −
+                # y_floor); "inside" as the thesis draws it (Figure 3.2): 0.15 < f < 0.85, both margins tested.
+                fr = [(num(r["y_nu_peak"]) - num(r["y_floor"])) / (num(r["y_top"]) - num(r["y_floor"])) for r in br]
+                lo_ = ts.paired([f - 0.15 for f in fr], "f − 0.15 per bed, t")
+                hi_ = ts.paired([0.85 - f for f in fr], "0.85 − f per bed, t")
+                v_nu = ("disagrees" if "disagrees" in (lo_.verdict, hi_.verdict) else
+                        "agrees" if lo_.verdict == hi_.verdict == "agrees" else "unresolved")
+                w(f"- Temperature highest at the floor, over {len(br)} independently poured beds: {tW.line()}. "
+                  f"{shape}. Verdict: **{tW.verdict}**"
+                  f"{' (the decrease upwards is not monotone: a temperature rise at the free surface the thesis does not report)' if dec <= 0.7 and tW.verdict == 'agrees' else ''}.")
+                w(f"- Solid fraction peaks inside the bed: the peak's height as a fraction of the occupied bed, "
+                  f"f = " + ", ".join(f"{f:.2f}" for f in fr) + f" (mean ν peak {nu[kn]:.2f} at y/σ = {y[kn]:.1f} of a "
+                  f"bed {y[-1]:.1f}σ high); tests of 0.15 < f < 0.85: {lo_.line()}; {hi_.line()}. Verdict: **{v_nu}**.")
+            else:
+                w(f"- Temperature highest at the floor: {'yes' if lowest else 'no'} ({shape}); one bed, not tested. "
+                  f"Verdict: **unresolved** (run the replicas: scenes/sweeps/thesis-case1.toml).")
+                w(f"- Solid fraction peaks inside the bed: {'yes' if mid else 'no'} (ν = {nu[kn]:.2f} at y/σ = {y[kn]:.1f} "
+                  f"of a bed {y[-1]:.1f}σ high); one bed, not tested. Verdict: **unresolved**.")
             p = os.path.join(a.figures, "case1_profiles.png")
             w(f"\n![Case 1 profiles]({rel(p)})\n")
 
@@ -391,16 +489,17 @@ def main():
             w(f"- {f_}")
         w("")
     w("## What is left\n")
-    dur_m = max((r["simulated_seconds"] for r in rows if math.isfinite(r["simulated_seconds"])), default=0.0)
-    full_dt = a.dt and os.path.exists(os.path.join(a.dt, "index.csv")) and "seed" in read_index(a.dt)[0]
-    if dur_m < 4.5 or not full_dt:
-        w("- The full-length matrix (72 cases × 5 s) and the full dt study (scenes/sweeps/dt-sensitivity.toml: "
-          "3 poured packings × 7 n × 2 rules): `bash verification/thesis/run_study.sh --full` (about 45 minutes "
-          "of two free cores), or spread with `mpirun -np K`.")
     if R < 5:
         w(f"- {R} replica(s) per cell: the study asks for ≥ 5 (`replicas = 5` in the sweep file).")
-    w("- The time-step study has 3 poured packings per setting: its standard deviations are themselves uncertain "
-      "by about ±50 %; more seeds would sharpen the n from which q stops moving.")
+    if len(q) < 72:
+        w(f"- {72 - len(q)} of 72 cells have no complete replica (listed in the table above).")
+    short = sorted({r["name"].rsplit("_seed-", 1)[0] for r in read_index(a.matrix) if r["status"] != "complete"})
+    if short:
+        w(f"- {len(short)} cell(s) lost replicas to the numerical watchdog or a failure: " + ", ".join(short[:12])
+          + (" …" if len(short) > 12 else "") + " (each run's sweep.log gives the reason).")
+    w("- The unresolved verdicts above say how many replicas per cell would resolve them; rerunning the sweep with a larger "
+      "`replicas` into the same folder runs only the new replicas (each complete case whose recipe is unchanged is "
+      "kept).")
     with open(a.out, "w") as f:
         f.write("\n".join(L) + "\n")
     print("wrote", a.out)

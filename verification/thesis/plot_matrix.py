@@ -79,6 +79,52 @@ def groups():
     return g
 
 
+
+def case5_cells(per_run):
+    """Per (S2, α) cell over its replicas: the geometric mean of measured/predicted and its 95 %
+    interval (Student's t on ln ratio, n − 1 dof: a rate ratio's error is multiplicative), and the
+    two-sided p of ln ratio = 0 (the theory predicting the measured rate)."""
+    from scipy import stats
+    by = {}
+    for S2, al, seed, meas, pred, ratio in per_run:
+        by.setdefault((round(S2, 9), round(al, 9)), []).append((meas, pred, ratio))
+    out = []
+    for (S2, al), v in sorted(by.items()):
+        lr = [math.log(x[2]) for x in v if math.isfinite(x[2]) and x[2] > 0]
+        n = len(lr)
+        m = sum(lr) / n if n else math.nan
+        if n > 1:
+            sd = math.sqrt(sum((x - m) ** 2 for x in lr) / (n - 1))
+            h = stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n)
+            p = float(2 * stats.t.sf(abs(m) / (sd / math.sqrt(n)), n - 1)) if sd > 0 else (0.0 if m else 1.0)
+        else:
+            h, p = math.nan, math.nan
+        mean = lambda xs: sum(xs) / len(xs) if xs else math.nan
+        out.append(dict(S2=S2, alpha=al, n=n, gmean=math.exp(m), lo=math.exp(m - h), hi=math.exp(m + h), p=p,
+                        measured=mean([x[0] for x in v if math.isfinite(x[0])]),
+                        predicted=mean([x[1] for x in v if math.isfinite(x[1])])))
+    return out
+
+
+def write_case5(out, per_run, cells):
+    """FIG_DIR/case5_runs.csv (one row per run), FIG_DIR/case5_cells.csv and case5.md (one row per cell)."""
+    with open(os.path.join(out, "case5_runs.csv"), "w") as f:
+        f.write("S2 [m],alpha [1],seed [1],measured [kg/s],predicted [kg/s],ratio [1]\n")
+        for S2, al, seed, meas, pred, ratio in per_run:
+            f.write(f"{S2:.6g},{al:.6g},{seed:.0f},{meas:.6e},{pred:.6e},{ratio:.6g}\n")
+    with open(os.path.join(out, "case5_cells.csv"), "w") as f:
+        f.write("S2 [m],alpha [1],replicas [1],measured [kg/s],predicted [kg/s],ratio_geometric_mean [1],"
+                "ratio_ci_low [1],ratio_ci_high [1],p [1]\n")
+        for c in cells:
+            f.write(f"{c['S2']:.6g},{c['alpha']:.6g},{c['n']},{c['measured']:.6e},{c['predicted']:.6e},{c['gmean']:.6g},"
+                    f"{c['lo']:.6g},{c['hi']:.6g},{c['p']:.4g}\n")
+    with open(os.path.join(out, "case5.md"), "w") as f:
+        f.write("| S2/σ | α | replicas | measured [kg/s] (mean) | predicted [kg/s] (mean) | measured/predicted "
+                "(geometric mean) | 95 % interval | p (ratio = 1) |\n|---|---|---|---|---|---|---|---|\n")
+        for c in cells:
+            f.write(f"| {c['S2'] / SIGMA:.2f} | {c['alpha']:g} | {c['n']} | {c['measured']:.3g} | {c['predicted']:.3g} | "
+                    f"{c['gmean']:.3g} | {c['lo']:.3g} … {c['hi']:.3g} | {c['p']:.2g} |\n")
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("sweep_dir")
@@ -152,6 +198,7 @@ def main():
             rows5 = [r for r in rows if close(r["mu"], 0.8) and close(r["vn2"], 3.0)]
             cases5 = cases
         done = 0
+        per_run = []  # (S2, alpha, seed, measured kg/s, predicted kg/s, ratio)
         for r in rows5:
             if r["status"] == "complete":
                 d = os.path.join(cases5, r["name"])
@@ -162,10 +209,22 @@ def main():
                     break
                 done += 1
                 m = re.search(r"overall ratio measured/predicted = ([-+0-9.eE]+|nan|inf)", res.stdout)
-                ratios.append((r["name"], float(m.group(1)) if m else math.nan))
+                mr = re.search(r"measured ([-+0-9.eE]+|nan|inf) kg/s, predicted ([-+0-9.eE]+|nan|inf) kg/s", res.stdout)
+                ratio = float(m.group(1)) if m else math.nan
+                ratios.append((r["name"], ratio))
+                per_run.append((r["S2"], r["alpha"], r.get("seed", math.nan),
+                                float(mr.group(1)) if mr else math.nan, float(mr.group(2)) if mr else math.nan, ratio))
         else:
-            note = (f"{done} Case 5 comparisons (μ = 0.8, Vn² = 3) written under {os.path.join(a.out, 'case5')}; "
-                    "measured/predicted mass flow rate: " + ", ".join(f"{n}: {q:.3g}" for n, q in ratios) + ".")
+            cells = case5_cells(per_run)
+            write_case5(a.out, per_run, cells)
+            resolved = [c for c in cells if c["p"] < 0.05]
+            note = (f"{done} Case 5 comparisons (μ = 0.8, Vn² = 3; `sievedem compare` per run) written under "
+                    f"{os.path.join(a.out, 'case5')}, {len(cells)} cells of {min((c['n'] for c in cells), default=0)}–"
+                    f"{max((c['n'] for c in cells), default=0)} replicas. Measured/predicted mass flow rate per cell "
+                    "(geometric mean over the replicas, 95 % interval from Student's t on log ratio; test of ratio = 1): "
+                    + "; ".join(f"S2 = {c['S2'] / SIGMA:.2f}σ, α = {c['alpha']:g}: {c['gmean']:.3g} "
+                                f"[{c['lo']:.3g}, {c['hi']:.3g}], p = {c['p']:.2g}" for c in cells)
+                    + f". The ratio differs from 1 at 5 % in {len(resolved)} of {len(cells)} cells.")
             for r in rows5:
                 if r["status"] != "complete":
                     log = os.path.join(cases5, r["name"], "sweep.log")

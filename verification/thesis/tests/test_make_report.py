@@ -76,3 +76,23 @@ def test_two_builds_are_refused(tmp_path):
     matrix(one, lambda *k: 10.0, replicas=1, provenance=lambda i: {"commit": "abc", "host": f"h{i}"})
     rc, text = report(one)
     assert rc == 0 and "commit abc" in text, text
+
+
+def test_case5_from_another_build_is_refused(tmp_path):
+    # The matrix from commit abc; a Case 5 sweep from def must not be reported beside it, one from abc may.
+    m = tmp_path / "m"
+    m.mkdir()
+    matrix(m, lambda *k: 10.0, replicas=1, provenance=lambda i: {"commit": "abc", "host": f"h{i}"})
+    for commit, expect in (("def", 2), ("abc", 0)):
+        c5 = tmp_path / f"c5-{commit}"
+        os.makedirs(c5 / "cases" / "k0")
+        with open(c5 / "cases" / "k0" / "summary.json", "w") as f:
+            json.dump({"provenance": {"commit": commit, "host": "x"}}, f)
+        with open(c5 / "index.csv", "w") as f:
+            f.write("index [1],name,status,S2,alpha,seed,packing,replica [1],flow_rate [1/s],simulated_seconds [s],"
+                    "wall_seconds [s],dt [s]\n0,k0,complete,0.0108,0.5,1,p,0,4.0,1.0,30,5.37e-6\n")
+        p = subprocess.run([sys.executable, REPORT, "--matrix", str(m), "--case5", str(c5), "-o", str(tmp_path / "R.md"),
+                            "--figures", str(tmp_path / "fig")], capture_output=True, text=True)
+        assert p.returncode == expect, (commit, p.stderr)
+        if expect == 2:
+            assert "another build" in p.stderr and "commit def" in p.stderr, p.stderr
