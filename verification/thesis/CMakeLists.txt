@@ -36,3 +36,8 @@ add_test(NAME long.thesis_case1_profiles
          COMMAND sh -c "\"$1\" run \"$2/scenes/thesis-case1-profiles.toml\" -o \"$3/case1\" --set run.duration=1.0 --no-plot --progress none && \"$4\" \"$5/plot_profiles.py\" \"$3/case1\" -o \"$3/figures\""
                  sh $<TARGET_FILE:sievedem_cli> ${PROJECT_SOURCE_DIR} ${THESIS_WORK}/long ${THESIS_PYTHON} ${THESIS_DIR})
 set_tests_properties(long.thesis_case1_profiles PROPERTIES LABELS long TIMEOUT 3600)
+
+add_test(NAME long.thesis_case1_replicas
+         COMMAND sh -c "\"$1\" sweep \"$2/scenes/sweeps/thesis-case1.toml\" -j 2 -o \"$3/case1-replicas\" --set run.duration=0.5 && \"$4\" \"$5/plot_profiles.py\" \"$3/case1-replicas\" -o \"$3/figures-case1-replicas\""
+                 sh $<TARGET_FILE:sievedem_cli> ${PROJECT_SOURCE_DIR} ${THESIS_WORK}/long ${THESIS_PYTHON} ${THESIS_DIR})
+set_tests_properties(long.thesis_case1_replicas PROPERTIES LABELS long TIMEOUT 3600)
