@@ -33,12 +33,6 @@ def close(a, b):
     return abs(a - b) < 1e-9 * max(1.0, abs(a), abs(b))
 
 
-def pick(rows, **kw):
-    """The first case of a cell (with replicas: its first replica, the one the figures draw)."""
-    out = [r for r in rows if all(close(r[k], v) for k, v in kw.items())]
-    return out[0] if out else None
-
-
 def cell_text(rows, **kw):
     """A cell of the flow-rate table: q (mean ± standard error over the complete replicas; one run's q
     when there is one), t½ in brackets where every replica's hold-up halved, "—" when none completed."""
@@ -146,13 +140,22 @@ def main():
         fig, axs = plt.subplots(nrows, cols, figsize=(5 * cols, 3.6 * nrows), squeeze=False)
         for k, (sub, fixed, key, values) in enumerate(panels):
             ax = axs[k // cols][k % cols]
-            for v in values:
-                r = pick(rows, **fixed, **{key: v})
-                if not r:
+            for ci, v in enumerate(values):
+                # Every complete replica thin, their mean bold (the runs share the output times), the label
+                # with the cell's mean q ± standard error.
+                reps = [r for r in rows if r["status"] == "complete"
+                        and all(close(r[k_], x) for k_, x in {**fixed, key: v}.items())]
+                curves = [c for c in (read_series(os.path.join(cases, r["name"])) for r in reps) if c[0]]
+                if not curves:
                     continue
-                t, _, m = read_series(os.path.join(cases, r["name"]))
-                if t:
-                    ax.plot(t, m, label=f"{label_of(key, v)}: q = {r['flow_rate']:.2f}/s")
+                col = f"C{ci}"
+                for t, _, m in curves:
+                    ax.plot(t, m, color=col, lw=0.6, alpha=0.35)
+                L_ = min(len(c[0]) for c in curves)
+                mean_m = [sum(c[2][i] for c in curves) / len(curves) for i in range(L_)]
+                ax.plot(curves[0][0][:L_], mean_m, color=col, lw=1.8,
+                        label=f"{label_of(key, v)}: q = {cell_text(rows, **fixed, **{key: v}).split(' (')[0]}/s"
+                              + (f" ({len(curves)} runs)" if len(curves) > 1 else ""))
             ax.set_title(sub, fontsize=10)
             ax.set_xlabel("t [s]")
             ax.set_ylabel("mass hold-up m_t")
@@ -169,8 +172,8 @@ def main():
 
     # Flow-rate table: rows (mu, S2, alpha), columns Vn^2.
     lines = [f"Flow rate q = −dm_t/dt [1/s] from t = 0 until the hold-up halves, else over the whole run ({duration:.2g} s of shaking per case; "
-             "t½ in brackets where the hold-up halved; with replicas: mean ± standard error over them, the figures draw the "
-             "first replica)\n",
+             "t½ in brackets where the hold-up halved; with replicas: mean ± standard error over them; the figures draw "
+             "every replica thin and their mean bold)\n",
              "| μ | S2/σ | α | " + " | ".join(f"Vn² = {v:g}" for v in VN2S) + " |",
              "|---|---|---|" + "---|" * len(VN2S)]
     for mu in MUS:
