@@ -37,7 +37,9 @@ timed() {  # timed LABEL CMD...: runs CMD, appends "LABEL WALL s" to OUT/walls.t
   local label=$1; shift  # finding (the report lists the runs the watchdog stopped), not the end of the study
   local t0; t0=$(date +%s)
   "$@" || echo "run_study: $label: some runs did not complete (see its index.csv)"
-  echo "$label $(( $(date +%s) - t0 )) s" >> "$out/walls.txt"
+  local again=""  # a part that an earlier call already timed was resumed: say so beside its time
+  grep -q "^$label " "$out/walls.txt" 2>/dev/null && again=" (resumed)"
+  echo "$label$again $(( $(date +%s) - t0 )) s" >> "$out/walls.txt"
 }
 timed matrix $launch "$bin" sweep "$root/scenes/sweeps/$matrix" -j "$jobs" -o "$out/matrix"
 timed case5 $launch "$bin" sweep "$root/scenes/sweeps/thesis-case5.toml" -j "$jobs" -o "$out/case5" "${short[@]}"
