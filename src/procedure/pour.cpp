@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "core/constants.hpp"
 #include "run/simulation.hpp"
@@ -18,6 +19,39 @@ namespace {
 constexpr double kInsertionSolidFraction = 0.4;
 
 }  // namespace
+
+std::vector<double> starting_radii(State& s, const Particles& p, const PeriodicBox& box, const std::vector<double>& rset,
+                                   bool unequal, const std::function<void(int)>& redraw, int max_rounds) {
+  const int n = static_cast<int>(rset.size());
+  for (int round = 0;; ++round) {
+    std::vector<double> r0 = rset;
+    const std::vector<IndexPair> pairs = cell_list_pairs(s, p, box, 0.0);  // centres closer than r_i + r_j
+    std::vector<double> dist(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const IndexPair& q = pairs[k];
+      Vec3 d = s.pos().col(q.j) - s.pos().col(q.i);
+      box.min_image(d);
+      dist[k] = d.norm();
+      const double sum = rset[q.i] + rset[q.j];
+      const double share_i = unequal ? rset[q.i] / sum : 0.5, share_j = unequal ? rset[q.j] / sum : 0.5;
+      r0[q.i] = std::min(r0[q.i], dist[k] * share_i);
+      r0[q.j] = std::min(r0[q.j], dist[k] * share_j);
+    }
+    for (int i = 0; i < n; ++i) r0[i] = std::max(r0[i], 0.05 * rset[i]);  // coincident centres: start small, not at zero
+    // Only the 5 % floor can make a pair overlap at the start: draw the later sphere of each such pair again.
+    std::vector<int> again;
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+      if (dist[k] < r0[pairs[k].i] + r0[pairs[k].j]) again.push_back(std::max(pairs[k].i, pairs[k].j));
+    if (again.empty()) return r0;
+    if (round + 1 >= max_rounds)
+      throw std::runtime_error(fmt::format(
+          "pour: {} pair(s) of starting centres still closer than 5 % of their radii after {} redraws; "
+          "raise pour.height (a taller insertion column)", again.size(), max_rounds));
+    std::sort(again.begin(), again.end());
+    again.erase(std::unique(again.begin(), again.end()), again.end());
+    for (int j : again) redraw(j);
+  }
+}
 
 Packing pour(const Scene& scene_in, PourReport& rep,
              const std::function<void(const std::string&, double, const std::string&)>& progress,
@@ -61,24 +95,11 @@ Packing pour(const Scene& scene_in, PourReport& rep,
     s.pos()(1, i) = floor_top + rset[i] + u(rng) * height;
     s.pos()(2, i) = sc.model.box.lo[2] + u(rng) * sc.model.box.length(2);
   }
-  // Starting radii: half the nearest-neighbour distance, at most the set radius. Unequal spheres
-  // split the distance in the ratio of their set radii, r0_i = |x_j − x_i| r_i/(r_i + r_j), so the
-  // growth keeps every pair's size ratio.
-  std::vector<double> r0 = rset;
-  for (const IndexPair& q : cell_list_pairs(s, p, sc.model.box, 0.0)) {
-    Vec3 d = s.pos().col(q.j) - s.pos().col(q.i);
-    sc.model.box.min_image(d);
-    if (poly) {
-      const double dist = d.norm(), sum = rset[q.i] + rset[q.j];
-      r0[q.i] = std::min(r0[q.i], dist * (rset[q.i] / sum));
-      r0[q.j] = std::min(r0[q.j], dist * (rset[q.j] / sum));
-      continue;
-    }
-    const double half = 0.5 * d.norm();
-    r0[q.i] = std::min(r0[q.i], half);
-    r0[q.j] = std::min(r0[q.j], half);
-  }
-  for (int i = 0; i < ps.count; ++i) r0[i] = std::max(r0[i], 0.05 * rset[i]);  // coincident centres: start small, not at zero
+  const std::vector<double> r0 = starting_radii(s, p, sc.model.box, rset, poly, [&](int j) {
+    s.pos()(0, j) = sc.model.box.lo[0] + u(rng) * sc.model.box.length(0);
+    s.pos()(1, j) = floor_top + rset[j] + u(rng) * height;
+    s.pos()(2, j) = sc.model.box.lo[2] + u(rng) * sc.model.box.length(2);
+  });
 
   // Growth (Findrad) without gravity.
   Scene grow = sc;

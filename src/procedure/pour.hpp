@@ -7,6 +7,7 @@
 #include <atomic>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "procedure/packing.hpp"
 
@@ -20,6 +21,16 @@ struct PourReport {
   long steps = 0;
   double wall_seconds = 0;
 };
+
+// The growth's starting radii (Findrad's start): r0_i = half the distance to the nearest centre
+// (unequal spheres split it in the ratio of their set radii rset, r0_i = |x_j − x_i| r_i/(r_i + r_j)),
+// at most rset_i and at least 0.05 rset_i, so that no start radius is zero. Where two centres lie so
+// close that even those floors overlap (|x_j − x_i| < r0_i + r0_j; the watchdog measures the overlap
+// against the starting diameter and stops the pour at its first step), the later sphere j is drawn
+// again by redraw(j) and the radii recomputed, at most max_rounds times (then std::runtime_error).
+// A draw without such a pair leaves every centre and the caller's random stream untouched.
+std::vector<double> starting_radii(State& s, const Particles& p, const PeriodicBox& box, const std::vector<double>& rset,
+                                   bool unequal, const std::function<void(int)>& redraw, int max_rounds = 100);
 
 // Returns at once with report.interrupted set once *stop is set (checked after every step); the packing it
 // returns then is not a finished one and must not be written as one.
