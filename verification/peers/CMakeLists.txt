@@ -9,3 +9,15 @@ set_target_properties(sievedem_peer_case PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${P
 add_test(NAME long.peers
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_peers.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out)
 set_tests_properties(long.peers PROPERTIES LABELS long TIMEOUT 3600)
+
+# The sieving rate q of the thesis's default case (611 spheres, S2 = 0.0108 m, Gamma = 30) with
+# hooke/history in both codes over 8 poured packings (sieving_rate.py; ~10 min on one core).
+add_test(NAME long.peers_sieving
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sieving_rate.py --sievedem $<TARGET_FILE:sievedem_cli>
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/out/sieving-rate)
+set_tests_properties(long.peers_sieving PROPERTIES LABELS long TIMEOUT 3600)
+# Its pure-Python parts: the q fit against hand-worked series and the C++ fit's own cases, the Welch
+# and paired tests against hand-worked values, the LAMMPS hold-up count (numpy, scipy, pytest).
+add_test(NAME python.peers_sieving
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+set_tests_properties(python.peers_sieving PROPERTIES LABELS "unit;script" TIMEOUT 300)
