@@ -12,9 +12,11 @@ set_tests_properties(long.peers PROPERTIES LABELS long TIMEOUT 3600)
 
 # The sieving rate q of the thesis's default case (611 spheres, S2 = 0.0108 m, Gamma = 30) with
 # hooke/history in both codes over 8 poured packings (sieving_rate.py; ~10 min on one core).
+# Then its CSV against the convention.
 add_test(NAME long.peers_sieving
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sieving_rate.py --sievedem $<TARGET_FILE:sievedem_cli>
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/out/sieving-rate)
+         COMMAND sh -c "/usr/bin/python3 \"$1\" --sievedem \"$2\" --out \"$3\" && /usr/bin/python3 \"$4\" \"$3/sieving_rate.csv\""
+                 sh ${CMAKE_CURRENT_SOURCE_DIR}/sieving_rate.py $<TARGET_FILE:sievedem_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/out/sieving-rate ${SIEVEDEM_CSV_CHECK})
 set_tests_properties(long.peers_sieving PROPERTIES LABELS long TIMEOUT 3600)
 # Its pure-Python parts: the q fit against hand-worked series and the C++ fit's own cases, the Welch
 # and paired tests against hand-worked values, the LAMMPS hold-up count (numpy, scipy, pytest).
