@@ -377,7 +377,9 @@ def run(a):
     if not os.access(sievedem, os.X_OK):
         raise BadInput(f"{sievedem}: not an executable")
     if not os.access(LMP, os.X_OK):
-        subprocess.run([os.path.join(HERE, "ensure-lammps.sh")], check=True, stdout=subprocess.DEVNULL)
+        if subprocess.run([os.path.join(HERE, "ensure-lammps.sh")], stdout=subprocess.DEVNULL).returncode != 0 \
+                or not os.access(LMP, os.X_OK):
+            raise BadInput(f"no LAMMPS at {LMP} (ensure-lammps.sh failed)")
     out = os.path.abspath(a.out)
     runs = os.path.join(out, "runs")
     shutil.rmtree(runs, ignore_errors=True)
