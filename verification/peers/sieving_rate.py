@@ -500,7 +500,7 @@ def run(a):
     lines.append(f"paired: mean d {P['diff']:+.5f} 1/s, sd {P['sd']:.5f}, se {P['se']:.5f}, t {P['t']:+.3f}, nu "
                  f"{P['nu']}, p {P['p']:.3f} (level {level:g}); 95 % CI [{P['ci_lo']:+.5f}, {P['ci_hi']:+.5f}] 1/s; "
                  f"resolution (80 % power) {P['resolution']:.5f} 1/s ({100 * P['resolution'] / stats['LAMMPS'][0]:.1f} %)")
-    lines.append(f"per-packing d [1/s]: " + " ".join(f"{x:+.4f}" for x in P["d"]))
+    lines.append("per-packing d [1/s]: " + " ".join(f"{x:+.4f}" for x in P["d"]))
     lines.append(f"Python fit against the C++ fit (index.csv flow_rate) on sievedem's series: max relative "
                  f"difference {max_fit_dev:.1e}")
     lines.append(f"LAMMPS: passed spheres seen above the criterion again (counted as passed): {returns}")
