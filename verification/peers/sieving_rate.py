@@ -50,13 +50,14 @@ tests, so that "same physics" fails with probability <= alpha):
   paired   d_r = q_s,r - q_l,r per packing, t = mean(d)/(sd(d)/sqrt(R)), R - 1 dof: the packing's own
            part of the spread (how many spheres sit in the apertures when the mesh opens) cancels;
 PASS (exit 0) when neither is significant; exit 1 when one is; exit 2 on bad input or a failed
-self-check. Printed and in summary.txt: each code's mean, sd, se of q, both tests' p, the 95 %
+self-check. A seed whose sievedem pour or run fails (a pour can, see run()) is left out, loudly (the
+output, summary.txt), and the test runs on the other replicas (at least 3). Printed and in summary.txt: each code's mean, sd, se of q, both tests' p, the 95 %
 intervals of the difference, and the resolution: the smallest true difference each test would
 detect with 80 % power at its level, (t_{1 - a/2, nu} + t_{0.8, nu}) se (the usual t approximation
 to the noncentral t power).
 
   /usr/bin/python3 verification/peers/sieving_rate.py --sievedem PATH --out DIR [--replicas R]
-      [--duration S] [--alpha A] [--wiggle] [--keep]
+      [--first-seed S] [--duration S] [--alpha A] [--wiggle] [--evaporate-steps N] [--keep]
 
 Writes DIR/sieving_rate.csv (a row per replica and code: replica [1], seed [1], code [text],
 q [1/s], t_half [s] (nan when the hold-up never halves), holdup_start [1], holdup_end [1],
@@ -353,6 +354,7 @@ def main(argv=None):
     ap.add_argument("--sievedem", required=True, help="the sievedem binary")
     ap.add_argument("--out", required=True, help="output folder")
     ap.add_argument("--replicas", type=int, default=8, help="packings (pour seeds 1..R), default 8")
+    ap.add_argument("--first-seed", type=int, default=1, help="the first pour seed (default 1)")
     ap.add_argument("--duration", type=float, default=1.0, help="s of shaking per replica and code (default 1.0)")
     ap.add_argument("--alpha", type=float, default=0.05, help="family-wise two-sided level of the two tests (0.05)")
     ap.add_argument("--wiggle", action="store_true", help="LAMMPS bumps by `fix move wiggle` (v at the step's end) "
@@ -412,22 +414,52 @@ def run(a):
     unit = math.pi * DIAMETER ** 2 / (6 * AREA)  # m_t of one sphere
     print(f"sieving rate: {scene}\n  hooke/history, dt {dt} s, S2 {APERTURE} m (bump d {bump_d:.6g} m), vamp "
           f"{vamp} m/s, f {freq} Hz (A = {amp:.4g} m, Gamma = {amp * omega ** 2 / 9.81:.3g}); {R} packings (pour "
-          f"seeds 1..{R}, aperture {POUR_APERTURE} m), each shaken {a.duration} s ({steps} steps) by both codes; "
+          f"seeds {a.first_seed}..{a.first_seed + R - 1}, aperture {POUR_APERTURE} m), each shaken {a.duration} s ({steps} steps) by both codes; "
           f"LAMMPS bumps: {'fix move wiggle' if a.wiggle else 'sievedem midpoint velocity (fix move variable)'}",
           flush=True)
 
     # sievedem: the pours and the shakes, as one sweep (one process at a time, one thread each).
     sweep = os.path.join(runs, "sieving-sweep.toml")
     with open(sweep, "w") as f:
-        f.write(f'scene = "{os.path.basename(scene)}"\nname = "peers-sieving"\nreplicas = {R}\nreplica_seed = 1\n')
+        f.write(f'scene = "{os.path.basename(scene)}"\nname = "peers-sieving"\nreplicas = {R}\nreplica_seed = {a.first_seed}\n')
     sw = os.path.join(runs, "sweep")
-    wall_sweep = run_logged([sievedem, "sweep", sweep, "-o", sw, "-j", "1", "--progress", "none"],
-                            os.path.join(runs, "sweep.log"))
+    # A pour can fail (sievedem 60cb94f: two random centres closer than 0.9 x the pour's smallest starting
+    # diameter, 0.05 x d, overlap beyond the watchdog's limit at step 1; seed 19 of 1..24 does): the
+    # sweep then exits 1 with that case "not complete". Such a seed is left out, said so in the output
+    # and summary.txt, and the test runs on the rest (the failure depends on the random initial
+    # centres only, not on how the settled packing sieves); fewer than 3 left: exit 2.
+    t0 = time.time()
+    with open(os.path.join(runs, "sweep.log"), "w") as f:
+        rc = subprocess.run([sievedem, "sweep", sweep, "-o", sw, "-j", "1", "--progress", "none"], stdout=f,
+                            stderr=subprocess.STDOUT, text=True,
+                            env=dict(os.environ, OMP_NUM_THREADS="1", OMP_WAIT_POLICY="passive")).returncode
+    wall_sweep = time.time() - t0
+    if not os.path.exists(os.path.join(sw, "index.csv")):
+        raise BadInput(f"the sweep wrote no index (exit {rc}); see {runs}/sweep.log")
     index = {int(r["seed [toml]"]): r for r in read_index(os.path.join(sw, "index.csv"))}
-    if sorted(index) != list(range(1, R + 1)) or any(r["status [text]"] != "complete" for r in index.values()):
-        raise BadInput(f"the sweep did not complete seeds 1..{R}: {sorted(index)}")
+    wanted = list(range(a.first_seed, a.first_seed + R))
+    if sorted(index) != wanted:
+        raise BadInput(f"the sweep's seeds are {sorted(index)}, not {wanted}")
+    failed = [s for s in wanted if index[s]["status [text]"] != "complete"]
+    seeds = [s for s in wanted if s not in failed]
+    failure_note = ""
+    if failed:
+        why = []
+        for s in failed:
+            log = os.path.join(sw, "packings", f"seed-{s}.partial", "sweep.log")
+            if not os.path.exists(log):
+                log = os.path.join(sw, "cases", f"seed-{s}", "sweep.log")
+            text = open(log).read() if os.path.exists(log) else ""
+            m = re.search(r"^error: (.{0,160})", text, re.M)
+            why.append(f"seed {s}: {m.group(1) if m else 'see ' + log}")
+        failure_note = (f"left out, the sievedem pour or run failed (sweep exit {rc}): " + "; ".join(why))
+        print("  NOTE: " + failure_note, flush=True)
+    if rc != 0 and not failed:
+        raise BadInput(f"the sweep exited {rc} with every case complete; see {runs}/sweep.log")
+    if len(seeds) < 3:
+        raise BadInput(f"only {len(seeds)} replicas completed")
     pour_wall = []
-    for s in range(1, R + 1):
+    for s in seeds:
         m = re.search(r"([\d.]+) s wall", open(os.path.join(sw, "packings", f"seed-{s}", "sweep.log")).read())
         pour_wall.append(float(m.group(1)) if m else float("nan"))
     print(f"  sievedem sweep (pours + shakes): {wall_sweep:.1f} s wall", flush=True)
@@ -437,7 +469,7 @@ def run(a):
     wall = {"sievedem": [], "LAMMPS": []}
     max_fit_dev = 0.0
     returns = 0
-    for s in range(1, R + 1):
+    for k, s in enumerate(seeds):
         case = os.path.join(sw, "cases", f"seed-{s}")
         ts_, ms_, ps_ = read_series(os.path.join(case, "series.csv"))
         if len(ts_) < 2 or ps_[0] != 611:
@@ -478,10 +510,10 @@ def run(a):
                                             ("LAMMPS", tl, ml, ql, t1l, nsl, wl)):
             q[code].append(qq)
             wall[code].append(w)
-            rows_out.append([s, s, code, qq, time_to_fraction(t_, m_, 0.5), m_[0], m_[-1],
+            rows_out.append([k + 1, s, code, qq, time_to_fraction(t_, m_, 0.5), m_[0], m_[-1],
                              int(round((m_[0] - m_[-1]) / unit)), t1, ns, w])
         print(f"  seed {s}: q = {qs:.4f} (sievedem) / {ql:.4f} (LAMMPS) 1/s, passed {rows_out[-2][7]} / "
-              f"{rows_out[-1][7]} of 611; wall: pour {pour_wall[s - 1]:.1f} s, sievedem {ws:.1f} s, LAMMPS {wl:.1f} s",
+              f"{rows_out[-1][7]} of 611; wall: pour {pour_wall[k]:.1f} s, sievedem {ws:.1f} s, LAMMPS {wl:.1f} s",
               flush=True)
 
     level = a.alpha / 2  # Bonferroni over the two tests
@@ -489,7 +521,7 @@ def run(a):
     P = paired_test(q["sievedem"], q["LAMMPS"], level)
     stats = {c: mean_sd_se(q[c]) for c in q}
     verdict = not W["significant"] and not P["significant"]
-    lines = [f"replicas {R} (pour seeds 1..{R}), {a.duration!r} s of shaking each, hold-up every {INTERVAL} s; "
+    lines = [f"replicas {len(seeds)} of {R} (pour seeds {' '.join(map(str, seeds))}), {a.duration!r} s of shaking each, hold-up every {INTERVAL} s; "
              f"LAMMPS bumps: {'wiggle' if a.wiggle else 'midpoint'}"]
     for c in ("sievedem", "LAMMPS"):
         m, sd, se = stats[c]
@@ -503,6 +535,8 @@ def run(a):
     lines.append("per-packing d [1/s]: " + " ".join(f"{x:+.4f}" for x in P["d"]))
     lines.append(f"Python fit against the C++ fit (index.csv flow_rate) on sievedem's series: max relative "
                  f"difference {max_fit_dev:.1e}")
+    if failure_note:
+        lines.append(failure_note)
     lines.append(f"LAMMPS: passed spheres seen above the criterion again (counted as passed): {returns}")
     lines.append(f"wall: pours {sum(pour_wall):.1f} s, sievedem shakes {sum(wall['sievedem']):.1f} s, LAMMPS "
                  f"{sum(wall['LAMMPS']):.1f} s, sweep total {wall_sweep:.1f} s, all {time.time() - t_start:.1f} s")
