@@ -11,7 +11,7 @@ add_test(NAME long.peers
 set_tests_properties(long.peers PROPERTIES LABELS long TIMEOUT 3600)
 
 # The sieving rate q of the thesis's default case (611 spheres, S2 = 0.0108 m, Gamma = 30) with
-# hooke/history in both codes over 8 poured packings (sieving_rate.py; ~10 min on one core).
+# hooke/history in both codes over 8 poured packings (sieving_rate.py; ~5 min on one core).
 # Then its CSV against the convention.
 add_test(NAME long.peers_sieving
          COMMAND sh -c "/usr/bin/python3 \"$1\" --sievedem \"$2\" --out \"$3\" && /usr/bin/python3 \"$4\" \"$3/sieving_rate.csv\""

@@ -424,7 +424,7 @@ def run(a):
         f.write(f'scene = "{os.path.basename(scene)}"\nname = "peers-sieving"\nreplicas = {R}\nreplica_seed = {a.first_seed}\n')
     sw = os.path.join(runs, "sweep")
     # A pour can fail (sievedem 60cb94f: two random centres closer than 0.9 x the pour's smallest starting
-    # diameter, 0.05 x d, overlap beyond the watchdog's limit at step 1; seed 19 of 1..24 does): the
+    # diameter, 0.05 x d, overlap beyond the watchdog's limit at step 1; seeds 19, 25, 42 of 1..48 do): the
     # sweep then exits 1 with that case "not complete". Such a seed is left out, said so in the output
     # and summary.txt, and the test runs on the rest (the failure depends on the random initial
     # centres only, not on how the settled packing sieves); fewer than 3 left: exit 2.
