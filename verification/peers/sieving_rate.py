@@ -423,7 +423,7 @@ def run(a):
     with open(sweep, "w") as f:
         f.write(f'scene = "{os.path.basename(scene)}"\nname = "peers-sieving"\nreplicas = {R}\nreplica_seed = {a.first_seed}\n')
     sw = os.path.join(runs, "sweep")
-    # A pour can fail (sievedem 60cb94f: two random centres closer than 0.9 x the pour's smallest starting
+    # A pour could fail (sievedem 60cb94f, fixed in 07cd6b4: two random centres closer than 0.9 x the pour's smallest starting
     # diameter, 0.05 x d, overlap beyond the watchdog's limit at step 1; seeds 19, 25, 42 of 1..48 do): the
     # sweep then exits 1 with that case "not complete". Such a seed is left out, said so in the output
     # and summary.txt, and the test runs on the rest (the failure depends on the random initial
