@@ -87,6 +87,16 @@ def build_of(sweep_dir, rows):
     return "no provenance recorded"
 
 
+def shown_argv():
+    """This script's command line, the text of each --note/--finding shortened to "…" (they are printed
+    in full below it)."""
+    out, skip = [os.path.basename(sys.argv[0])], False
+    for x in sys.argv[1:]:
+        out.append("…" if skip else x)
+        skip = x in ("--note", "--finding")
+    return " ".join(out)
+
+
 def smean(xs):
     xs = list(xs)
     return statistics.mean(xs) if xs else math.nan
@@ -151,7 +161,7 @@ def main():
       f"Wall time per case on this shared 2-core machine: median {statistics.median(walls):.0f} s "
       f"(range {min(walls):.0f}–{max(walls):.0f} s, two cases at a time).")
     w(f"- Build: {build_of(a.matrix, rows)} (every run of the matrix, Case 5 and Case 1 checked to be this build). Generated {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC from "
-      f"`{' '.join(os.path.basename(x) if i == 0 else x for i, x in enumerate(sys.argv))}`.")
+      f"`{shown_argv()}`.")
     for n in a.note:
         w(f"- {n}")
     w("")
@@ -398,6 +408,7 @@ def main():
     w("| μ | α | runs | sphere–sphere max | p99 (median over runs) | sphere–bump max | p99 (median) | time above 1 % (median) [s] |")
     w("|---|---|---|---|---|---|---|---|")
     ov = defaultdict(list)
+    worst_p99 = worst_max = 0.0
     for r in rows:
         pth = os.path.join(a.matrix, "cases", r["name"], "summary.json")
         if os.path.exists(pth):
@@ -411,6 +422,13 @@ def main():
         tabv = statistics.median([max(x, y) for x, y in zip(g_("overlap_time_above_1pct_sphere_sphere"),
                                                              g_("overlap_time_above_1pct_sphere_bump"))])
         w(f"| {mu} | {al:g} | {len(js)} | " + " | ".join(f"{100 * x:.2f} %" for x in tab) + f" | {tabv:.3g} |")
+        worst_p99 = max(worst_p99, tab[1], tab[3])
+        worst_max = max(worst_max, tab[0], tab[2])
+    if ov:
+        w(f"\nAgainst the 1 % rule: the median run's 99th percentile is at most {100 * worst_p99:.2f} % of σ in every "
+          f"(μ, α) group{' (within the rule)' if worst_p99 <= 0.01 else ' (beyond the rule)'}; the largest single overlap "
+          f"is {100 * worst_max:.2f} % (the rule, read as a bound on every contact, {'holds' if worst_max <= 0.01 else 'does not hold'}; "
+          "a bed landing on the mesh at α = 1 makes the largest ones).")
     w("")
 
     # Time step and stiffness: the replicated study (issue 16 item 4) when its table is committed; the older
