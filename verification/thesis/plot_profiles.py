@@ -113,8 +113,12 @@ def main():
         R = len(replicas)
         NU = np.array([r[1] for r in replicas])
         TT = np.array([r[2] for r in replicas])
-        nu_m, T_m = NU.mean(axis=0), TT.mean(axis=0)
-        nu_e, T_e = NU.std(axis=0, ddof=1) / math.sqrt(R), TT.std(axis=0, ddof=1) / math.sqrt(R)
+        # A zone empty in one bed's whole window has no temperature there (NaN): T's mean and error are
+        # over the beds that have one.
+        kT = np.sum(np.isfinite(TT), axis=0)
+        nu_m, T_m = NU.mean(axis=0), np.nanmean(TT, axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            nu_e, T_e = NU.std(axis=0, ddof=1) / math.sqrt(R), np.nanstd(TT, axis=0, ddof=1) / np.sqrt(kT)
         bars = f"{R} independently poured beds (bars: standard error between beds)"
     else:
         yc, nu_m, T_m, nu_e, T_e, t0, t1, SIGMA, G = run_profile(a.run_dir, a.skip, a.blocks)
