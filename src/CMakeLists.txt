@@ -13,7 +13,7 @@ add_library(sievedem ${SIEVEDEM_SOURCES})
 target_include_directories(sievedem PUBLIC ${PROJECT_SOURCE_DIR}/src ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(sievedem PUBLIC
   Eigen3::Eigen sievedem_theory
-  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
   ${HDF5_C_LIBRARIES} toml11::toml11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(sievedem PRIVATE -Wall -Wextra)

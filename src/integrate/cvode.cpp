@@ -30,7 +30,8 @@ void CvodeIntegrator::advance(ForceField& dyn, State& s, double& t, double t_sto
 }
 const IntegratorCounters& CvodeIntegrator::counters() const { return impl_->ctr; }
 std::string CvodeIntegrator::name() const {
-  std::string s = impl_->set.method == Multistep::bdf ? "cvode_bdf" : "cvode_adams";
+  const Multistep m = impl_->set.method;
+  std::string s = m == Multistep::bdf ? "cvode_bdf" : m == Multistep::erk ? "arkode_erk" : "cvode_adams";
   if (!impl_->set.events) s += "_noevents";
   return s;
 }

@@ -30,7 +30,11 @@
 
 namespace sievedem {
 
-enum class Multistep { adams, bdf };
+// adams, bdf: CVODE's linear multistep methods; erk: ARKODE's ERKStep, an explicit Runge–Kutta pair
+// (one-step: a switch restarts it at no cost beyond its first stage; solver.cpp).
+enum class Multistep { adams, bdf, erk };
+// ERK tables (ARKODE names: stages_embedding-order_order).
+enum class ErkTable { dormand_prince_7_4_5, verner_8_5_6, fehlberg_13_7_8 };
 
 // The tightest rtol and atol CVODE can deliver: 100·u (the scene reader's lower bound; scene/read_settings.cpp).
 constexpr double kCvodeMinTolerance = 100 * DBL_EPSILON;
@@ -41,7 +45,8 @@ constexpr double kCvodeMaxRtol = 1e-2;
 constexpr double kPositionRoundoffUlps = 16;
 
 struct CvodeSettings {
-  Multistep method = Multistep::adams;  // adams: fixed-point iteration; bdf: Newton + dense LU
+  Multistep method = Multistep::adams;  // adams: fixed-point iteration; bdf: Newton + dense LU; erk: ARKODE
+  ErkTable erk_table = ErkTable::dormand_prince_7_4_5;  // erk only
   double rtol = 1e-6;    // at most 1e-2 (a looser one resolves no contact: the constructor refuses it)
   double atol = 1e-9;    // dimensionless, relative to the natural scales (above)
   double max_step = 0;   // s; 0 = none
@@ -89,7 +94,7 @@ class CvodeIntegrator : public TimeIntegrator {
   // not after t is no stop: the step is then at most the last step's length.
   void advance(ForceField& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override;
   const IntegratorCounters& counters() const override;
-  std::string name() const override;  // cvode_adams | cvode_bdf, "_noevents" without events
+  std::string name() const override;  // cvode_adams | cvode_bdf | arkode_erk, "_noevents" without events
   // The removal has already happened in ForceField and State; the next advance() rebuilds the
   // CVODE problem (modes and tangential forces are carried by contact key).
   void on_particle_removed(std::size_t k) override;

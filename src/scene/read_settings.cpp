@@ -32,13 +32,22 @@ void read_integrator(Table& top, Scene& sc) {
       else ig.steps_per_collision = t.number("steps_per_collision", between(1, 1e8, "1"), 50.0);
       t.finish(keys::integrator_fixed);
     } else {
-      ig.method = t.choice<CvodeMethod>("method", {{"adams", CvodeMethod::adams}, {"bdf", CvodeMethod::bdf}},
+      ig.method = t.choice<CvodeMethod>("method", {{"adams", CvodeMethod::adams}, {"bdf", CvodeMethod::bdf}, {"erk", CvodeMethod::erk}},
                                         CvodeMethod::adams);
+      if (ig.method == CvodeMethod::erk)
+        ig.erk_table = t.choice<ErkTableChoice>("erk_table", {{"dormand_prince", ErkTableChoice::dormand_prince},
+                                                              {"verner", ErkTableChoice::verner},
+                                                              {"fehlberg", ErkTableChoice::fehlberg}},
+                                                ErkTableChoice::dormand_prince);
+      else if (t.has("erk_table"))
+        t.fail("erk_table", "given with method = \"adams\" or \"bdf\"", "erk_table only with method = \"erk\"");
       // What CVODE can deliver: it stops with CV_TOO_MUCH_ACC where u·‖y‖_WRMS > 1 (cvode.c, u =
       // DBL_EPSILON; ‖y‖ ≤ 1/rtol for the relative part), and its local error test sees the round-off
       // of the Nordsieck differences, several u·|y|: DASSL's accuracy test (100·u·‖y‖ ≤ 1) keeps
       // the factor 100 for that. So rtol ≥ 100·u. atol scales the absolute part to the natural
-      // scales of each component, whose own round-off is u·scale: the same floor.
+      // scales of each component, whose own round-off is u·scale: the same floor. ARKODE (erk) has
+      // the same too-much-accuracy test (arkEvolve: u·‖y_n‖_WRMS > 1) and its error estimate, the
+      // difference of the pair's two solutions, carries a few u·|y| of round-off: the same bounds.
       ig.rtol = t.number("rtol", between(kCvodeMinTolerance, kCvodeMaxRtol, "1; below 100*DBL_EPSILON CVODE cannot deliver it (CV_TOO_MUCH_ACC); above 1e-2 the error test admits a velocity error of a large part of the impact speed per step and resolves no contact"), 1e-6);
       ig.atol = t.number("atol", between(kCvodeMinTolerance, 1, "dimensionless: a fraction of the natural scales L = 1e-3 d_min, V = L sqrt(K1/m*), V/R, K1 L; below 100*DBL_EPSILON CVODE cannot deliver it"), 1e-9);
       ig.max_step = t.number("max_step", nonnegative("s"), 0.0);

@@ -54,7 +54,7 @@ CvodeIntegrator& cvode_of(Simulation& sim) { return dynamic_cast<CvodeIntegrator
 // ---- whole impacts ----
 
 TEST(Cvode, HeadOnSwitchesAtTheKinksAndReachesTheExactRestitution) {
-  for (const char* method : {"adams", "bdf"}) {
+  for (const char* method : {"adams", "bdf", "erk"}) {
     const double e = 0.6;
     Simulation sim(parse_scene(head_on(e, 0.01, 0.02, cvode_table(method, 1e-9)), "t"));
     cvode_of(sim).log_events(true);
@@ -109,7 +109,7 @@ TEST(Cvode, ObliqueImpactAgreesWithTheFixedStepLimit) {
   const auto ref = verlet(20000), half = verlet(10000);
   const double tol_v = 2 * std::abs(ref->state().vel()(0, 0) - half->state().vel()(0, 0));
   const double tol_w = 2 * std::abs(ref->state().omega()(2, 0) - half->state().omega()(2, 0));
-  for (const char* method : {"adams", "bdf"}) {
+  for (const char* method : {"adams", "bdf", "erk"}) {
     Simulation sim(parse_scene(oblique_wall(0.8, 0.5, 0.5, cvode_table(method, 1e-8)), "t"));
     sim.run_until(4e-4, 0.0, nullptr);
     EXPECT_NEAR(sim.state().vel()(0, 0), ref->state().vel()(0, 0), tol_v) << method;

@@ -65,17 +65,24 @@ constexpr double kK1 = 1.55e5;       // N/m
 constexpr double kRatk = 0.773;      // K0/K1
 
 struct Setting {
-  std::string family;  // symplectic_euler | velocity_verlet | cvode_adams | cvode_bdf (+ _noevents)
+  // symplectic_euler | velocity_verlet | cvode_adams | cvode_bdf (+ _noevents) | arkode_erk (Dormand–Prince),
+  // arkode_erk_verner, arkode_erk_fehlberg (ARKODE's explicit Runge–Kutta, the table named)
+  std::string family;
   double value;        // n (fixed) or rtol (CVODE)
   std::string integrator_toml() const {
     if (family == "symplectic_euler" || family == "velocity_verlet")
       return fmt::format("kind = \"fixed\"\nscheme = \"{}\"\nsteps_per_collision = {:.17g}\n", family, value);
     const bool bdf = family.find("bdf") != std::string::npos;
     const bool events = family.find("noevents") == std::string::npos;
+    if (family.rfind("arkode_erk", 0) == 0) {
+      const std::string table = family == "arkode_erk" ? "dormand_prince" : family.substr(std::string("arkode_erk_").size());
+      return fmt::format("kind = \"cvode\"\nmethod = \"erk\"\nerk_table = \"{}\"\nrtol = {:.3g}\natol = {:.3g}\nevents = true\n", table,
+                         value, value);
+    }
     return fmt::format("kind = \"cvode\"\nmethod = \"{}\"\nrtol = {:.3g}\natol = {:.3g}\nevents = {}\n",
                        bdf ? "bdf" : "adams", value, value, events ? "true" : "false");
   }
-  bool fixed() const { return family.rfind("cvode", 0) != 0; }
+  bool fixed() const { return family.rfind("cvode", 0) != 0 && family.rfind("arkode", 0) != 0; }
 };
 
 struct Outcome {
@@ -405,7 +412,9 @@ int main(int argc, char** argv) {
   }
   const int phases = opt.full ? 8 : 3;
   const std::vector<std::string> fixed_families = {"symplectic_euler", "velocity_verlet"};
-  const std::vector<std::string> cvode_families = {"cvode_adams", "cvode_bdf", "cvode_adams_noevents", "cvode_bdf_noevents"};
+  const std::vector<std::string> cvode_families = {"cvode_adams",          "cvode_bdf",  "cvode_adams_noevents",
+                                                   "cvode_bdf_noevents",   "arkode_erk", "arkode_erk_verner",
+                                                   "arkode_erk_fehlberg"};
 
   if (!opt.single_family.empty()) {
     for (const Case& c : cases) {

@@ -85,7 +85,7 @@ struct CvodeIntegrator::Impl {
   int n = 0;         // particles
   int capacity = 0;  // slots
   std::vector<double> z;   // the ODE state; y wraps its storage
-  // Local origins (issue 14, item 5), Adams only: z's first 3N entries are each coordinate's
+  // Local origins (issue 14, item 5), Adams and ERK (not BDF): z's first 3N entries are each coordinate's
   // displacement from xref (m), so that the round-off a step adds is u·|displacement|, not u·|x|.
   // xref is set from the state's positions at setup (and at a resume, so that restarts stay bit
   // for bit; a coordinate wrapped by a periodic rebuild gets a new one); solver.cpp says why not at
@@ -223,7 +223,9 @@ struct CvodeIntegrator::Impl {
   // ---- solver.cpp ----
   explicit Impl(CvodeSettings s);
   ~Impl();
+  bool erk() const { return set.method == Multistep::erk; }
   void check(int flag, const char* call);
+  std::string flag_name(int flag, bool linear_solver) const;
   void rhs(double t, const double* zz, double* zd) const;
   void weights(const double* zz, double* w) const;
   static int rhs_cb(realtype t, N_Vector yv, N_Vector ydot, void* user);
@@ -233,11 +235,17 @@ struct CvodeIntegrator::Impl {
   void rethrow_pending();
   void free_solver();
   void create_solver(double t);
+  void create_cvode(double t);
+  void create_erk(double t);
   void register_roots();
   void restart(double t);
   void harvest();
   bool needs_setup(const State& s, double t) const;
   [[noreturn]] void step_failed(int flag);
+  void set_stop_time(double tstop);
+  int one_step(double tout, realtype& tret);
+  void derivative_at(double t);
+  void root_info();
   void step_once(State& s, double t_stop);
   void advance(ForceField& d, State& s, double& t, double t_stop, EvaluationStats& stats);
   void fill_stats(EvaluationStats& stats) const;

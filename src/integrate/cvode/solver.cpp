@@ -23,6 +23,7 @@
 // of a 4/7 mm head-on's unloading amplitude per step (verification/cvode/head_on_target.cpp).
 #include "integrate/cvode/impl.hpp"
 
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -42,6 +43,15 @@ namespace {
 constexpr double kLandShare = 0.6;     // land on t_stop when less than this share of a step remains
 constexpr long kJacobianEvery = 5;     // BDF: steps between difference-quotient Jacobians
 
+ARKODE_ERKTableID erk_table_id(ErkTable t) {
+  switch (t) {
+    case ErkTable::verner_8_5_6: return ARKODE_VERNER_8_5_6;
+    case ErkTable::fehlberg_13_7_8: return ARKODE_FEHLBERG_13_7_8;
+    case ErkTable::dormand_prince_7_4_5: break;
+  }
+  return ARKODE_DORMAND_PRINCE_7_4_5;
+}
+
 }  // namespace
 
 CvodeIntegrator::Impl::Impl(CvodeSettings s) : set(s) { check(SUNContext_Create(nullptr, &sunctx), "SUNContext_Create"); }
@@ -56,12 +66,17 @@ void CvodeIntegrator::Impl::check(int flag, const char* call) {
   if (flag >= 0) return;
   const bool ls = std::strncmp(call, "CVodeSetLinearSolver", 20) == 0 || std::strncmp(call, "CVodeGetNumJac", 14) == 0 ||
                   std::strncmp(call, "CVodeGetNumLin", 14) == 0;
-  char* nm = ls ? CVodeGetLinReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
-  const std::string name = nm ? nm : "?";
-  std::free(nm);
+  const std::string name = flag_name(flag, ls);
   std::string msg = fmt::format("{} failed with {} ({}) at t = {:.9g} s, step {}", call, name, flag, t_cur, ctr.steps);
   if (!last_message.empty()) msg += ": " + last_message;
   throw std::runtime_error(msg);
+}
+
+std::string CvodeIntegrator::Impl::flag_name(int flag, bool linear_solver) const {
+  char* nm = erk() ? ERKStepGetReturnFlagName(flag) : linear_solver ? CVodeGetLinReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
+  const std::string name = nm ? nm : "?";
+  std::free(nm);
+  return name;
 }
 
 // ---- the right-hand side: a pure function of (t, z) and the frozen modes ----
@@ -103,7 +118,7 @@ void CvodeIntegrator::Impl::rhs(double t, const double* zz, double* zd) const {
 }
 
 // ---- local origins (impl.hpp) ----
-// Adams: z's positions are displacements from the positions at setup (or a resume, or a wrap).
+// Adams and ERK: z's positions are displacements from the positions at setup (or a resume, or a wrap).
 // They are not re-based at events: CVODE bounds its first step after each (re-)initialisation by
 // (0.1·|y_i| + tol_i)/|ẏ_i| (cvUpperBoundH0), so a zero displacement allows only tol/|v|, a step
 // that depends on the frame (re-basing at every event: drift 5 m/s cost 13 % more RHS, the
@@ -115,7 +130,7 @@ void CvodeIntegrator::Impl::rhs(double t, const double* zz, double* zd) const {
 // the contact geometry (gross sliding's impulse error, verification.cvode: 6.3e-7 against
 // 3.1e-7, over its bound); a Jacobian with increments at the absolute scale would lift this.
 void CvodeIntegrator::Impl::set_origin(int k, double x) {
-  xref[k] = set.method == Multistep::adams ? x : 0.0;
+  xref[k] = set.method != Multistep::bdf ? x : 0.0;
   z[k] = x - xref[k];
 }
 
@@ -202,9 +217,12 @@ void CvodeIntegrator::Impl::rethrow_pending() {
   }
 }
 
-// ---- CVODE memory ----
+// ---- the solver's memory: the one place besides harvest() and the step calls below that tells
+// CVODE from ARKODE (both take the same callbacks: ARKRhsFn, ARKRootFn, ARKEwtFn and
+// ARKErrHandlerFn have CVODE's signatures) ----
 void CvodeIntegrator::Impl::free_solver() {
-  if (mem) CVodeFree(&mem);
+  if (mem && erk()) ERKStepFree(&mem);
+  else if (mem) CVodeFree(&mem);
   if (LS) SUNLinSolFree(LS);
   if (A) SUNMatDestroy(A);
   if (NLS) SUNNonlinSolFree(NLS);
@@ -224,6 +242,34 @@ void CvodeIntegrator::Impl::create_solver(double t) {
   free_solver();
   y = check_ptr(N_VMake_Serial(len(), z.data(), sunctx), "N_VMake_Serial");
   dky = check_ptr(N_VNew_Serial(len(), sunctx), "N_VNew_Serial");
+  if (erk()) {
+    create_erk(t);
+  } else {
+    create_cvode(t);
+  }
+  register_roots();
+  ++ctr.reinitialisations;
+}
+
+// ERKStep with the same error weights, step cap and root functions as CVODE. The interpolant is
+// ARKODE's default Hermite one of degree min(q − 1, 5) (q the table's order; degree 4 for
+// Dormand–Prince): the roots are located on it and the state at a root is taken from it.
+void CvodeIntegrator::Impl::create_erk(double t) {
+  mem = check_ptr(ERKStepCreate(rhs_cb, t, y, sunctx), "ERKStepCreate");
+  check(ERKStepSetErrHandlerFn(mem, err_cb, this), "ERKStepSetErrHandlerFn");
+  check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
+  check(ERKStepWFtolerances(mem, ewt_cb), "ERKStepWFtolerances");
+  check(ERKStepSetTableNum(mem, erk_table_id(set.erk_table)), "ERKStepSetTableNum");
+  if (set.max_step > 0) check(ERKStepSetMaxStep(mem, set.max_step), "ERKStepSetMaxStep");
+  // SUNDIALS 6.4.1 (fixed in 6.7.0) takes every table with c_s = 1 for first-same-as-last
+  // and reuses its last stage as the next step's first; Verner 8_5_6 (a_8,1 = 3501/1720 ≠ b_1 =
+  // 3/40) and Fehlberg 13_7_8 (a_13,1 = −1777/4100 ≠ b_1) are not. With a step postprocessing
+  // function, arkCompleteStep evaluates f(t_n, y_n) afresh instead (ARK_FULLRHS_START).
+  if (set.erk_table != ErkTable::dormand_prince_7_4_5)
+    check(ERKStepSetPostprocessStepFn(mem, [](realtype, N_Vector, void*) { return 0; }), "ERKStepSetPostprocessStepFn");
+}
+
+void CvodeIntegrator::Impl::create_cvode(double t) {
   mem = check_ptr(CVodeCreate(set.method == Multistep::bdf ? CV_BDF : CV_ADAMS, sunctx), "CVodeCreate");
   check(CVodeSetErrHandlerFn(mem, err_cb, this), "CVodeSetErrHandlerFn");
   check(CVodeInit(mem, rhs_cb, t, y), "CVodeInit");
@@ -243,27 +289,43 @@ void CvodeIntegrator::Impl::create_solver(double t) {
     check(CVodeSetNonlinearSolver(mem, NLS), "CVodeSetNonlinearSolver");
   }
   if (set.events) check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
-  register_roots();
-  ++ctr.reinitialisations;
 }
 
 void CvodeIntegrator::Impl::register_roots() {
   if (!set.events) return;
   const int nr = static_cast<int>(kRoots * contacts.size());
   if (nr != registered_roots) {
-    check(CVodeRootInit(mem, nr, nr > 0 ? root_cb : nullptr), "CVodeRootInit");
     rootdir.assign(nr, -1);  // only decreasing crossings: a function leaving its mode's domain
     rootsfound.assign(nr, 0);
-    if (nr > 0) check(CVodeSetRootDirection(mem, rootdir.data()), "CVodeSetRootDirection");
+    if (erk()) {
+      check(ERKStepRootInit(mem, nr, nr > 0 ? root_cb : nullptr), "ERKStepRootInit");
+      if (nr > 0) check(ERKStepSetRootDirection(mem, rootdir.data()), "ERKStepSetRootDirection");
+      // Needs the root memory (arkSetNoInactiveRootWarn: ARK_MEM_NULL before ERKStepRootInit).
+      if (nr > 0) check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
+    } else {
+      check(CVodeRootInit(mem, nr, nr > 0 ? root_cb : nullptr), "CVodeRootInit");
+      if (nr > 0) check(CVodeSetRootDirection(mem, rootdir.data()), "CVodeSetRootDirection");
+    }
     registered_roots = nr;
   }
 }
 
 // Re-initialise at t from z (same length), or build new memory when the length changed.
+// ERK: ERKStepReset (arkInit with RESET_INIT) keeps the counters and the step size ARKODE had
+// chosen for its next step (h0u is not cleared, so no new estimate) and re-evaluates f(t, z) into
+// its first stage (arkInitialSetup, ARK_FULLRHS_START): a Dormand–Prince FSAL stage computed
+// with the old frozen modes is never reused. Only the root-evaluation count restarts (at 1, in
+// arkRootCheck1).
 void CvodeIntegrator::Impl::restart(double t) {
   if (!mem || static_cast<int>(N_VGetLength(y)) != len() || N_VGetArrayPointer(y) != z.data()) {
     ++cc.pool_resizes;
     create_solver(t);
+  } else if (erk()) {
+    harvest();
+    check(ERKStepReset(mem, t, y), "ERKStepReset");
+    raw.nge = 0;
+    register_roots();
+    ++ctr.reinitialisations;
   } else {
     harvest();
     check(CVodeReInit(mem, t, y), "CVodeReInit");
@@ -278,6 +340,12 @@ void CvodeIntegrator::Impl::restart(double t) {
 void CvodeIntegrator::Impl::harvest() {
   if (!mem) return;
   Raw r;
+  if (erk()) {
+    check(ERKStepGetNumSteps(mem, &r.nst), "ERKStepGetNumSteps");
+    check(ERKStepGetNumRhsEvals(mem, &r.nfe), "ERKStepGetNumRhsEvals");
+    check(ERKStepGetNumErrTestFails(mem, &r.netf), "ERKStepGetNumErrTestFails");
+    if (set.events) check(ERKStepGetNumGEvals(mem, &r.nge), "ERKStepGetNumGEvals");
+  } else {
   check(CVodeGetNumSteps(mem, &r.nst), "CVodeGetNumSteps");
   check(CVodeGetNumRhsEvals(mem, &r.nfe), "CVodeGetNumRhsEvals");
   check(CVodeGetNumErrTestFails(mem, &r.netf), "CVodeGetNumErrTestFails");
@@ -287,6 +355,7 @@ void CvodeIntegrator::Impl::harvest() {
   if (set.method == Multistep::bdf) {
     check(CVodeGetNumJacEvals(mem, &r.nje), "CVodeGetNumJacEvals");
     check(CVodeGetNumLinRhsEvals(mem, &r.nfels), "CVodeGetNumLinRhsEvals");
+  }
   }
   ctr.steps += r.nst - raw.nst;
   ctr.force_evaluations += (r.nfe - raw.nfe) + (r.nfels - raw.nfels);
@@ -309,21 +378,56 @@ bool CvodeIntegrator::Impl::needs_setup(const State& s, double t) const {
 
 // A failed CVode call: a NumericalFault (exit 1) that names the flag, the contact and the remedy.
 void CvodeIntegrator::Impl::step_failed(int flag) {
-  char* nm = CVodeGetReturnFlagName(flag);
-  const std::string name = nm ? nm : "?";
-  std::free(nm);
+  static_assert(CV_TOO_MUCH_ACC == ARK_TOO_MUCH_ACC && CV_ROOT_RETURN == ARK_ROOT_RETURN, "CVODE and ARKODE flags");
+  const std::string name = flag_name(flag, false);
+  const char* other = set.method == Multistep::adams ? "bdf" : "adams";
   const std::string remedy =
       flag == CV_TOO_MUCH_ACC
           ? fmt::format("rtol = {:.3g}, atol = {:.3g} ask for more than double precision gives here: raise them", set.rtol, set.atol)
           : fmt::format("the contact law is too stiff or too kinked for rtol = {:.3g}, atol = {:.3g}: tighten them, try method = \"{}\", "
                         "or use the fixed step (kind = \"fixed\")",
-                        set.rtol, set.atol, set.method == Multistep::bdf ? "adams" : "bdf");
-  std::string msg = fmt::format("CVode failed with {} ({}) at t = {:.9g} s, step {}", name, flag, t_cur, ctr.steps);
+                        set.rtol, set.atol, other);
+  std::string msg = fmt::format("{} failed with {} ({}) at t = {:.9g} s, step {}", erk() ? "ERKStepEvolve" : "CVode", name, flag, t_cur, ctr.steps);
   if (!last_message.empty()) msg += ": " + last_message;
   fault(msg + "; " + remedy);
 }
 
-// ---- one CVODE step ----
+// ---- the step calls: one step toward a stop time, the interpolant's derivative, the roots ----
+// After a root that needed no restart (released → separated, a no-op stick root) the solver's own
+// time is the end of the step that found it, past t_cur; a stop time before it is refused
+// (ARK_ILL_INPUT, CV_ILL_INPUT). ERK then restarts at t_cur from z, the state at the root: one RHS
+// evaluation, nothing lost (no history; the step size is kept). Adams/BDF would lose their
+// history, and their caps have not been seen to fall there; they keep the check's refusal.
+void CvodeIntegrator::Impl::set_stop_time(double tstop) {
+  if (erk()) {
+    realtype t_solver = t_cur;
+    check(ERKStepGetCurrentTime(mem, &t_solver), "ERKStepGetCurrentTime");
+    if (tstop < t_solver) {
+      harvest();
+      check(ERKStepReset(mem, t_cur, y), "ERKStepReset");
+      raw.nge = 0;
+    }
+    check(ERKStepSetStopTime(mem, tstop), "ERKStepSetStopTime");
+  } else {
+    check(CVodeSetStopTime(mem, tstop), "CVodeSetStopTime");
+  }
+}
+
+int CvodeIntegrator::Impl::one_step(double tout, realtype& tret) {
+  return erk() ? ERKStepEvolve(mem, tout, y, &tret, ARK_ONE_STEP) : CVode(mem, tout, y, &tret, CV_ONE_STEP);
+}
+
+void CvodeIntegrator::Impl::derivative_at(double t) {
+  if (erk()) check(ERKStepGetDky(mem, t, 1, dky), "ERKStepGetDky");
+  else check(CVodeGetDky(mem, t, 1, dky), "CVodeGetDky");
+}
+
+void CvodeIntegrator::Impl::root_info() {
+  if (erk()) check(ERKStepGetRootInfo(mem, rootsfound.data()), "ERKStepGetRootInfo");
+  else check(CVodeGetRootInfo(mem, rootsfound.data()), "CVodeGetRootInfo");
+}
+
+// ---- one step ----
 void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
   const double t0 = t_cur;
   if (neighbour_margin_used()) {  // e.g. a state changed between calls
@@ -340,12 +444,12 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
   double tstop = t_stop > t0 ? t_stop : t0 + (h_last > 0 ? h_last : tc_min / 10);
   const bool capped = t0 + cap < tstop;
   if (capped) tstop = t0 + cap;
-  if (tstop < HUGE_VAL) check(CVodeSetStopTime(mem, tstop), "CVodeSetStopTime");
+  if (tstop < HUGE_VAL) set_stop_time(tstop);
   const double tout = tstop < HUGE_VAL ? tstop : t0 + 1.0;
   realtype tret = t0;
   last_message.clear();
   if (set.events) z0 = z;
-  const int flag = CVode(mem, tout, y, &tret, CV_ONE_STEP);
+  const int flag = one_step(tout, tret);
   rethrow_pending();
   if (flag < 0) step_failed(flag);
   harvest();
@@ -357,11 +461,11 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
   if (set.events && redo_penetrated_step(t0, tret)) return;  // a contact start stepped over
   retries = 0;
   retry_cap = HUGE_VAL;
-  check(CVodeGetDky(mem, tret, 1, dky), "CVodeGetDky");
+  derivative_at(tret);
   std::copy(N_VGetArrayPointer(dky), N_VGetArrayPointer(dky) + len(), acc.begin());
   bool again = false;
   if (flag == CV_ROOT_RETURN) {
-    check(CVodeGetRootInfo(mem, rootsfound.data()), "CVodeGetRootInfo");
+    root_info();
     // A stick root that found the stored force at the cap where sliding would not go on
     // (noop_slide) changes nothing: it is masked and CVODE goes on without a restart.
     bool real = false;
