@@ -33,8 +33,6 @@ namespace sievedem {
 // adams, bdf: CVODE's linear multistep methods; erk: ARKODE's ERKStep, an explicit Runge–Kutta pair
 // (one-step: a switch restarts it at no cost beyond its first stage; solver.cpp).
 enum class Multistep { adams, bdf, erk };
-// ERK tables (ARKODE names: stages_embedding-order_order).
-enum class ErkTable { dormand_prince_7_4_5, verner_8_5_6, fehlberg_13_7_8 };
 
 // The tightest rtol and atol CVODE can deliver: 100·u (the scene reader's lower bound; scene/read_settings.cpp).
 constexpr double kCvodeMinTolerance = 100 * DBL_EPSILON;
@@ -46,7 +44,6 @@ constexpr double kPositionRoundoffUlps = 16;
 
 struct CvodeSettings {
   Multistep method = Multistep::adams;  // adams: fixed-point iteration; bdf: Newton + dense LU; erk: ARKODE
-  ErkTable erk_table = ErkTable::dormand_prince_7_4_5;  // erk only
   double rtol = 1e-6;    // at most 1e-2 (a looser one resolves no contact: the constructor refuses it)
   double atol = 1e-9;    // dimensionless, relative to the natural scales (above)
   double max_step = 0;   // s; 0 = none

@@ -6,7 +6,6 @@ namespace sievedem {
 enum class IntegratorKind { fixed, cvode };
 // adams, bdf: CVODE; erk: ARKODE's explicit Runge–Kutta (ERKStep), same events and error weights.
 enum class CvodeMethod { adams, bdf, erk };
-enum class ErkTableChoice { dormand_prince, verner, fehlberg };
 // symplectic_euler: thesis 2.6.6 (Integ1/Integ2); velocity_verlet: LAMMPS, LIGGGHTS (fixed_step.hpp).
 enum class Scheme { symplectic_euler, velocity_verlet };
 const char* to_string(Scheme s);
@@ -19,7 +18,6 @@ struct IntegratorSettings {
   double contact_time = 0;         // t_c of the two smallest equal spheres, s
   // CVODE
   CvodeMethod method = CvodeMethod::adams;
-  ErkTableChoice erk_table = ErkTableChoice::dormand_prince;  // erk only
   double rtol = 1e-6, atol = 1e-9, max_step = 0;  // max_step 0 = none
   bool events = true;
 };

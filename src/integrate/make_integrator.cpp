@@ -16,9 +16,6 @@ std::unique_ptr<TimeIntegrator> make_integrator(const IntegratorSettings& ig, co
                        "normal_model walton or walton_thesis_reset, tangential walton_braun or none, or kind = \"fixed\"");
   CvodeSettings cs;
   cs.method = ig.method == CvodeMethod::bdf ? Multistep::bdf : ig.method == CvodeMethod::erk ? Multistep::erk : Multistep::adams;
-  cs.erk_table = ig.erk_table == ErkTableChoice::verner     ? ErkTable::verner_8_5_6
-                 : ig.erk_table == ErkTableChoice::fehlberg ? ErkTable::fehlberg_13_7_8
-                                                            : ErkTable::dormand_prince_7_4_5;
   cs.rtol = ig.rtol;
   cs.atol = ig.atol;
   cs.max_step = ig.max_step;

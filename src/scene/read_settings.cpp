@@ -34,13 +34,6 @@ void read_integrator(Table& top, Scene& sc) {
     } else {
       ig.method = t.choice<CvodeMethod>("method", {{"adams", CvodeMethod::adams}, {"bdf", CvodeMethod::bdf}, {"erk", CvodeMethod::erk}},
                                         CvodeMethod::adams);
-      if (ig.method == CvodeMethod::erk)
-        ig.erk_table = t.choice<ErkTableChoice>("erk_table", {{"dormand_prince", ErkTableChoice::dormand_prince},
-                                                              {"verner", ErkTableChoice::verner},
-                                                              {"fehlberg", ErkTableChoice::fehlberg}},
-                                                ErkTableChoice::dormand_prince);
-      else if (t.has("erk_table"))
-        t.fail("erk_table", "given with method = \"adams\" or \"bdf\"", "erk_table only with method = \"erk\"");
       // What CVODE can deliver: it stops with CV_TOO_MUCH_ACC where u·‖y‖_WRMS > 1 (cvode.c, u =
       // DBL_EPSILON; ‖y‖ ≤ 1/rtol for the relative part), and its local error test sees the round-off
       // of the Nordsieck differences, several u·|y|: DASSL's accuracy test (100·u·‖y‖ ≤ 1) keeps

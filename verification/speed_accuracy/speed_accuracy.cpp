@@ -65,8 +65,8 @@ constexpr double kK1 = 1.55e5;       // N/m
 constexpr double kRatk = 0.773;      // K0/K1
 
 struct Setting {
-  // symplectic_euler | velocity_verlet | cvode_adams | cvode_bdf (+ _noevents) | arkode_erk (Dormand–Prince),
-  // arkode_erk_verner, arkode_erk_fehlberg (ARKODE's explicit Runge–Kutta, the table named)
+  // symplectic_euler | velocity_verlet | cvode_adams | cvode_bdf (+ _noevents) | arkode_erk (ARKODE's
+  // explicit Runge–Kutta, Dormand–Prince 5(4), with events)
   std::string family;
   double value;        // n (fixed) or rtol (CVODE)
   std::string integrator_toml() const {
@@ -74,11 +74,8 @@ struct Setting {
       return fmt::format("kind = \"fixed\"\nscheme = \"{}\"\nsteps_per_collision = {:.17g}\n", family, value);
     const bool bdf = family.find("bdf") != std::string::npos;
     const bool events = family.find("noevents") == std::string::npos;
-    if (family.rfind("arkode_erk", 0) == 0) {
-      const std::string table = family == "arkode_erk" ? "dormand_prince" : family.substr(std::string("arkode_erk_").size());
-      return fmt::format("kind = \"cvode\"\nmethod = \"erk\"\nerk_table = \"{}\"\nrtol = {:.3g}\natol = {:.3g}\nevents = true\n", table,
-                         value, value);
-    }
+    if (family == "arkode_erk")
+      return fmt::format("kind = \"cvode\"\nmethod = \"erk\"\nrtol = {:.3g}\natol = {:.3g}\nevents = true\n", value, value);
     return fmt::format("kind = \"cvode\"\nmethod = \"{}\"\nrtol = {:.3g}\natol = {:.3g}\nevents = {}\n",
                        bdf ? "bdf" : "adams", value, value, events ? "true" : "false");
   }
@@ -412,9 +409,8 @@ int main(int argc, char** argv) {
   }
   const int phases = opt.full ? 8 : 3;
   const std::vector<std::string> fixed_families = {"symplectic_euler", "velocity_verlet"};
-  const std::vector<std::string> cvode_families = {"cvode_adams",          "cvode_bdf",  "cvode_adams_noevents",
-                                                   "cvode_bdf_noevents",   "arkode_erk", "arkode_erk_verner",
-                                                   "arkode_erk_fehlberg"};
+  const std::vector<std::string> cvode_families = {"cvode_adams", "cvode_bdf", "cvode_adams_noevents", "cvode_bdf_noevents",
+                                                   "arkode_erk"};
 
   if (!opt.single_family.empty()) {
     for (const Case& c : cases) {

@@ -243,7 +243,7 @@ struct CvodeIntegrator::Impl {
   bool needs_setup(const State& s, double t) const;
   [[noreturn]] void step_failed(int flag);
   void set_stop_time(double tstop);
-  int one_step(double tout, realtype& tret);
+  int one_step(double tstop, double tout, realtype& tret);
   void derivative_at(double t);
   void root_info();
   void step_once(State& s, double t_stop);

@@ -43,15 +43,6 @@ namespace {
 constexpr double kLandShare = 0.6;     // land on t_stop when less than this share of a step remains
 constexpr long kJacobianEvery = 5;     // BDF: steps between difference-quotient Jacobians
 
-ARKODE_ERKTableID erk_table_id(ErkTable t) {
-  switch (t) {
-    case ErkTable::verner_8_5_6: return ARKODE_VERNER_8_5_6;
-    case ErkTable::fehlberg_13_7_8: return ARKODE_FEHLBERG_13_7_8;
-    case ErkTable::dormand_prince_7_4_5: break;
-  }
-  return ARKODE_DORMAND_PRINCE_7_4_5;
-}
-
 }  // namespace
 
 CvodeIntegrator::Impl::Impl(CvodeSettings s) : set(s) { check(SUNContext_Create(nullptr, &sunctx), "SUNContext_Create"); }
@@ -251,22 +242,23 @@ void CvodeIntegrator::Impl::create_solver(double t) {
   ++ctr.reinitialisations;
 }
 
-// ERKStep with the same error weights, step cap and root functions as CVODE. The interpolant is
-// ARKODE's default Hermite one of degree min(q − 1, 5) (q the table's order; degree 4 for
-// Dormand–Prince): the roots are located on it and the state at a root is taken from it.
+// ERKStep with the same error weights, step cap and root functions as CVODE: Dormand–Prince 5(4),
+// 7 stages, first same as last (6 RHS a step). The interpolant is ARKODE's default, Hermite of
+// degree min(q − 1, 5) = 4 (one RHS per evaluation, for the value at t_n − h/3); the roots are
+// located on it and the state at a root is taken from it. Measured on Newton's cradle
+// (verification/speed_accuracy, README): at error ≤ 1e-6 Verner 6(5) 8_5_6 took 1.8× the RHS +
+// root evaluations, Fehlberg 8(7) 13_7_8 did not get there at rtol ≥ 1e-10 (1.5e-6 at 2.1×); the
+// cubic interpolant (no extra RHS) gave 10–25× the error at the same rtol, 14 % more evaluations
+// at equal error. (SUNDIALS 6.4.1
+// also takes every table with c_s = 1 for first-same-as-last and reuses its last stage, fixed in
+// 6.7.0: right for Dormand–Prince, wrong for Verner's and Fehlberg's, whose last row is not b.)
 void CvodeIntegrator::Impl::create_erk(double t) {
   mem = check_ptr(ERKStepCreate(rhs_cb, t, y, sunctx), "ERKStepCreate");
   check(ERKStepSetErrHandlerFn(mem, err_cb, this), "ERKStepSetErrHandlerFn");
   check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
   check(ERKStepWFtolerances(mem, ewt_cb), "ERKStepWFtolerances");
-  check(ERKStepSetTableNum(mem, erk_table_id(set.erk_table)), "ERKStepSetTableNum");
+  check(ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
   if (set.max_step > 0) check(ERKStepSetMaxStep(mem, set.max_step), "ERKStepSetMaxStep");
-  // SUNDIALS 6.4.1 (fixed in 6.7.0) takes every table with c_s = 1 for first-same-as-last
-  // and reuses its last stage as the next step's first; Verner 8_5_6 (a_8,1 = 3501/1720 ≠ b_1 =
-  // 3/40) and Fehlberg 13_7_8 (a_13,1 = −1777/4100 ≠ b_1) are not. With a step postprocessing
-  // function, arkCompleteStep evaluates f(t_n, y_n) afresh instead (ARK_FULLRHS_START).
-  if (set.erk_table != ErkTable::dormand_prince_7_4_5)
-    check(ERKStepSetPostprocessStepFn(mem, [](realtype, N_Vector, void*) { return 0; }), "ERKStepSetPostprocessStepFn");
 }
 
 void CvodeIntegrator::Impl::create_cvode(double t) {
@@ -413,8 +405,28 @@ void CvodeIntegrator::Impl::set_stop_time(double tstop) {
   }
 }
 
-int CvodeIntegrator::Impl::one_step(double tout, realtype& tret) {
-  return erk() ? ERKStepEvolve(mem, tout, y, &tret, ARK_ONE_STEP) : CVode(mem, tout, y, &tret, CV_ONE_STEP);
+// ERK keeps its step size across a reset (restart()), and ARKODE gives up on a step after 7 error
+// test failures, each cutting h by at most 10× (etamin): a step kept from a smooth stretch can
+// then not shrink to what a switch into a stiff mode needs (a sticking start on a sieve bump, the
+// Walton–Braun stiffness ∝ 1/μN with N → 0: h = 3e-10 s after 7 failures, bit-for-bit restart
+// test). Then once more from the same state with a step ARKODE estimates afresh (arkHin, as
+// CVODE does at every re-initialisation); a second failure is the fault.
+int CvodeIntegrator::Impl::one_step(double tstop, double tout, realtype& tret) {
+  if (!erk()) return CVode(mem, tout, y, &tret, CV_ONE_STEP);
+  const int flag = ERKStepEvolve(mem, tout, y, &tret, ARK_ONE_STEP);
+  if (flag != ARK_ERR_FAILURE) return flag;
+  // A failed step leaves z = y_n at ARKODE's t_n (arkEvolve copies y_n out): t_cur, or the end of
+  // the step past a root that needed no restart (set_stop_time).
+  realtype t_n = t_cur;
+  check(ERKStepGetCurrentTime(mem, &t_n), "ERKStepGetCurrentTime");
+  harvest();
+  check(ERKStepSetInitStep(mem, 0.0), "ERKStepSetInitStep");
+  check(ERKStepReset(mem, t_n, y), "ERKStepReset");
+  raw.nge = 0;
+  ++ctr.reinitialisations;
+  if (tstop < HUGE_VAL) check(ERKStepSetStopTime(mem, tstop), "ERKStepSetStopTime");
+  last_message.clear();
+  return ERKStepEvolve(mem, tout, y, &tret, ARK_ONE_STEP);
 }
 
 void CvodeIntegrator::Impl::derivative_at(double t) {
@@ -449,7 +461,7 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
   realtype tret = t0;
   last_message.clear();
   if (set.events) z0 = z;
-  const int flag = one_step(tout, tret);
+  const int flag = one_step(tstop, tout, tret);
   rethrow_pending();
   if (flag < 0) step_failed(flag);
   harvest();
