@@ -54,7 +54,7 @@ CvodeIntegrator& cvode_of(Simulation& sim) { return dynamic_cast<CvodeIntegrator
 // ---- whole impacts ----
 
 TEST(Cvode, HeadOnSwitchesAtTheKinksAndReachesTheExactRestitution) {
-  for (const char* method : {"adams", "bdf", "erk"}) {
+  for (const char* method : {"adams", "bdf"}) {
     const double e = 0.6;
     Simulation sim(parse_scene(head_on(e, 0.01, 0.02, cvode_table(method, 1e-9)), "t"));
     cvode_of(sim).log_events(true);
@@ -84,6 +84,55 @@ TEST(Cvode, HeadOnSwitchesAtTheKinksAndReachesTheExactRestitution) {
     } else {
       EXPECT_EQ(c.jacobian_evaluations, 0);
     }
+  }
+}
+
+// ARKODE's explicit Runge–Kutta (method "erk"): the same four switches, a restart (ERKStepReset)
+// at each but the last, and the restitution and contact time within bounds derived from rtol.
+// Bounds. The error test keeps each step's local error at WRMS ≤ 1 of the weights, so one
+// component may take √n_y of its weight: per step a velocity error ≤ √n_y (rtol·V_s + atol·V)
+// and a position error ≤ √n_y ((rtol + atol)·L + 16 u |x|) (cvode/solver.cpp), n_y = 18 (two
+// spheres, no slots at μ = 0), V_s = 1 m/s (the relative speed), V ≤ V_s and L = 1e-3 d_min here.
+// Each switch adds the error of the interpolated state at the root (Hermite, degree 4, on
+// 5th-order steps: of the order of a step's local error), counted as one more step. A contact is
+// half a period of each branch's harmonic oscillator, whose flow keeps the energy norm, so local
+// errors add without growth over the N steps + switches: the relative velocity u (two spheres)
+// is off by at most B_v = 2 N √n_y (rtol V_s + atol V), and the release time by the position
+// error 2 N √n_y ((rtol + atol) L + 16 u |x|) over the release speed e V_s plus t_c B_v/(e V_s)
+// (a velocity error δv shifts the end of a contact of length t_c by at most t_c δv/(e V_s)).
+TEST(Cvode, ErkHeadOnRestitutionAndContactTimeWithinBoundsThatFallWithRtol) {
+  const double e = 0.6, d1 = 0.01, d2 = 0.02, V_s = 1.0;
+  const double m1 = sphere_mass(d1), m2 = sphere_mass(d2), mstar = m1 * m2 / (m1 + m2);
+  const double tc = walton_contact_time(kK1, kK1 / (e * e), mstar);
+  const double L = std::min(1e-3 * d1, V_s * std::sqrt(mstar / kK1)), V = L * std::sqrt(kK1 / mstar);
+  const double x_max = 0.5 * (d1 + d2), ny = 18;
+  double last_bound = HUGE_VAL;
+  for (const double rtol : {1e-6, 1e-9, 1e-12}) {
+    Simulation sim(parse_scene(head_on(e, d1, d2, cvode_table("erk", rtol)), "t"));
+    cvode_of(sim).log_events(true);
+    sim.run_until(4e-4, 0.0, nullptr);
+    EXPECT_EQ(sim.integrator().name(), "arkode_erk");
+    const auto& ev = cvode_of(sim).events();
+    ASSERT_EQ(ev.size(), 4u) << rtol;
+    EXPECT_EQ(ev[0].to, NormalBranch::loading);
+    EXPECT_EQ(ev[1].to, NormalBranch::unloading);
+    EXPECT_EQ(ev[2].to, NormalBranch::released);
+    EXPECT_EQ(ev[3].to, NormalBranch::separated);
+    const IntegratorCounters& c = sim.integrator().counters();
+    EXPECT_EQ(c.root_events, 4);
+    EXPECT_EQ(c.reinitialisations, 4);  // ERKStepCreate and a reset at each switch but the last
+    const double N = static_cast<double>(c.steps + c.root_events);
+    const double B_v = 2 * N * std::sqrt(ny) * (rtol * V_s + rtol * V);
+    const double B_x = 2 * N * std::sqrt(ny) * (2 * rtol * L + 16 * DBL_EPSILON * x_max);
+    const double B_t = B_x / (e * V_s) + tc * B_v / (e * V_s);
+    const double u = sim.state().vel()(0, 1) - sim.state().vel()(0, 0);
+    EXPECT_NEAR(u, e * V_s, B_v) << "rtol " << rtol << ", " << c.steps << " steps";
+    EXPECT_NEAR(ev[2].t - ev[0].t, tc, B_t) << "rtol " << rtol;
+    EXPECT_LT(B_v, last_bound);
+    last_bound = B_v;
+    // The bound is not loose by orders beyond the measured error at the tightest tolerance only by
+    // the round-off: at rtol 1e-6 the error must be a visible part of it (the test can fail).
+    if (rtol == 1e-6) EXPECT_GT(std::abs(u - e * V_s), 1e-4 * B_v) << "bound far too loose to test anything";
   }
 }
 
@@ -195,19 +244,22 @@ TEST(Cvode, PeriodicWrapRebuildsAndContinues) {
 }
 
 TEST(Cvode, SundialsFailuresNameTheCallAndFlag) {
-  // A non-finite state makes every RHS evaluation fail (recoverably): CVODE gives up.
-  Scene sc = parse_scene(head_on(0.9, kD, kD, cvode_table("adams", 1e-6)), "t");
-  Simulation sim(sc);
-  sim.state().vel()(0, 0) = std::nan("");
-  EvaluationStats st;
-  double t = 0;
-  try {
-    sim.integrator().advance(sim.dynamics(), sim.state(), t, 1e-4, st);
-    FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("CVode failed with CV_"), std::string::npos) << what;
-    EXPECT_NE(what.find("at t = "), std::string::npos) << what;
+  // A non-finite state makes every RHS evaluation fail (recoverably): CVODE (ARKODE) gives up.
+  for (const char* method : {"adams", "erk"}) {
+    Scene sc = parse_scene(head_on(0.9, kD, kD, cvode_table(method, 1e-6)), "t");
+    Simulation sim(sc);
+    sim.state().vel()(0, 0) = std::nan("");
+    EvaluationStats st;
+    double t = 0;
+    try {
+      sim.integrator().advance(sim.dynamics(), sim.state(), t, 1e-4, st);
+      FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      const char* expected = std::string(method) == "erk" ? "failed with ARK_" : "CVode failed with CV_";
+      EXPECT_NE(what.find(expected), std::string::npos) << what;
+      EXPECT_NE(what.find("at t = "), std::string::npos) << what;
+    }
   }
 }
 
@@ -216,7 +268,8 @@ TEST(Cvode, TheTightestAcceptedToleranceRunsFarFromTheOrigin) {
   // tolerance (rtol + atol)·L is 4.4e-19 m, below one ulp (1.4e-17 m) of a coordinate 0.1 m from
   // the origin, and CVODE stopped at t = 0 with CV_TOO_MUCH_ACC (u·‖y‖_WRMS = 50 > 1). With the
   // round-off term 16·u·|x| in the weight it must run the head-on impact through.
-  std::string text = head_on(0.9, kD, kD, cvode_table("adams", kCvodeMinTolerance));
+  for (const char* method : {"adams", "erk"}) {
+  std::string text = head_on(0.9, kD, kD, cvode_table(method, kCvodeMinTolerance));
   // Shift both spheres by +0.1 m in x (the text has "position = [x, 0, 0]").
   std::size_t pos = 0;
   while ((pos = text.find("position = [", pos)) != std::string::npos) {
@@ -231,7 +284,8 @@ TEST(Cvode, TheTightestAcceptedToleranceRunsFarFromTheOrigin) {
   const auto v = sim.state().vel();
   // e = 0.9 exactly for Walton's law; CVODE at this rtol resolves it far below 1e-6 (its error at
   // rtol = 1e-9 is below 5e-8, verification/cvode/README.md).
-  EXPECT_NEAR(v(0, 1) - v(0, 0), 0.9, 1e-6);
+  EXPECT_NEAR(v(0, 1) - v(0, 0), 0.9, 1e-6) << method;
+  }
 }
 
 TEST(Cvode, RefusesAnRtolTooLooseToResolveAContact) {

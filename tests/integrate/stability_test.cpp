@@ -140,7 +140,7 @@ TEST_P(Extremes, FixedStepsInsideTheBoundRunOrAreStoppedByTheWatchdog) {
 
 TEST_P(Extremes, CvodeRunsEveryCase) {
   const Collision c = collision(x());
-  for (const char* method : {"adams", "bdf"}) {
+  for (const char* method : {"adams", "bdf", "erk"}) {
     const std::string text = c.body + fmt::format("[integrator]\nkind = \"cvode\"\nmethod = \"{}\"\nrtol = 1e-6\natol = 1e-6\n", method) +
                              run_table(c.duration);
     Simulation sim(parse_scene(text, "x"));

@@ -1,5 +1,5 @@
 // Physics properties every time integrator keeps, each within that integrator's own accuracy,
-// run over the fixed step (symplectic_euler, velocity_verlet) and CVODE (adams, bdf):
+// run over the fixed step (symplectic_euler, velocity_verlet) and CVODE (adams, bdf) and ARKODE (erk):
 //   - a head-on impact on Walton's law rebounds with e = √(K1/K2), within the fixed step's bound
 //     walton_restitution_error(e, n) at n = t_c/dt, or CVODE's 2·N·√n_y·(rtol + atol)·V_s/u0;
 //   - an elastic sphere–wall impact (K2 = K1) gains no energy beyond that bound, (1 + δ)² − 1;
@@ -112,7 +112,8 @@ INSTANTIATE_TEST_SUITE_P(EveryIntegrator, IntegratorProperties,
                          ::testing::Values(IntegratorCase{"symplectic_euler", "fixed", "symplectic_euler"},
                                            IntegratorCase{"velocity_verlet", "fixed", "velocity_verlet"},
                                            IntegratorCase{"cvode_adams", "cvode", "adams"},
-                                           IntegratorCase{"cvode_bdf", "cvode", "bdf"}),
+                                           IntegratorCase{"cvode_bdf", "cvode", "bdf"},
+                                           IntegratorCase{"arkode_erk", "cvode", "erk"}),
                          [](const ::testing::TestParamInfo<IntegratorCase>& info) { return std::string(info.param.name); });
 
 }  // namespace

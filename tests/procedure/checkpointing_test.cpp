@@ -166,6 +166,8 @@ void expect_cvode_restart_bit_for_bit(const std::string& method) {
 
 TEST(Checkpointing, CvodeAdamsRestartsBitForBit) { expect_cvode_restart_bit_for_bit("adams"); }
 TEST(Checkpointing, CvodeBdfRestartsBitForBit) { expect_cvode_restart_bit_for_bit("bdf"); }
+// ARKODE's explicit Runge–Kutta: a fresh ERKStep memory at the save, in both runs alike.
+TEST(Checkpointing, ArkodeErkRestartsBitForBit) { expect_cvode_restart_bit_for_bit("erk"); }
 
 // Issue 12 item 5: a restarted run.h5 lacked the profiles and snapshots from before the checkpoint
 // (compare refused it). The restart copies them from the run file beside the checkpoint: the

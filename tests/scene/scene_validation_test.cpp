@@ -390,7 +390,11 @@ const std::vector<Case>& cases() {
       {"cvode", "integrator_cvode", Kind::type, "[integrator]", "kind", "[\"cvode\"]", "integrator.kind", kNotString},
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "kind", "\"cvodes\"", "integrator.kind", "\"fixed\" | \"cvode\""},
       {"cvode", "integrator_cvode", Kind::type, "[integrator]", "method", "2", "integrator.method", kNotString},
-      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "method", "\"rk\"", "integrator.method", "\"adams\" | \"bdf\""},
+      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "method", "\"rk\"", "integrator.method", "\"adams\" | \"bdf\" | \"erk\""},
+      // method = "erk" (ARKODE): the same tolerance bounds (scene/read_settings.cpp says why).
+      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "0.1", "integrator.rtol", "resolves no contact", {{"[integrator]", "method", "\"erk\""}}},
+      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "1e-14", "integrator.rtol", "CVODE cannot deliver it", {{"[integrator]", "method", "\"erk\""}}},
+      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "atol", "1e-15", "integrator.atol", "2.22045e-14 <= value <= 1", {{"[integrator]", "method", "\"erk\""}}},
       {"cvode", "integrator_cvode", Kind::type, "[integrator]", "rtol", "\"tight\"", "integrator.rtol", kNotNumber},
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "0.5", "integrator.rtol", "2.22045e-14 <= value <= 0.01"},
       // 0.1 was accepted and gained 1-14 % energy on oblique pairs (verification/extremes): refused.

@@ -301,53 +301,57 @@ done
 # time), a checkpoint every 0.03 s. A SIGTERM checkpoint is taken between checkpoint times, where the
 # uninterrupted run did not restart CVODE: its restart must say that it is not bit for bit.
 echo "  ($((SECONDS - start)) s)"
-echo "  CVODE (adams, rtol 1e-6):"
-scene=$src/verification/crash_safety/cvode-bed.toml
-packing=$src/verification/crash_safety/cvode-bed-packing.csv
-duration=0.3
-sets=(--set run.duration=$duration --progress none --no-plot)
-ref=$work/cvode-ref
-if "$bin" shake "$scene" --from "$packing" -o "$ref" "${sets[@]}" > "$ref.log" 2>&1 && "$digest" "$ref/run.h5" > "$ref.digest"; then
-  pass "CVODE reference run to t = $duration s ($(grep -c . "$ref/series.csv") series lines)"
-  for k in $(seq 1 "$kills"); do
-    dir=$work/cvode-kill$k
+# Both CVODE Adams and ARKODE's explicit Runge–Kutta (method "erk", a fresh ERKStep memory at the
+# save in both runs, the same way).
+for method in adams erk; do
+  echo "  CVODE (method $method, rtol 1e-6):"
+  scene=$src/verification/crash_safety/cvode-bed.toml
+  packing=$src/verification/crash_safety/cvode-bed-packing.csv
+  duration=0.3
+  sets=(--set run.duration=$duration --set "integrator.method=\"$method\"" --progress none --no-plot)
+  ref=$work/cvode-$method-ref
+  if "$bin" shake "$scene" --from "$packing" -o "$ref" "${sets[@]}" > "$ref.log" 2>&1 && "$digest" "$ref/run.h5" > "$ref.digest"; then
+    pass "CVODE $method reference run to t = $duration s ($(grep -c . "$ref/series.csv") series lines)"
+    for k in $(seq 1 "$kills"); do
+      dir=$work/cvode-$method-kill$k
+      start_and_wait "$dir"
+      kill -KILL "$pid" 2> /dev/null
+      wait "$pid" 2> /dev/null
+      rc=$?
+      faults=$((faults + 1))
+      if [ "$rc" -eq 137 ]; then pass "CVODE $method kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  CVODE $method kill $k: the run had ended (exit $rc)"; fi
+      ended=0; [ "$rc" -eq 0 ] && ended=1
+      if [ $((k % 2)) -eq 1 ]; then restart_and_compare "CVODE $method kill $k" "$dir" "$dir-restart" $ended
+      else restart_and_compare "CVODE $method kill $k" "$dir" "$dir" $ended; fi
+      grep -q "not bit for bit" "$dir"*.restart.log && fail "CVODE $method kill $k: the restart from a periodic checkpoint says it is not bit for bit"
+    done
+    dir=$work/cvode-$method-sigTERM
     start_and_wait "$dir"
-    kill -KILL "$pid" 2> /dev/null
+    kill -TERM "$pid" 2> /dev/null
     wait "$pid" 2> /dev/null
     rc=$?
     faults=$((faults + 1))
-    if [ "$rc" -eq 137 ]; then pass "CVODE kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  CVODE kill $k: the run had ended (exit $rc)"; fi
-    ended=0; [ "$rc" -eq 0 ] && ended=1
-    if [ $((k % 2)) -eq 1 ]; then restart_and_compare "CVODE kill $k" "$dir" "$dir-restart" $ended
-    else restart_and_compare "CVODE kill $k" "$dir" "$dir" $ended; fi
-    grep -q "not bit for bit" "$dir"*.restart.log && fail "CVODE kill $k: the restart from a periodic checkpoint says it is not bit for bit"
-  done
-  dir=$work/cvode-sigTERM
-  start_and_wait "$dir"
-  kill -TERM "$pid" 2> /dev/null
-  wait "$pid" 2> /dev/null
-  rc=$?
-  faults=$((faults + 1))
-  if [ "$rc" -eq 1 ]; then
-    # Between checkpoint times the restart must say that it is not bit for bit; a signal that came
-    # just after a checkpoint time was written leaves that checkpoint, which is exact: then the
-    # restart must say nothing and be bit for bit.
-    "$bin" restart "$dir/checkpoint.h5" -o "$dir" --progress none --no-plot > "$dir.restart.log" 2>&1
-    restart_rc=$?
-    restart_from=$(grep -o 'at t = [0-9.e+-]* s' "$dir.restart.log" | head -1 | cut -d' ' -f4)
-    if [ $restart_rc -ne 0 ]; then
-      fail "CVODE SIGTERM: restart failed: $(tail -1 "$dir.restart.log")"
-    elif grep -q "not bit for bit" "$dir.restart.log"; then
-      pass "CVODE SIGTERM: the restart from the signal's checkpoint (t = $restart_from s) says it is not bit for bit"
+    if [ "$rc" -eq 1 ]; then
+      # Between checkpoint times the restart must say that it is not bit for bit; a signal that came
+      # just after a checkpoint time was written leaves that checkpoint, which is exact: then the
+      # restart must say nothing and be bit for bit.
+      "$bin" restart "$dir/checkpoint.h5" -o "$dir" --progress none --no-plot > "$dir.restart.log" 2>&1
+      restart_rc=$?
+      restart_from=$(grep -o 'at t = [0-9.e+-]* s' "$dir.restart.log" | head -1 | cut -d' ' -f4)
+      if [ $restart_rc -ne 0 ]; then
+        fail "CVODE $method SIGTERM: restart failed: $(tail -1 "$dir.restart.log")"
+      elif grep -q "not bit for bit" "$dir.restart.log"; then
+        pass "CVODE $method SIGTERM: the restart from the signal's checkpoint (t = $restart_from s) says it is not bit for bit"
+      else
+        same_outputs "CVODE $method SIGTERM (checkpoint at t = $restart_from s, exact: the restart says nothing)" "$dir"
+      fi
     else
-      same_outputs "CVODE SIGTERM (checkpoint at t = $restart_from s, exact: the restart says nothing)" "$dir"
+      echo "  note  CVODE $method SIGTERM: the run had ended (exit $rc)"
     fi
   else
-    echo "  note  CVODE SIGTERM: the run had ended (exit $rc)"
+    fail "CVODE $method reference run: $(tail -1 "$ref.log")"
   fi
-else
-  fail "CVODE reference run: $(tail -1 "$ref.log")"
-fi
+done
 
 echo "crash_safety: $checks checks, $faults faults injected, $failures failed, $((SECONDS - start)) s"
 [ "$failures" -eq 0 ]
