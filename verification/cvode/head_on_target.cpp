@@ -17,8 +17,9 @@
 // gaps (2.0e-5 m × (1 + 0.13k), k = 0..7: the approach steps grow geometrically, so the first root
 // falls at 8 different phases of the step sequence), the pair's contact point at 0, at 0.0125,
 // 0.025 and 0.05 m along each axis and at the corner (0.05, −0.05, 0.05) m of a box of the thesis's
-// size, frames drifting at 0, 1 and 5 m/s (along (1, 2, 2)/3, added to both spheres), Adams and
-// BDF, at the tightest tolerance the scene reader accepts (rtol = atol = 100·u = 2.2e-14).
+// size, frames drifting at 0, 1 and 5 m/s (along (1, 2, 2)/3, added to both spheres), Adams,
+// BDF and ARKODE's explicit Runge–Kutta (erk, Dormand–Prince 5(4), local origins as Adams), at the
+// tightest tolerance the scene reader accepts (rtol = atol = 100·u = 2.2e-14).
 //
 // The round-off floor. A coordinate x is stored to u/2·|x| (u = DBL_EPSILON = 2.2e-16), and every
 // step writes the positions anew (the Nordsieck predictor and corrector add to them), so each step
@@ -37,7 +38,7 @@
 // 8e-14. head_on_floor.csv shows where the error meets the floor: the pair at |x| from 0 to 1 m at
 // one gap, beside the floor an absolute state would have.
 //
-// Checks. Exit 1 when Adams's worst error anywhere in the box exceeds kPlaceRatio × its worst at
+// Checks. Exit 1 when Adams's (or erk's) worst error anywhere in the box exceeds kPlaceRatio × its worst at
 // the origin (the floor is back; an absolute state fails it by 4–6×). BDF keeps absolute
 // coordinates (its difference-quotient Jacobian needs them, cvode/solver.cpp) and is reported. The issue's target is checked with
 // --strict: it is NOT met at rtol = 100·u (README): what is left is the integration error, which
@@ -169,7 +170,8 @@ int main(int argc, char** argv) {
          "rhs_evaluations [1],root_evaluations [1],steps [1],meets_target [text]\n";
   std::printf("\n%-6s %-9s %-6s | worst over 8 gaps: %-10s %-12s %-5s %-5s\n", "method", "place", "drift", "|Δe|", "|Δt_c|/t_c", "RHS",
               "roots");
-  for (const std::string method : {"adams", "bdf"}) {
+  long erk_misses = 0;
+  for (const std::string method : {"adams", "bdf", "erk"}) {
     double worst_e = 0, worst_t = 0, origin_e = 0, origin_t = 0;
     long worst_rhs = 0, worst_roots = 0;
     for (const auto& [name, p] : places)
@@ -182,6 +184,7 @@ int main(int argc, char** argv) {
           csv << fmt::format("{},{},{},{},{},{},{:.6e},{:.3e},{:.3e},{:.3e},{},{},{},{}\n", method, name, p[0], p[1], p[2], drift, gap, kTol,
                              r.de, r.dtc_rel, r.rhs, r.roots, r.steps, ok ? "yes" : "no");
           // Adams is the target's method; BDF is reported beside it (issue 14, item 5).
+          if (method == "erk" && !ok) ++erk_misses;
           if (method == "adams" && !ok)
             misses.push_back(fmt::format("adams {} drift {} m/s gap {:.4e} m: |Δe| = {:.3e}, |Δt_c|/t_c = {:.3e}, {} RHS", name, drift, gap,
                                            r.de, r.dtc_rel, r.rhs));
@@ -200,7 +203,7 @@ int main(int argc, char** argv) {
     // The fix (a state of displacements, no absolute coordinates): the error does not grow with
     // the position in the box (header; an absolute state exceeds the ratio, measured 3–8).
     // BDF keeps absolute coordinates (cvode/solver.cpp, "local origins"): reported, not checked.
-    if (method == "adams" && (worst_e > kPlaceRatio * origin_e || worst_t > kPlaceRatio * origin_t))
+    if (method != "bdf" && (worst_e > kPlaceRatio * origin_e || worst_t > kPlaceRatio * origin_t))
       failures.push_back(fmt::format("{}: the error grows with the position in the box: worst |Δe| {:.3e} against {:.3e} at the origin, "
                                      "worst |Δt_c|/t_c {:.3e} against {:.3e}",
                                      method, worst_e, origin_e, worst_t, origin_t));
@@ -222,6 +225,8 @@ int main(int argc, char** argv) {
 
   std::printf("\nthe issue's target (Adams, |Δe| and |Δt_c|/t_c <= %.0e, <= %ld RHS): %s\n", kTarget, kMaxRhs,
               misses.empty() ? "met by every run" : fmt::format("NOT met by {} of {} runs", misses.size(), 8 * places.size() * 3).c_str());
+  std::printf("the same target with erk: %s\n", erk_misses == 0 ? "met by every run"
+                                                               : fmt::format("NOT met by {} of {} runs", erk_misses, 8 * places.size() * 3).c_str());
   if (strict)
     for (const auto& f : misses) std::printf("  %s\n", f.c_str());
   std::printf("\n%s\n", failures.empty() ? "position and frame independence: passed" : "FAILED:");

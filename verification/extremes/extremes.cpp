@@ -13,8 +13,8 @@
 // (4 mm, 40 mm), sphere on a plane wall (4 mm)}, glass (ρ = 2500 kg/m³), ratk = 0.773, impact speed
 // v0 = 1 m/s (normal part v_n = v0 cos θ); integrators: velocity Verlet and symplectic Euler at
 // n = t_c/dt ∈ {n_min, 50, 1000} (n_min: 1.02× the loosest the reader accepts, dt < 2/ω2), CVODE
-// Adams and BDF at rtol = atol ∈ {1e-1 (refused when the scene is read: above kCvodeMaxRtol),
-// 1e-2 (the loosest accepted), 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}.
+// Adams and BDF and ARKODE's explicit Runge–Kutta (erk) at rtol = atol ∈ {1e-1 (refused when the
+// scene is read: above kCvodeMaxRtol), 1e-2 (the loosest accepted), 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}.
 // The default (CI) grid is a corner subset: K1 ∈ {1e3, 1e9}, e ∈ {0.05, 1}, μ ∈ {0, 2}, θ ∈ {0°, 80°},
 // all three configurations, n ∈ {n_min, 1000}, rtol ∈ {1e-1, 1e-2, 1e-4, 1e-10}.
 //
@@ -35,6 +35,8 @@
 //     a linear oscillator (an isometry in its energy norm) and the switches are located by the root
 //     finder, so errors add without amplification over the N steps:
 //       |Δe| ≤ B_e = 2·N·√n_y·(rtol + atol)·v0/u0.
+//     erk: N = steps + switches, the state at each switch being ARKODE's interpolant at the root
+//     (Hermite of degree 4 on 5th-order steps, an error of the order of a step's).
 //     This is loose (it is ≥ 1, vacuous, at rtol ≥ 1e-2 for most runs): then only the physical
 //     checks bite, and they are what a silent wrong answer (e = 3.32, e = −0.035) fails.
 //  Tangential rebound (μ > 0, θ > 0; wall only, where J_n = (1 + e_num)·m·u0 exactly): the
@@ -84,7 +86,7 @@ constexpr double kRho = 2500.0, kRatk = 0.773, kV0 = 1.0, kD = 0.004;
 struct Case {
   const char* config;  // pair1, pair10, wall
   double k1, e, mu, angle;
-  const char* integrator;  // verlet, euler, adams, bdf
+  const char* integrator;  // verlet, euler, adams, bdf, erk
   double knob;             // n (fixed) or rtol (CVODE)
   bool n_min = false;
 };
@@ -147,7 +149,7 @@ std::string scene_text(const Case& c, double& duration, double& tc, double& alph
     s += particle(d2, sep * m1 / M, -v2y * t_hit, v2x, v2y);
   }
   const std::string ig = c.integrator;
-  if (ig == "adams" || ig == "bdf")
+  if (ig == "adams" || ig == "bdf" || ig == "erk")
     s += fmt::format("[integrator]\nkind = \"cvode\"\nmethod = \"{}\"\nrtol = {:.3g}\natol = {:.3g}\n", ig, c.knob, c.knob);
   else
     s += fmt::format("[integrator]\nkind = \"fixed\"\nscheme = \"{}\"\ndt = {:.17g}\n", ig == "verlet" ? "velocity_verlet" : "symplectic_euler",
@@ -177,7 +179,8 @@ Result run_case(const Case& c) {
   double duration, tc, alpha_s;
   const std::string text = scene_text(c, duration, tc, alpha_s);
   const bool wall = std::string(c.config) == "wall";
-  const bool cvode = std::string(c.integrator) == "adams" || std::string(c.integrator) == "bdf";
+  const std::string ig = c.integrator;
+  const bool cvode = ig == "adams" || ig == "bdf" || ig == "erk";
   std::unique_ptr<Simulation> sim;
   try {
     sim = std::make_unique<Simulation>(parse_scene(text, "extremes"));
@@ -231,7 +234,8 @@ Result run_case(const Case& c) {
   double B = NAN;
   if (cvode) {
     const int n_y = 9 * static_cast<int>(sim->state().size()) + (c.mu > 0 ? 3 * 8 : 0);
-    B = 2.0 * r.steps * std::sqrt(n_y) * (2 * c.knob) * kV0 / un;
+    const long n = r.steps + (ig == "erk" ? sim->integrator().counters().root_events : 0);
+    B = 2.0 * n * std::sqrt(n_y) * (2 * c.knob) * kV0 / un;
   } else {
     // The second-order bound the scene reader's accuracy check uses (fixed_step.hpp), at every
     // accepted n, the reader's loosest included (n_min_of()).
@@ -401,7 +405,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "verify_extremes: cannot write %s/extremes.csv\n", out.c_str());
     return 1;
   }
-  // knob: the integrator's setting, steps per collision n (verlet, euler) or rtol = atol (adams, bdf).
+  // knob: the integrator's setting, steps per collision n (verlet, euler) or rtol = atol (adams, bdf, erk).
   csv << "config [text],k1 [N/m],e [1],mu [1],angle [deg],integrator [text],knob [1],status [text],e_num [1],e_bound [1],"
          "dvt [m/s],dvt_bound [m/s],energy_ratio [1],energy_bound [1],end_gap [m],steps [1],wall_s [s],message [text]\n";
   int counts[6] = {0, 0, 0, 0, 0, 0};
@@ -413,8 +417,8 @@ int main(int argc, char** argv) {
       for (double e : E)
         for (double mu : MU)
           for (double ang : ANG)
-            for (const char* ig : {"verlet", "euler", "adams", "bdf"}) {
-              const bool cv = std::string(ig) == "adams" || std::string(ig) == "bdf";
+            for (const char* ig : {"verlet", "euler", "adams", "bdf", "erk"}) {
+              const bool cv = std::string(ig) == "adams" || std::string(ig) == "bdf" || std::string(ig) == "erk";
               for (double knob : cv ? RT : NS) {
                 Case c{config, k1, e, mu, ang, ig, knob};
                 if (!only.empty() && only != fmt::format("{},{:g},{:g},{:g},{:g},{},{:g}", config, k1, e, mu, ang, ig, knob)) continue;
