@@ -4,7 +4,7 @@
 // tables, exits 1 when a check fails (2 on a usage error).
 //
 // 1. Head-on two-sphere impacts (μ = 0, equal 0.01/0.01 m and unequal 0.01/0.02 m spheres, e in
-//    {0.3, 0.6, 0.9, 1.0}, 1 m/s), Adams and BDF with events, rtol = atol from 1e-4 to 1e-10.
+//    {0.3, 0.6, 0.9, 1.0}, 1 m/s), Adams, BDF and ERK (ARKODE) with events, rtol = atol from 1e-4 to 1e-10.
 //    Exact: e = √(K1/K2), force duration t_c = (π/2)(1+e)√(m*/K1) (start root → release root).
 //    Bound. CVODE accepts a step when its local error estimate is ≤ 1 in the weighted RMS norm
 //    over the n_y components, so each component's local error is ≤ √n_y·(rtol|y| + atol·s). The
@@ -17,7 +17,7 @@
 //    and the error at rtol = 1e-9 below the one at 1e-5 (it falls with rtol).
 // 2. Oblique impacts with friction (μ = 0.8, ratk = 0.773, e = 0.9): a sphere on a plane at 45°,
 //    0.5 m/s, and two equal spheres, one at rest, hit at 0.5 m/s with impact parameter d/2. CVODE
-//    (Adams and BDF, rtol = 1e-9) against velocity Verlet at n = 1e4. With friction the fixed step is
+//    (Adams, BDF and ERK, rtol = 1e-9) against velocity Verlet at n = 1e4. With friction the fixed step is
 //    first order, error ≈ C/n, so VV(1e4) is off by about |VV(1e4) − VV(5e3)|; allowed: twice that
 //    plus CVODE's own error at rtol = 1e-9, 1e-7·v0 (B_e of part 1; the normal rebound of the fixed
 //    step is second order, so there the first term alone is too small), per velocity and spin
@@ -108,7 +108,7 @@ void head_on(const std::string& dir) {
               "rtol", "|Δe|", "B_e", "|Δt_c| s", "B_t s", "steps");
   for (const Pair& p : {Pair{"equal", 0.01, 0.01}, Pair{"unequal", 0.01, 0.02}})
     for (double e : {0.3, 0.6, 0.9, 1.0})
-      for (const std::string method : {"adams", "bdf"}) {
+      for (const std::string method : {"adams", "bdf", "erk"}) {
         double err_5 = NAN, err_9 = NAN;
         for (double rtol : {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10}) {
           const double m1 = mass(p.d1), m2 = mass(p.d2), M = m1 + m2, ms = m1 * m2 / M;
@@ -124,7 +124,9 @@ void head_on(const std::string& dir) {
             if (ev.from == NormalBranch::separated && ev.to == NormalBranch::loading) t_start = ev.t;
             if (ev.to == NormalBranch::released || (ev.to == NormalBranch::separated && std::isnan(t_end))) t_end = ev.t;
           }
-          const long N = sim->integrator().counters().steps;
+          // erk: each switch adds the error of ARKODE's interpolant at the root (degree 4 on
+          // 5th-order steps, of the order of a step's local error): one more step each.
+          const long N = sim->integrator().counters().steps + (method == "erk" ? sim->integrator().counters().root_events : 0);
           const double ny = 18;  // 9 entries per particle, no tangential slots (μ = 0)
           const double L = kOverlapScale * std::min(p.d1, p.d2);
           const double mlight = std::min(m1, m2);
@@ -189,7 +191,7 @@ void oblique(const std::string& dir) {
     const auto vv = simulate(s.body + fixed("velocity_verlet", 10000), s.duration);
     const auto vh = simulate(s.body + fixed("velocity_verlet", 5000), s.duration);
     const Rebound r1 = rebound(*vv), r2 = rebound(*vh);
-    for (const std::string method : {"adams", "bdf"}) {
+    for (const std::string method : {"adams", "bdf", "erk"}) {
       const auto cv = simulate(s.body + cvode(method, 1e-9), s.duration);
       const Rebound rc = rebound(*cv);
       double worst = 0;
@@ -211,7 +213,7 @@ void oblique(const std::string& dir) {
   const double vs = vt - 3.5 * mu * (1 + e) * vn;
   const double lag = std::pow(mu * kK1 * vn / (kRatk * kK1 * vs), 3) / (4 * (1 + e));
   std::printf("  gross sliding (μ = 0.1, v_t = 1, v_n = 0.1 m/s): J_t / (μ m (v_n + v_n')), allowed [%.7f, %.7f]\n", 1 - lag - 1e-7, 1 + 1e-7);
-  for (const std::string integ : {"cvode_adams", "cvode_bdf", "velocity_verlet"}) {
+  for (const std::string integ : {"cvode_adams", "cvode_bdf", "cvode_erk", "velocity_verlet"}) {
     const auto sim = simulate(body + (integ == "velocity_verlet" ? fixed("velocity_verlet", 10000) : cvode(integ.substr(6), 1e-9)), 4e-4);
     const Vec3 vel = sim->state().vel().col(0);
     const double ratio = (vt - vel[0]) / (mu * (vn + vel[1]));

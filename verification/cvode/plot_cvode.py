@@ -29,7 +29,7 @@ def head_on(d):
     for (err, bound, ax, label) in (("e_error", "e_bound", axes[0], r"$|\Delta e|$"),
                                     ("tc_error", "tc_bound", axes[1], r"$|\Delta t_c|$ (s)")):
         for pair, marker in (("equal", "o"), ("unequal", "s")):
-            for method, style in (("adams", "-"), ("bdf", "--")):
+            for method, style in (("adams", "-"), ("bdf", "--"), ("erk", "-.")):
                 for e, c in colours.items():
                     sel = [x for x in r if x["pair"] == pair and x["method"] == method and float(x["e"]) == float(e)]
                     if not sel:
@@ -44,7 +44,7 @@ def head_on(d):
         ax.invert_xaxis()
         ax.grid(True, which="both", alpha=0.3)
     axes[0].axhline(1e-6, color="grey", lw=0.8)
-    axes[0].set_title("restitution error (lines: adams solid, bdf dashed)")
+    axes[0].set_title("restitution error (lines: adams solid, bdf dashed, erk dash-dot)")
     axes[1].set_title("force-duration error from the roots")
     axes[0].legend(fontsize=5, ncol=2)
     fig.tight_layout()
@@ -56,7 +56,7 @@ def oblique(d):
     fig, ax = plt.subplots(figsize=(11, 4))
     labels = [f'{x["case"]}\n{x["integrator"]}\n{x["component"]}' for x in r]
     ratio = [float(x["difference"]) / float(x["tolerance"]) for x in r]
-    ax.bar(range(len(r)), ratio, color=["tab:blue" if "adams" in x["integrator"] else "tab:orange" for x in r])
+    ax.bar(range(len(r)), ratio, color=["tab:blue" if "adams" in x["integrator"] else "tab:green" if "erk" in x["integrator"] else "tab:orange" for x in r])
     ax.axhline(1.0, color="k", lw=1)
     ax.set_xticks(range(len(r)))
     ax.set_xticklabels(labels, fontsize=4.5, rotation=90)
