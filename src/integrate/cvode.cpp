@@ -22,6 +22,11 @@ CvodeIntegrator::CvodeIntegrator(CvodeSettings settings) : impl_(std::make_uniqu
         "CvodeIntegrator: rtol = {:.3g} is too loose to resolve a contact (the error test then allows a velocity error of "
         "more than {:.0f} % of the impact speed per step): use rtol <= {:g}",
         settings.rtol, 100 * 4 * settings.rtol, kCvodeMaxRtol));
+  if (settings.method == Multistep::erk && settings.rtol > kErkMaxRtol)
+    throw std::invalid_argument(fmt::format(
+        "CvodeIntegrator: rtol = {:.3g} is too loose for method erk (its long steps leave a contact unresolved and can gain "
+        "energy): use rtol <= {:g}, or method adams",
+        settings.rtol, kErkMaxRtol));
 }
 CvodeIntegrator::~CvodeIntegrator() = default;
 

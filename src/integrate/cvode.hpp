@@ -39,6 +39,12 @@ constexpr double kCvodeMinTolerance = 100 * DBL_EPSILON;
 // The loosest rtol: above it the error test admits a velocity error of a large part of the impact
 // speed per step and no contact is resolved (CvodeIntegrator's constructor, the scene reader).
 constexpr double kCvodeMaxRtol = 1e-2;
+// The loosest rtol for method erk. ERK's 5th-order steps are far longer at a loose tolerance (at
+// 1e-2 an oblique pair at 80° took 4 steps in contact, 12 in all, against Adams's 21) and the
+// unresolved contact gained energy instead of losing it: E_end/E_0 up to 1.29 at rtol 1e-2, 1.0015
+// at 7e-3 (verification/extremes, --full, 3 and 1 of 243 cells), none at 5e-3, 3e-3, 1e-3 or
+// below. 1e-3 keeps a factor 7 below the first wrong answer.
+constexpr double kErkMaxRtol = 1e-3;
 // The position weight's round-off term, in units of u·|x_i| (the error weights, cvode/solver.cpp).
 constexpr double kPositionRoundoffUlps = 16;
 

@@ -42,6 +42,12 @@ void read_integrator(Table& top, Scene& sc) {
       // the same too-much-accuracy test (arkEvolve: u·‖y_n‖_WRMS > 1) and its error estimate, the
       // difference of the pair's two solutions, carries a few u·|y| of round-off: the same bounds.
       ig.rtol = t.number("rtol", between(kCvodeMinTolerance, kCvodeMaxRtol, "1; below 100*DBL_EPSILON CVODE cannot deliver it (CV_TOO_MUCH_ACC); above 1e-2 the error test admits a velocity error of a large part of the impact speed per step and resolves no contact"), 1e-6);
+      // ERK: a tighter loosest rtol (cvode.hpp, kErkMaxRtol: its long steps gained energy at 7e-3).
+      if (ig.method == CvodeMethod::erk && ig.rtol > kErkMaxRtol)
+        t.fail("rtol", fmt::format("{:g} with method = \"erk\"", ig.rtol),
+               fmt::format("rtol <= {:g} with method = \"erk\" (its long steps leave a contact unresolved and gained energy at "
+                           "7e-3), or method = \"adams\"",
+                           kErkMaxRtol));
       ig.atol = t.number("atol", between(kCvodeMinTolerance, 1, "dimensionless: a fraction of the natural scales L = 1e-3 d_min, V = L sqrt(K1/m*), V/R, K1 L; below 100*DBL_EPSILON CVODE cannot deliver it"), 1e-9);
       ig.max_step = t.number("max_step", nonnegative("s"), 0.0);
       ig.events = t.boolean("events", true);

@@ -308,6 +308,13 @@ TEST(Cvode, RefusesAnRtolTooLooseToResolveAContact) {
     EXPECT_NE(std::string(e.what()).find("use rtol <= 0.01"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(Simulation(parse_scene(head_on(0.5, kD, kD, cvode_table("adams", 1e-2)), "t")));
+  // erk: the loosest rtol is kErkMaxRtol = 1e-3 (cvode.hpp: at 1e-2 an oblique pair gained 29 %).
+  EXPECT_THROW(parse_scene(head_on(0.5, kD, kD, cvode_table("erk", 1e-2)), "t"), SceneError);
+  CvodeSettings erk_loose;
+  erk_loose.method = Multistep::erk;
+  erk_loose.rtol = 2e-3;
+  EXPECT_THROW(CvodeIntegrator{erk_loose}, std::invalid_argument);
+  EXPECT_NO_THROW(Simulation(parse_scene(head_on(0.5, kD, kD, cvode_table("erk", kErkMaxRtol)), "t")));
 }
 
 TEST(Cvode, RefusesLawsWithoutRoots) {

@@ -391,7 +391,9 @@ const std::vector<Case>& cases() {
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "kind", "\"cvodes\"", "integrator.kind", "\"fixed\" | \"cvode\""},
       {"cvode", "integrator_cvode", Kind::type, "[integrator]", "method", "2", "integrator.method", kNotString},
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "method", "\"rk\"", "integrator.method", "\"adams\" | \"bdf\" | \"erk\""},
-      // method = "erk" (ARKODE): the same tolerance bounds (scene/read_settings.cpp says why).
+      // method = "erk" (ARKODE): the same tolerance bounds (scene/read_settings.cpp says why), and a
+      // tighter loosest rtol (kErkMaxRtol: at 7e-3 and 1e-2 an oblique pair gained energy, exit 0).
+      {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "0.005", "integrator.rtol", "rtol <= 0.001 with method = \"erk\"", {{"[integrator]", "method", "\"erk\""}}},
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "0.1", "integrator.rtol", "resolves no contact", {{"[integrator]", "method", "\"erk\""}}},
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "rtol", "1e-14", "integrator.rtol", "CVODE cannot deliver it", {{"[integrator]", "method", "\"erk\""}}},
       {"cvode", "integrator_cvode", Kind::range, "[integrator]", "atol", "1e-15", "integrator.atol", "2.22045e-14 <= value <= 1", {{"[integrator]", "method", "\"erk\""}}},

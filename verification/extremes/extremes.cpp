@@ -13,10 +13,11 @@
 // (4 mm, 40 mm), sphere on a plane wall (4 mm)}, glass (ρ = 2500 kg/m³), ratk = 0.773, impact speed
 // v0 = 1 m/s (normal part v_n = v0 cos θ); integrators: velocity Verlet and symplectic Euler at
 // n = t_c/dt ∈ {n_min, 50, 1000} (n_min: 1.02× the loosest the reader accepts, dt < 2/ω2), CVODE
-// Adams and BDF and ARKODE's explicit Runge–Kutta (erk) at rtol = atol ∈ {1e-1 (refused when the
-// scene is read: above kCvodeMaxRtol), 1e-2 (the loosest accepted), 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}.
+// Adams and BDF at rtol = atol ∈ {1e-1 (refused when the scene is read: above kCvodeMaxRtol), 1e-2
+// (the loosest accepted), 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}, and ARKODE's explicit Runge–Kutta (erk)
+// at the same and 1e-3, its loosest accepted (1e-2 is refused for it: above kErkMaxRtol).
 // The default (CI) grid is a corner subset: K1 ∈ {1e3, 1e9}, e ∈ {0.05, 1}, μ ∈ {0, 2}, θ ∈ {0°, 80°},
-// all three configurations, n ∈ {n_min, 1000}, rtol ∈ {1e-1, 1e-2, 1e-4, 1e-10}.
+// all three configurations, n ∈ {n_min, 1000}, rtol ∈ {1e-1, 1e-2, 1e-4, 1e-10} (erk: and 1e-3).
 //
 // Derived tolerances (u0 = v_n, the normal approach speed):
 //  Normal restitution e_num = −u_n'/u_n, checked where the normal motion is one-dimensional: every
@@ -398,6 +399,8 @@ int main(int argc, char** argv) {
   const std::vector<double> NS = full ? std::vector<double>{0, 50, 1000} : std::vector<double>{0, 1000};  // 0: n_min
   const std::vector<double> RT = full ? std::vector<double>{1e-1, 1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}
                                       : std::vector<double>{1e-1, 1e-2, 1e-4, 1e-10};
+  std::vector<double> RT_erk = RT;
+  RT_erk.insert(RT_erk.begin() + 2, 1e-3);  // erk's loosest accepted rtol (kErkMaxRtol)
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   std::ofstream csv = open_output(out + "/extremes.csv");
@@ -419,7 +422,7 @@ int main(int argc, char** argv) {
           for (double ang : ANG)
             for (const char* ig : {"verlet", "euler", "adams", "bdf", "erk"}) {
               const bool cv = std::string(ig) == "adams" || std::string(ig) == "bdf" || std::string(ig) == "erk";
-              for (double knob : cv ? RT : NS) {
+              for (double knob : std::string(ig) == "erk" ? RT_erk : cv ? RT : NS) {
                 Case c{config, k1, e, mu, ang, ig, knob};
                 if (!only.empty() && only != fmt::format("{},{:g},{:g},{:g},{:g},{},{:g}", config, k1, e, mu, ang, ig, knob)) continue;
                 if (!cv && knob == 0) {
