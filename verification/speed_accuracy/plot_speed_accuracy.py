@@ -39,12 +39,14 @@ STYLE = {
     "cvode_bdf": ("tab:red", "v", "-"),
     "cvode_adams_noevents": ("tab:blue", "^", ":"),
     "cvode_bdf_noevents": ("tab:red", "v", ":"),
+    "arkode_erk": ("tab:green", "D", "-"),
 }
 # Which families' points get a label, how, and where (offset in points, horizontal alignment).
 LABELLED = {
     "velocity_verlet": (lambda v: f"n={v:g}", (5, 5), "left"),
     "cvode_adams": (lambda v: rtol_text(v), (-5, -15), "right"),
     "cvode_bdf": (lambda v: rtol_text(v), (5, -15), "left"),
+    "arkode_erk": (lambda v: rtol_text(v), (5, 5), "left"),
 }
 ERROR_LABEL = {
     "a_head_on": r"error $|e - \sqrt{K_1/K_2}|$ (dimensionless)",
