@@ -8,7 +8,9 @@
 // doubling) hold the tangential force of each touching frictional contact, dF/dt as in
 // contact/tangential_walton_braun.hpp. Slots are handed out when a contact starts and returned
 // when it ends; a change of slots, of the neighbour list, or of N re-initialises CVODE
-// (CVodeReInit, or a new CVODE memory when the pool has to grow).
+// (CVodeReInit, or a new CVODE memory when the pool has to grow). method = erk runs ARKODE's
+// explicit Runge–Kutta (ERKStep, Dormand–Prince 5(4)) on the same problem, with ERKStepReset for
+// CVodeReInit (cvode/solver.cpp).
 //
 // The parts (src/integrate/cvode/): solver.cpp (the SUNDIALS objects, callbacks, error weights),
 // contacts.cpp (the candidate contacts and their slots), events.cpp (the roots of each contact's

@@ -177,8 +177,11 @@ std::string describe(const Scene& sc) {
                        ig.steps_per_collision);
     }
   } else {
-    o += fmt::format("integrator: CVODE {}, rtol {:.3g}, atol {:.3g}, max_step {}, events {}\n",
-                     ig.method == CvodeMethod::adams ? "adams" : ig.method == CvodeMethod::bdf ? "bdf" : "erk (ARKODE)", ig.rtol, ig.atol, ig.max_step, ig.events ? "on" : "off");
+    o += fmt::format("integrator: {}, rtol {:.3g}, atol {:.3g}, max_step {}, events {}\n",
+                     ig.method == CvodeMethod::adams ? "CVODE adams"
+                     : ig.method == CvodeMethod::bdf ? "CVODE bdf"
+                                                     : "ARKODE erk (Dormand-Prince 5(4))",
+                     ig.rtol, ig.atol, ig.max_step, ig.events ? "on" : "off");
   }
   o += fmt::format("neighbour search: {}, rule {}\n", sc.neighbor.brute_force ? "all pairs" : "cell list + Verlet skin",
                    sc.neighbor.rule == NeighborRule::safe ? "safe (half the skin)" : "thesis (dtup = search/(2 vmax), <= 200 dt)");

@@ -1,5 +1,7 @@
-// The SUNDIALS side of CvodeIntegrator (cvode/impl.hpp): CVODE memory, the one status check,
-// the callbacks, the right-hand side, the error weights and one step.
+// The SUNDIALS side of CvodeIntegrator (cvode/impl.hpp): the CVODE or ARKODE ERKStep memory, the
+// one status check, the callbacks, the right-hand side, the error weights and one step. Only this
+// file calls SUNDIALS's integrators; the few functions that differ between the two dispatch on
+// erk() (create, restart, harvest, stop time, one step, GetDky, root info).
 //
 // BDF re-evaluates its difference-quotient Jacobian at least every 5 steps (CVODE's default 51
 // let the modified Newton iteration accept wrong solutions near the Coulomb cap).
@@ -249,9 +251,9 @@ void CvodeIntegrator::Impl::create_solver(double t) {
 // (verification/speed_accuracy, README): at error ≤ 1e-6 Verner 6(5) 8_5_6 took 1.8× the RHS +
 // root evaluations, Fehlberg 8(7) 13_7_8 did not get there at rtol ≥ 1e-10 (1.5e-6 at 2.1×); the
 // cubic interpolant (no extra RHS) gave 10–25× the error at the same rtol, 14 % more evaluations
-// at equal error. (SUNDIALS 6.4.1
-// also takes every table with c_s = 1 for first-same-as-last and reuses its last stage, fixed in
-// 6.7.0: right for Dormand–Prince, wrong for Verner's and Fehlberg's, whose last row is not b.)
+// at equal error. (SUNDIALS 6.4.1 also takes every table with c_s = 1 for first-same-as-last and
+// reuses its last stage, fixed in 6.7.0: right for Dormand–Prince, wrong for Verner's and
+// Fehlberg's, whose last row is not b.)
 void CvodeIntegrator::Impl::create_erk(double t) {
   mem = check_ptr(ERKStepCreate(rhs_cb, t, y, sunctx), "ERKStepCreate");
   check(ERKStepSetErrHandlerFn(mem, err_cb, this), "ERKStepSetErrHandlerFn");
@@ -338,16 +340,16 @@ void CvodeIntegrator::Impl::harvest() {
     check(ERKStepGetNumErrTestFails(mem, &r.netf), "ERKStepGetNumErrTestFails");
     if (set.events) check(ERKStepGetNumGEvals(mem, &r.nge), "ERKStepGetNumGEvals");
   } else {
-  check(CVodeGetNumSteps(mem, &r.nst), "CVodeGetNumSteps");
-  check(CVodeGetNumRhsEvals(mem, &r.nfe), "CVodeGetNumRhsEvals");
-  check(CVodeGetNumErrTestFails(mem, &r.netf), "CVodeGetNumErrTestFails");
-  check(CVodeGetNumNonlinSolvIters(mem, &r.nni), "CVodeGetNumNonlinSolvIters");
-  check(CVodeGetNumNonlinSolvConvFails(mem, &r.ncfn), "CVodeGetNumNonlinSolvConvFails");
-  if (set.events) check(CVodeGetNumGEvals(mem, &r.nge), "CVodeGetNumGEvals");
-  if (set.method == Multistep::bdf) {
-    check(CVodeGetNumJacEvals(mem, &r.nje), "CVodeGetNumJacEvals");
-    check(CVodeGetNumLinRhsEvals(mem, &r.nfels), "CVodeGetNumLinRhsEvals");
-  }
+    check(CVodeGetNumSteps(mem, &r.nst), "CVodeGetNumSteps");
+    check(CVodeGetNumRhsEvals(mem, &r.nfe), "CVodeGetNumRhsEvals");
+    check(CVodeGetNumErrTestFails(mem, &r.netf), "CVodeGetNumErrTestFails");
+    check(CVodeGetNumNonlinSolvIters(mem, &r.nni), "CVodeGetNumNonlinSolvIters");
+    check(CVodeGetNumNonlinSolvConvFails(mem, &r.ncfn), "CVodeGetNumNonlinSolvConvFails");
+    if (set.events) check(CVodeGetNumGEvals(mem, &r.nge), "CVodeGetNumGEvals");
+    if (set.method == Multistep::bdf) {
+      check(CVodeGetNumJacEvals(mem, &r.nje), "CVodeGetNumJacEvals");
+      check(CVodeGetNumLinRhsEvals(mem, &r.nfels), "CVodeGetNumLinRhsEvals");
+    }
   }
   ctr.steps += r.nst - raw.nst;
   ctr.force_evaluations += (r.nfe - raw.nfe) + (r.nfels - raw.nfels);
@@ -379,7 +381,8 @@ void CvodeIntegrator::Impl::step_failed(int flag) {
           : fmt::format("the contact law is too stiff or too kinked for rtol = {:.3g}, atol = {:.3g}: tighten them, try method = \"{}\", "
                         "or use the fixed step (kind = \"fixed\")",
                         set.rtol, set.atol, other);
-  std::string msg = fmt::format("{} failed with {} ({}) at t = {:.9g} s, step {}", erk() ? "ERKStepEvolve" : "CVode", name, flag, t_cur, ctr.steps);
+  std::string msg = fmt::format("{} failed with {} ({}) at t = {:.9g} s, step {}", erk() ? "ERKStepEvolve" : "CVode", name, flag,
+                                t_cur, ctr.steps);
   if (!last_message.empty()) msg += ": " + last_message;
   fault(msg + "; " + remedy);
 }
