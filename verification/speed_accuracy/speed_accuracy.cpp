@@ -1,6 +1,7 @@
 // Study speed_accuracy: error against cost for the fixed-step schemes (symplectic Euler, velocity
 // Verlet; n = t_c/dt steps per collision) and CVODE (Adams with fixed-point iteration, BDF with
-// Newton and dense LU; with and without switching events; rtol swept, atol = rtol) on four cases:
+// Newton and dense LU; with and without switching events) and ARKODE's explicit Runge–Kutta (arkode_erk, with events; rtol
+// swept, atol = rtol) on four cases:
 //   a  head_on   two equal spheres, e = 0.9, μ = 0, 1 m/s: error |e − √(K1/K2)|
 //   b  oblique   a sphere hits a plane at 45°, 0.5 m/s, μ = 0.8 (partial slip, a slip reversal):
 //                error max(|Δv|, R|Δω|)/v0 of the rebound against the reference
@@ -29,7 +30,7 @@
 //
 // Writes speed_accuracy.csv and prints a table of the cheapest run of each integrator that reaches
 // a target error per case; exits 1 when a sanity check fails (errors must fall with n and with
-// rtol on case a, CVODE with events must reach 1e-6 on case a, case d's reference must resolve
+// rtol on case a, CVODE and erk with events must reach 1e-6 on case a, case d's reference must resolve
 // velocity Verlet's error at its coarsest n), 2 on a usage error.
 #include <fmt/format.h>
 
@@ -569,7 +570,7 @@ int main(int argc, char** argv) {
     };
     for (const auto& fam : fixed_families)
       if (!(err_of(fam, 1000) < err_of(fam, 10))) failures.push_back(fam + ": the head-on error does not fall from n = 10 to 1000");
-    for (const auto& fam : {"cvode_adams", "cvode_bdf"})
+    for (const auto& fam : {"cvode_adams", "cvode_bdf", "arkode_erk"})
       if (!(err_of(fam, 1e-7) < err_of(fam, 1e-4)) || !(err_of(fam, 1e-7) < 1e-6))
         failures.push_back(std::string(fam) + ": the head-on error does not fall below 1e-6 at rtol = 1e-7");
   }
