@@ -1,7 +1,7 @@
 // Study speed_accuracy: error against cost for the fixed-step schemes (symplectic Euler, velocity
 // Verlet; n = t_c/dt steps per collision) and CVODE (Adams with fixed-point iteration, BDF with
-// Newton and dense LU; with and without switching events) and ARKODE's explicit Runge–Kutta (arkode_erk, with events; rtol
-// swept, atol = rtol) on four cases:
+// Newton and dense LU; with and without switching events) and ARKODE's explicit Runge–Kutta
+// (arkode_erk, with events; rtol swept, atol = rtol) on four cases:
 //   a  head_on   two equal spheres, e = 0.9, μ = 0, 1 m/s: error |e − √(K1/K2)|
 //   b  oblique   a sphere hits a plane at 45°, 0.5 m/s, μ = 0.8 (partial slip, a slip reversal):
 //                error max(|Δv|, R|Δω|)/v0 of the rebound against the reference
