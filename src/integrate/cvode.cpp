@@ -22,6 +22,11 @@ CvodeIntegrator::CvodeIntegrator(CvodeSettings settings) : impl_(std::make_uniqu
         "CvodeIntegrator: rtol = {:.3g} is too loose to resolve a contact (the error test then allows a velocity error of "
         "more than {:.0f} % of the impact speed per step): use rtol <= {:g}",
         settings.rtol, 100 * 4 * settings.rtol, kCvodeMaxRtol));
+  if (settings.method == Multistep::erk && settings.rtol > kErkMaxRtol)
+    throw std::invalid_argument(fmt::format(
+        "CvodeIntegrator: rtol = {:.3g} is too loose for method erk (its long steps leave a contact unresolved and can gain "
+        "energy): use rtol <= {:g}, or method adams",
+        settings.rtol, kErkMaxRtol));
 }
 CvodeIntegrator::~CvodeIntegrator() = default;
 
@@ -30,7 +35,8 @@ void CvodeIntegrator::advance(ForceField& dyn, State& s, double& t, double t_sto
 }
 const IntegratorCounters& CvodeIntegrator::counters() const { return impl_->ctr; }
 std::string CvodeIntegrator::name() const {
-  std::string s = impl_->set.method == Multistep::bdf ? "cvode_bdf" : "cvode_adams";
+  const Multistep m = impl_->set.method;
+  std::string s = m == Multistep::bdf ? "cvode_bdf" : m == Multistep::erk ? "arkode_erk" : "cvode_adams";
   if (!impl_->set.events) s += "_noevents";
   return s;
 }

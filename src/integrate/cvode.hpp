@@ -8,7 +8,9 @@
 // doubling) hold the tangential force of each touching frictional contact, dF/dt as in
 // contact/tangential_walton_braun.hpp. Slots are handed out when a contact starts and returned
 // when it ends; a change of slots, of the neighbour list, or of N re-initialises CVODE
-// (CVodeReInit, or a new CVODE memory when the pool has to grow).
+// (CVodeReInit, or a new CVODE memory when the pool has to grow). method = erk runs ARKODE's
+// explicit Runge–Kutta (ERKStep, Dormand–Prince 5(4)) on the same problem, with ERKStepReset for
+// CVodeReInit (cvode/solver.cpp).
 //
 // The parts (src/integrate/cvode/): solver.cpp (the SUNDIALS objects, callbacks, error weights),
 // contacts.cpp (the candidate contacts and their slots), events.cpp (the roots of each contact's
@@ -30,18 +32,26 @@
 
 namespace sievedem {
 
-enum class Multistep { adams, bdf };
+// adams, bdf: CVODE's linear multistep methods; erk: ARKODE's ERKStep, an explicit Runge–Kutta pair
+// (one-step: a switch restarts it at no cost beyond its first stage; solver.cpp).
+enum class Multistep { adams, bdf, erk };
 
 // The tightest rtol and atol CVODE can deliver: 100·u (the scene reader's lower bound; scene/read_settings.cpp).
 constexpr double kCvodeMinTolerance = 100 * DBL_EPSILON;
 // The loosest rtol: above it the error test admits a velocity error of a large part of the impact
 // speed per step and no contact is resolved (CvodeIntegrator's constructor, the scene reader).
 constexpr double kCvodeMaxRtol = 1e-2;
+// The loosest rtol for method erk. ERK's 5th-order steps are far longer at a loose tolerance (at
+// 1e-2 an oblique pair at 80° took 4 steps in contact, 12 in all, against Adams's 21) and the
+// unresolved contact gained energy instead of losing it: E_end/E_0 up to 1.29 at rtol 1e-2, 1.0015
+// at 7e-3 (verification/extremes, --full, 3 and 1 of 243 cells), none at 5e-3, 3e-3, 1e-3 or
+// below. 1e-3 keeps a factor 7 below the first wrong answer.
+constexpr double kErkMaxRtol = 1e-3;
 // The position weight's round-off term, in units of u·|x_i| (the error weights, cvode/solver.cpp).
 constexpr double kPositionRoundoffUlps = 16;
 
 struct CvodeSettings {
-  Multistep method = Multistep::adams;  // adams: fixed-point iteration; bdf: Newton + dense LU
+  Multistep method = Multistep::adams;  // adams: fixed-point iteration; bdf: Newton + dense LU; erk: ARKODE
   double rtol = 1e-6;    // at most 1e-2 (a looser one resolves no contact: the constructor refuses it)
   double atol = 1e-9;    // dimensionless, relative to the natural scales (above)
   double max_step = 0;   // s; 0 = none
@@ -89,7 +99,7 @@ class CvodeIntegrator : public TimeIntegrator {
   // not after t is no stop: the step is then at most the last step's length.
   void advance(ForceField& dyn, State& s, double& t, double t_stop, EvaluationStats& stats) override;
   const IntegratorCounters& counters() const override;
-  std::string name() const override;  // cvode_adams | cvode_bdf, "_noevents" without events
+  std::string name() const override;  // cvode_adams | cvode_bdf | arkode_erk, "_noevents" without events
   // The removal has already happened in ForceField and State; the next advance() rebuilds the
   // CVODE problem (modes and tangential forces are carried by contact key).
   void on_particle_removed(std::size_t k) override;

@@ -4,7 +4,8 @@
 namespace sievedem {
 
 enum class IntegratorKind { fixed, cvode };
-enum class CvodeMethod { adams, bdf };
+// adams, bdf: CVODE; erk: ARKODE's explicit Runge–Kutta (ERKStep), same events and error weights.
+enum class CvodeMethod { adams, bdf, erk };
 // symplectic_euler: thesis 2.6.6 (Integ1/Integ2); velocity_verlet: LAMMPS, LIGGGHTS (fixed_step.hpp).
 enum class Scheme { symplectic_euler, velocity_verlet };
 const char* to_string(Scheme s);

@@ -1,6 +1,7 @@
 // Study speed_accuracy: error against cost for the fixed-step schemes (symplectic Euler, velocity
 // Verlet; n = t_c/dt steps per collision) and CVODE (Adams with fixed-point iteration, BDF with
-// Newton and dense LU; with and without switching events; rtol swept, atol = rtol) on four cases:
+// Newton and dense LU; with and without switching events) and ARKODE's explicit Runge–Kutta
+// (arkode_erk, with events; rtol swept, atol = rtol) on four cases:
 //   a  head_on   two equal spheres, e = 0.9, μ = 0, 1 m/s: error |e − √(K1/K2)|
 //   b  oblique   a sphere hits a plane at 45°, 0.5 m/s, μ = 0.8 (partial slip, a slip reversal):
 //                error max(|Δv|, R|Δω|)/v0 of the rebound against the reference
@@ -29,7 +30,7 @@
 //
 // Writes speed_accuracy.csv and prints a table of the cheapest run of each integrator that reaches
 // a target error per case; exits 1 when a sanity check fails (errors must fall with n and with
-// rtol on case a, CVODE with events must reach 1e-6 on case a, case d's reference must resolve
+// rtol on case a, CVODE and erk with events must reach 1e-6 on case a, case d's reference must resolve
 // velocity Verlet's error at its coarsest n), 2 on a usage error.
 #include <fmt/format.h>
 
@@ -65,17 +66,21 @@ constexpr double kK1 = 1.55e5;       // N/m
 constexpr double kRatk = 0.773;      // K0/K1
 
 struct Setting {
-  std::string family;  // symplectic_euler | velocity_verlet | cvode_adams | cvode_bdf (+ _noevents)
+  // symplectic_euler | velocity_verlet | cvode_adams | cvode_bdf (+ _noevents) | arkode_erk (ARKODE's
+  // explicit Runge–Kutta, Dormand–Prince 5(4), with events)
+  std::string family;
   double value;        // n (fixed) or rtol (CVODE)
   std::string integrator_toml() const {
     if (family == "symplectic_euler" || family == "velocity_verlet")
       return fmt::format("kind = \"fixed\"\nscheme = \"{}\"\nsteps_per_collision = {:.17g}\n", family, value);
     const bool bdf = family.find("bdf") != std::string::npos;
     const bool events = family.find("noevents") == std::string::npos;
+    if (family == "arkode_erk")
+      return fmt::format("kind = \"cvode\"\nmethod = \"erk\"\nrtol = {:.3g}\natol = {:.3g}\nevents = true\n", value, value);
     return fmt::format("kind = \"cvode\"\nmethod = \"{}\"\nrtol = {:.3g}\natol = {:.3g}\nevents = {}\n",
                        bdf ? "bdf" : "adams", value, value, events ? "true" : "false");
   }
-  bool fixed() const { return family.rfind("cvode", 0) != 0; }
+  bool fixed() const { return family.rfind("cvode", 0) != 0 && family.rfind("arkode", 0) != 0; }
 };
 
 struct Outcome {
@@ -405,7 +410,8 @@ int main(int argc, char** argv) {
   }
   const int phases = opt.full ? 8 : 3;
   const std::vector<std::string> fixed_families = {"symplectic_euler", "velocity_verlet"};
-  const std::vector<std::string> cvode_families = {"cvode_adams", "cvode_bdf", "cvode_adams_noevents", "cvode_bdf_noevents"};
+  const std::vector<std::string> cvode_families = {"cvode_adams", "cvode_bdf", "cvode_adams_noevents", "cvode_bdf_noevents",
+                                                   "arkode_erk"};
 
   if (!opt.single_family.empty()) {
     for (const Case& c : cases) {
@@ -564,7 +570,7 @@ int main(int argc, char** argv) {
     };
     for (const auto& fam : fixed_families)
       if (!(err_of(fam, 1000) < err_of(fam, 10))) failures.push_back(fam + ": the head-on error does not fall from n = 10 to 1000");
-    for (const auto& fam : {"cvode_adams", "cvode_bdf"})
+    for (const auto& fam : {"cvode_adams", "cvode_bdf", "arkode_erk"})
       if (!(err_of(fam, 1e-7) < err_of(fam, 1e-4)) || !(err_of(fam, 1e-7) < 1e-6))
         failures.push_back(std::string(fam) + ": the head-on error does not fall below 1e-6 at rtol = 1e-7");
   }

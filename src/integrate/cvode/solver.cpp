@@ -1,5 +1,7 @@
-// The SUNDIALS side of CvodeIntegrator (cvode/impl.hpp): CVODE memory, the one status check,
-// the callbacks, the right-hand side, the error weights and one step.
+// The SUNDIALS side of CvodeIntegrator (cvode/impl.hpp): the CVODE or ARKODE ERKStep memory, the
+// one status check, the callbacks, the right-hand side, the error weights and one step. Only this
+// file calls SUNDIALS's integrators; the few functions that differ between the two dispatch on
+// erk() (create, restart, harvest, stop time, one step, GetDky, root info).
 //
 // BDF re-evaluates its difference-quotient Jacobian at least every 5 steps (CVODE's default 51
 // let the modified Newton iteration accept wrong solutions near the Coulomb cap).
@@ -23,6 +25,7 @@
 // of a 4/7 mm head-on's unloading amplitude per step (verification/cvode/head_on_target.cpp).
 #include "integrate/cvode/impl.hpp"
 
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -56,12 +59,17 @@ void CvodeIntegrator::Impl::check(int flag, const char* call) {
   if (flag >= 0) return;
   const bool ls = std::strncmp(call, "CVodeSetLinearSolver", 20) == 0 || std::strncmp(call, "CVodeGetNumJac", 14) == 0 ||
                   std::strncmp(call, "CVodeGetNumLin", 14) == 0;
-  char* nm = ls ? CVodeGetLinReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
-  const std::string name = nm ? nm : "?";
-  std::free(nm);
+  const std::string name = flag_name(flag, ls);
   std::string msg = fmt::format("{} failed with {} ({}) at t = {:.9g} s, step {}", call, name, flag, t_cur, ctr.steps);
   if (!last_message.empty()) msg += ": " + last_message;
   throw std::runtime_error(msg);
+}
+
+std::string CvodeIntegrator::Impl::flag_name(int flag, bool linear_solver) const {
+  char* nm = erk() ? ERKStepGetReturnFlagName(flag) : linear_solver ? CVodeGetLinReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
+  const std::string name = nm ? nm : "?";
+  std::free(nm);
+  return name;
 }
 
 // ---- the right-hand side: a pure function of (t, z) and the frozen modes ----
@@ -103,7 +111,7 @@ void CvodeIntegrator::Impl::rhs(double t, const double* zz, double* zd) const {
 }
 
 // ---- local origins (impl.hpp) ----
-// Adams: z's positions are displacements from the positions at setup (or a resume, or a wrap).
+// Adams and ERK: z's positions are displacements from the positions at setup (or a resume, or a wrap).
 // They are not re-based at events: CVODE bounds its first step after each (re-)initialisation by
 // (0.1·|y_i| + tol_i)/|ẏ_i| (cvUpperBoundH0), so a zero displacement allows only tol/|v|, a step
 // that depends on the frame (re-basing at every event: drift 5 m/s cost 13 % more RHS, the
@@ -115,7 +123,7 @@ void CvodeIntegrator::Impl::rhs(double t, const double* zz, double* zd) const {
 // the contact geometry (gross sliding's impulse error, verification.cvode: 6.3e-7 against
 // 3.1e-7, over its bound); a Jacobian with increments at the absolute scale would lift this.
 void CvodeIntegrator::Impl::set_origin(int k, double x) {
-  xref[k] = set.method == Multistep::adams ? x : 0.0;
+  xref[k] = set.method != Multistep::bdf ? x : 0.0;
   z[k] = x - xref[k];
 }
 
@@ -202,9 +210,12 @@ void CvodeIntegrator::Impl::rethrow_pending() {
   }
 }
 
-// ---- CVODE memory ----
+// ---- the solver's memory: the one place besides harvest() and the step calls below that tells
+// CVODE from ARKODE (both take the same callbacks: ARKRhsFn, ARKRootFn, ARKEwtFn and
+// ARKErrHandlerFn have CVODE's signatures) ----
 void CvodeIntegrator::Impl::free_solver() {
-  if (mem) CVodeFree(&mem);
+  if (mem && erk()) ERKStepFree(&mem);
+  else if (mem) CVodeFree(&mem);
   if (LS) SUNLinSolFree(LS);
   if (A) SUNMatDestroy(A);
   if (NLS) SUNNonlinSolFree(NLS);
@@ -224,6 +235,35 @@ void CvodeIntegrator::Impl::create_solver(double t) {
   free_solver();
   y = check_ptr(N_VMake_Serial(len(), z.data(), sunctx), "N_VMake_Serial");
   dky = check_ptr(N_VNew_Serial(len(), sunctx), "N_VNew_Serial");
+  if (erk()) {
+    create_erk(t);
+  } else {
+    create_cvode(t);
+  }
+  register_roots();
+  ++ctr.reinitialisations;
+}
+
+// ERKStep with the same error weights, step cap and root functions as CVODE: Dormand–Prince 5(4),
+// 7 stages, first same as last (6 RHS a step). The interpolant is ARKODE's default, Hermite of
+// degree min(q − 1, 5) = 4 (one RHS per evaluation, for the value at t_n − h/3); the roots are
+// located on it and the state at a root is taken from it. Measured on Newton's cradle
+// (verification/speed_accuracy, README): at error ≤ 1e-6 Verner 6(5) 8_5_6 took 1.8× the RHS +
+// root evaluations, Fehlberg 8(7) 13_7_8 did not get there at rtol ≥ 1e-10 (1.5e-6 at 2.1×); the
+// cubic interpolant (no extra RHS) gave 10–25× the error at the same rtol, 14 % more evaluations
+// at equal error. (SUNDIALS 6.4.1 also takes every table with c_s = 1 for first-same-as-last and
+// reuses its last stage, fixed in 6.7.0: right for Dormand–Prince, wrong for Verner's and
+// Fehlberg's, whose last row is not b.)
+void CvodeIntegrator::Impl::create_erk(double t) {
+  mem = check_ptr(ERKStepCreate(rhs_cb, t, y, sunctx), "ERKStepCreate");
+  check(ERKStepSetErrHandlerFn(mem, err_cb, this), "ERKStepSetErrHandlerFn");
+  check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
+  check(ERKStepWFtolerances(mem, ewt_cb), "ERKStepWFtolerances");
+  check(ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
+  if (set.max_step > 0) check(ERKStepSetMaxStep(mem, set.max_step), "ERKStepSetMaxStep");
+}
+
+void CvodeIntegrator::Impl::create_cvode(double t) {
   mem = check_ptr(CVodeCreate(set.method == Multistep::bdf ? CV_BDF : CV_ADAMS, sunctx), "CVodeCreate");
   check(CVodeSetErrHandlerFn(mem, err_cb, this), "CVodeSetErrHandlerFn");
   check(CVodeInit(mem, rhs_cb, t, y), "CVodeInit");
@@ -243,27 +283,43 @@ void CvodeIntegrator::Impl::create_solver(double t) {
     check(CVodeSetNonlinearSolver(mem, NLS), "CVodeSetNonlinearSolver");
   }
   if (set.events) check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
-  register_roots();
-  ++ctr.reinitialisations;
 }
 
 void CvodeIntegrator::Impl::register_roots() {
   if (!set.events) return;
   const int nr = static_cast<int>(kRoots * contacts.size());
   if (nr != registered_roots) {
-    check(CVodeRootInit(mem, nr, nr > 0 ? root_cb : nullptr), "CVodeRootInit");
     rootdir.assign(nr, -1);  // only decreasing crossings: a function leaving its mode's domain
     rootsfound.assign(nr, 0);
-    if (nr > 0) check(CVodeSetRootDirection(mem, rootdir.data()), "CVodeSetRootDirection");
+    if (erk()) {
+      check(ERKStepRootInit(mem, nr, nr > 0 ? root_cb : nullptr), "ERKStepRootInit");
+      if (nr > 0) check(ERKStepSetRootDirection(mem, rootdir.data()), "ERKStepSetRootDirection");
+      // Needs the root memory (arkSetNoInactiveRootWarn: ARK_MEM_NULL before ERKStepRootInit).
+      if (nr > 0) check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
+    } else {
+      check(CVodeRootInit(mem, nr, nr > 0 ? root_cb : nullptr), "CVodeRootInit");
+      if (nr > 0) check(CVodeSetRootDirection(mem, rootdir.data()), "CVodeSetRootDirection");
+    }
     registered_roots = nr;
   }
 }
 
 // Re-initialise at t from z (same length), or build new memory when the length changed.
+// ERK: ERKStepReset (arkInit with RESET_INIT) keeps the counters and the step size ARKODE had
+// chosen for its next step (h0u is not cleared, so no new estimate) and re-evaluates f(t, z) into
+// its first stage (arkInitialSetup, ARK_FULLRHS_START): a Dormand–Prince FSAL stage computed
+// with the old frozen modes is never reused. Only the root-evaluation count restarts (at 1, in
+// arkRootCheck1).
 void CvodeIntegrator::Impl::restart(double t) {
   if (!mem || static_cast<int>(N_VGetLength(y)) != len() || N_VGetArrayPointer(y) != z.data()) {
     ++cc.pool_resizes;
     create_solver(t);
+  } else if (erk()) {
+    harvest();
+    check(ERKStepReset(mem, t, y), "ERKStepReset");
+    raw.nge = 0;
+    register_roots();
+    ++ctr.reinitialisations;
   } else {
     harvest();
     check(CVodeReInit(mem, t, y), "CVodeReInit");
@@ -278,15 +334,22 @@ void CvodeIntegrator::Impl::restart(double t) {
 void CvodeIntegrator::Impl::harvest() {
   if (!mem) return;
   Raw r;
-  check(CVodeGetNumSteps(mem, &r.nst), "CVodeGetNumSteps");
-  check(CVodeGetNumRhsEvals(mem, &r.nfe), "CVodeGetNumRhsEvals");
-  check(CVodeGetNumErrTestFails(mem, &r.netf), "CVodeGetNumErrTestFails");
-  check(CVodeGetNumNonlinSolvIters(mem, &r.nni), "CVodeGetNumNonlinSolvIters");
-  check(CVodeGetNumNonlinSolvConvFails(mem, &r.ncfn), "CVodeGetNumNonlinSolvConvFails");
-  if (set.events) check(CVodeGetNumGEvals(mem, &r.nge), "CVodeGetNumGEvals");
-  if (set.method == Multistep::bdf) {
-    check(CVodeGetNumJacEvals(mem, &r.nje), "CVodeGetNumJacEvals");
-    check(CVodeGetNumLinRhsEvals(mem, &r.nfels), "CVodeGetNumLinRhsEvals");
+  if (erk()) {
+    check(ERKStepGetNumSteps(mem, &r.nst), "ERKStepGetNumSteps");
+    check(ERKStepGetNumRhsEvals(mem, &r.nfe), "ERKStepGetNumRhsEvals");
+    check(ERKStepGetNumErrTestFails(mem, &r.netf), "ERKStepGetNumErrTestFails");
+    if (set.events) check(ERKStepGetNumGEvals(mem, &r.nge), "ERKStepGetNumGEvals");
+  } else {
+    check(CVodeGetNumSteps(mem, &r.nst), "CVodeGetNumSteps");
+    check(CVodeGetNumRhsEvals(mem, &r.nfe), "CVodeGetNumRhsEvals");
+    check(CVodeGetNumErrTestFails(mem, &r.netf), "CVodeGetNumErrTestFails");
+    check(CVodeGetNumNonlinSolvIters(mem, &r.nni), "CVodeGetNumNonlinSolvIters");
+    check(CVodeGetNumNonlinSolvConvFails(mem, &r.ncfn), "CVodeGetNumNonlinSolvConvFails");
+    if (set.events) check(CVodeGetNumGEvals(mem, &r.nge), "CVodeGetNumGEvals");
+    if (set.method == Multistep::bdf) {
+      check(CVodeGetNumJacEvals(mem, &r.nje), "CVodeGetNumJacEvals");
+      check(CVodeGetNumLinRhsEvals(mem, &r.nfels), "CVodeGetNumLinRhsEvals");
+    }
   }
   ctr.steps += r.nst - raw.nst;
   ctr.force_evaluations += (r.nfe - raw.nfe) + (r.nfels - raw.nfels);
@@ -309,21 +372,77 @@ bool CvodeIntegrator::Impl::needs_setup(const State& s, double t) const {
 
 // A failed CVode call: a NumericalFault (exit 1) that names the flag, the contact and the remedy.
 void CvodeIntegrator::Impl::step_failed(int flag) {
-  char* nm = CVodeGetReturnFlagName(flag);
-  const std::string name = nm ? nm : "?";
-  std::free(nm);
+  static_assert(CV_TOO_MUCH_ACC == ARK_TOO_MUCH_ACC && CV_ROOT_RETURN == ARK_ROOT_RETURN, "CVODE and ARKODE flags");
+  const std::string name = flag_name(flag, false);
+  const char* other = set.method == Multistep::adams ? "bdf" : "adams";
   const std::string remedy =
       flag == CV_TOO_MUCH_ACC
           ? fmt::format("rtol = {:.3g}, atol = {:.3g} ask for more than double precision gives here: raise them", set.rtol, set.atol)
           : fmt::format("the contact law is too stiff or too kinked for rtol = {:.3g}, atol = {:.3g}: tighten them, try method = \"{}\", "
                         "or use the fixed step (kind = \"fixed\")",
-                        set.rtol, set.atol, set.method == Multistep::bdf ? "adams" : "bdf");
-  std::string msg = fmt::format("CVode failed with {} ({}) at t = {:.9g} s, step {}", name, flag, t_cur, ctr.steps);
+                        set.rtol, set.atol, other);
+  std::string msg = fmt::format("{} failed with {} ({}) at t = {:.9g} s, step {}", erk() ? "ERKStepEvolve" : "CVode", name, flag,
+                                t_cur, ctr.steps);
   if (!last_message.empty()) msg += ": " + last_message;
   fault(msg + "; " + remedy);
 }
 
-// ---- one CVODE step ----
+// ---- the step calls: one step toward a stop time, the interpolant's derivative, the roots ----
+// After a root that needed no restart (released → separated, a no-op stick root) the solver's own
+// time is the end of the step that found it, past t_cur; a stop time before it is refused
+// (ARK_ILL_INPUT, CV_ILL_INPUT). ERK then restarts at t_cur from z, the state at the root: one RHS
+// evaluation, nothing lost (no history; the step size is kept). Adams/BDF would lose their
+// history, and their caps have not been seen to fall there; they keep the check's refusal.
+void CvodeIntegrator::Impl::set_stop_time(double tstop) {
+  if (erk()) {
+    realtype t_solver = t_cur;
+    check(ERKStepGetCurrentTime(mem, &t_solver), "ERKStepGetCurrentTime");
+    if (tstop < t_solver) {
+      harvest();
+      check(ERKStepReset(mem, t_cur, y), "ERKStepReset");
+      raw.nge = 0;
+    }
+    check(ERKStepSetStopTime(mem, tstop), "ERKStepSetStopTime");
+  } else {
+    check(CVodeSetStopTime(mem, tstop), "CVodeSetStopTime");
+  }
+}
+
+// ERK keeps its step size across a reset (restart()), and ARKODE gives up on a step after 7 error
+// test failures, each cutting h by at most 10× (etamin): a step kept from a smooth stretch can
+// then not shrink to what a switch into a stiff mode needs (a sticking start on a sieve bump, the
+// Walton–Braun stiffness ∝ 1/μN with N → 0: h = 3e-10 s after 7 failures, bit-for-bit restart
+// test). Then once more from the same state with a step ARKODE estimates afresh (arkHin, as
+// CVODE does at every re-initialisation); a second failure is the fault.
+int CvodeIntegrator::Impl::one_step(double tstop, double tout, realtype& tret) {
+  if (!erk()) return CVode(mem, tout, y, &tret, CV_ONE_STEP);
+  const int flag = ERKStepEvolve(mem, tout, y, &tret, ARK_ONE_STEP);
+  if (flag != ARK_ERR_FAILURE) return flag;
+  // A failed step leaves z = y_n at ARKODE's t_n (arkEvolve copies y_n out): t_cur, or the end of
+  // the step past a root that needed no restart (set_stop_time).
+  realtype t_n = t_cur;
+  check(ERKStepGetCurrentTime(mem, &t_n), "ERKStepGetCurrentTime");
+  harvest();
+  check(ERKStepSetInitStep(mem, 0.0), "ERKStepSetInitStep");
+  check(ERKStepReset(mem, t_n, y), "ERKStepReset");
+  raw.nge = 0;
+  ++ctr.reinitialisations;
+  if (tstop < HUGE_VAL) check(ERKStepSetStopTime(mem, tstop), "ERKStepSetStopTime");
+  last_message.clear();
+  return ERKStepEvolve(mem, tout, y, &tret, ARK_ONE_STEP);
+}
+
+void CvodeIntegrator::Impl::derivative_at(double t) {
+  if (erk()) check(ERKStepGetDky(mem, t, 1, dky), "ERKStepGetDky");
+  else check(CVodeGetDky(mem, t, 1, dky), "CVodeGetDky");
+}
+
+void CvodeIntegrator::Impl::root_info() {
+  if (erk()) check(ERKStepGetRootInfo(mem, rootsfound.data()), "ERKStepGetRootInfo");
+  else check(CVodeGetRootInfo(mem, rootsfound.data()), "CVodeGetRootInfo");
+}
+
+// ---- one step ----
 void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
   const double t0 = t_cur;
   if (neighbour_margin_used()) {  // e.g. a state changed between calls
@@ -340,12 +459,12 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
   double tstop = t_stop > t0 ? t_stop : t0 + (h_last > 0 ? h_last : tc_min / 10);
   const bool capped = t0 + cap < tstop;
   if (capped) tstop = t0 + cap;
-  if (tstop < HUGE_VAL) check(CVodeSetStopTime(mem, tstop), "CVodeSetStopTime");
+  if (tstop < HUGE_VAL) set_stop_time(tstop);
   const double tout = tstop < HUGE_VAL ? tstop : t0 + 1.0;
   realtype tret = t0;
   last_message.clear();
   if (set.events) z0 = z;
-  const int flag = CVode(mem, tout, y, &tret, CV_ONE_STEP);
+  const int flag = one_step(tstop, tout, tret);
   rethrow_pending();
   if (flag < 0) step_failed(flag);
   harvest();
@@ -357,11 +476,11 @@ void CvodeIntegrator::Impl::step_once(State& s, double t_stop) {
   if (set.events && redo_penetrated_step(t0, tret)) return;  // a contact start stepped over
   retries = 0;
   retry_cap = HUGE_VAL;
-  check(CVodeGetDky(mem, tret, 1, dky), "CVodeGetDky");
+  derivative_at(tret);
   std::copy(N_VGetArrayPointer(dky), N_VGetArrayPointer(dky) + len(), acc.begin());
   bool again = false;
   if (flag == CV_ROOT_RETURN) {
-    check(CVodeGetRootInfo(mem, rootsfound.data()), "CVodeGetRootInfo");
+    root_info();
     // A stick root that found the stored force at the cap where sliding would not go on
     // (noop_slide) changes nothing: it is masked and CVODE goes on without a restart.
     bool real = false;
