@@ -1,10 +1,16 @@
 // Google Benchmark kernels: the force loop (Walton/Walton–Braun and hooke/history on the thesis
 // bed, 611 spheres on the 4 × 4 sieve, and on a 4 × 4 tiling of it, 9776 spheres), the neighbour build, and
-// the two tangential laws alone. Items per second = particles (or contacts) per second.
+// the two tangential laws alone: one contact stepped again and again (each call waits for the
+// previous one's history: the latency of one contact) and 4096 independent contacts with random
+// normals and slips, a third of them reversing every 7 calls (the throughput the force loop can
+// reach, where consecutive contacts do not depend on each other). Items per second = particles
+// (or contacts) per second.
 //   build-perf/sievedem_bench_kernels [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include <random>
 #include <string>
+#include <vector>
 
 #include "contact/contact_law.hpp"
 #include "scene/scene.hpp"
@@ -96,6 +102,55 @@ void BM_ShearHistoryContact(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ShearHistoryContact);
+
+// 4096 independent contacts (histories of their own), random unit normals and slips of 1e-7 m
+// (about the thesis bed's per-step slip), normal forces 0.5–1 N; a third of the contacts reverse
+// their slip every 7 calls, the rest every 50, so that sticking, sliding and reversals mix.
+struct ManyContacts {
+  static constexpr int kCount = 4096;
+  std::vector<TangentialHistory> h = std::vector<TangentialHistory>(kCount);
+  std::vector<Vec3> n, ds;
+  std::vector<double> normal_force;
+  std::vector<uint8_t> fast;
+  ManyContacts() {
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int k = 0; k < kCount; ++k) {
+      n.push_back(Vec3(u(rng), u(rng), u(rng)).normalized());
+      ds.push_back(1e-7 * Vec3(u(rng), u(rng), u(rng)));
+      normal_force.push_back(0.75 + 0.25 * u(rng));
+      fast.push_back(k % 3 == 0);
+    }
+  }
+  Vec3 slip(int k, long call) const { return ((call / (fast[k] ? 7 : 50)) % 2 ? -1.0 : 1.0) * ds[k]; }
+};
+
+void BM_WaltonBraunContacts(benchmark::State& state) {
+  const WaltonBraunLaw law{0.773 * 1.55e5, 0.8};
+  ManyContacts c;
+  long call = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < ManyContacts::kCount; ++k)
+      benchmark::DoNotOptimize(walton_braun(law, c.normal_force[k], c.n[k], c.slip(k, call), c.h[k]));
+    ++call;
+  }
+  state.SetItemsProcessed(state.iterations() * ManyContacts::kCount);
+}
+BENCHMARK(BM_WaltonBraunContacts);
+
+void BM_ShearHistoryContacts(benchmark::State& state) {
+  ManyContacts c;
+  long call = 0;
+  for (auto _ : state) {
+    // v = ΔS/dt with dt = 5e-6 s: the same slips as a velocity.
+    for (int k = 0; k < ManyContacts::kCount; ++k)
+      benchmark::DoNotOptimize(shear_history(0.2857 * 1.55e5, 0.3, 0.8 * c.normal_force[k], c.n[k],
+                                             c.slip(k, call) / 5e-6, 5e-6, c.h[k]));
+    ++call;
+  }
+  state.SetItemsProcessed(state.iterations() * ManyContacts::kCount);
+}
+BENCHMARK(BM_ShearHistoryContacts);
 
 }  // namespace
 }  // namespace sievedem

@@ -31,22 +31,25 @@ struct WaltonBraunLaw {
 };
 
 namespace detail {
-// ∛x for 0 < x ≤ 1, within 3 ulp of std::cbrt at a third of its cost (glibc's goes through
-// frexp/ldexp calls): Kahan's exponent-thirds bit trick (≈ 3 % off), two Halley steps
-// y ← y(y³ + 2x)/(2y³ + x) (cubic: 3e-2 → 1e-5 → 1e-15) and a Newton step to round.
+// ∛x for 0 < x ≤ 1, within 4 ulp of std::cbrt and without a division (glibc's goes through
+// frexp/ldexp calls): y ≈ x^(−1/3) from the exponent-thirds bit trick (y bits = K − x bits/3, K
+// chosen for the least relative error, 3.4 %), three Newton steps y ← y(4 − x·y³)/3, which need no
+// division and square the relative error each time (3.4e-2 → 2.3e-3 → 1.1e-5 → 2.3e-10), then
+// c = x·y² and one Newton step of c³ = x with 1/(3c²) = y²/3 (→ rounding). Its dependent chain is
+// shorter than the Halley steps' with their divisions: ∛ sits on the critical path of every
+// touching contact (the latency of one Walton–Braun contact, not the divider's throughput, bounds
+// the force loop).
 SIEVEDEM_INLINE double cbrt_unit(double x) {
   if (!(x > 1e-150)) return std::cbrt(x);  // the bit trick needs a normal number well above 0
   uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
-  bits = bits / 3 + 0x2a9f7893782da1ceULL;
+  bits = 0x553ef0ff289dd796ULL - bits / 3;
   double y;
   std::memcpy(&y, &bits, sizeof y);
-  for (int k = 0; k < 2; ++k) {
-    const double y3 = y * y * y;
-    y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
-  }
+  for (int k = 0; k < 3; ++k) y = y * (4.0 / 3.0) - (y * (1.0 / 3.0)) * ((x * y) * (y * y));
   const double y2 = y * y;
-  return y - (y2 * y - x) / (3.0 * y2);
+  const double c = x * y2;
+  return c - (c * c * c - x) * (y2 * (1.0 / 3.0));
 }
 }  // namespace detail
 
@@ -70,19 +73,28 @@ SIEVEDEM_INLINE TangentialResult walton_braun(const WaltonBraunLaw& law, double 
   const Vec3 ds_t = ds - ds.dot(n) * n;
   const double step2 = ds_t.squaredNorm();
   if (step2 > 0.0) {
-    const Vec3 s = ds_t * (1.0 / std::sqrt(step2));
-    const double g = -f.dot(s);  // resistance along the slip: > 0 when f opposes the motion
-    // Slip reversal, eq. 2-2-5: T* := T, as τ* = T/(μN) kept within ±1 (the previous force was
-    // capped at the previous μN, which may exceed the present one); μN = 0 leaves T = 0.
-    if (h.slip_dir.dot(s) < 0.0) h.t_star = mu_n > 0.0 ? std::clamp(g / mu_n, -1.0, 1.0) : 0.0;
+    // With len = |ΔS_t| and p = −f·ΔS_t = T·len (T = −f·ŝ the resistance along the slip, > 0 when f
+    // opposes the motion), the slip ratio (T − T*)/(μN − T*) is (p − T*·len)/((μN − T*)·len): one
+    // division on the way to the force (the latency of this chain bounds the force loop), and
+    // ŝ = ΔS_t/len only for the history.
+    const double len = std::sqrt(step2);
+    const double p = -f.dot(ds_t);
+    // Slip reversal, eq. 2-2-5 (ŝ_prev·ŝ < 0, the sign of ŝ_prev·ΔS_t): T* := T, as τ* = T/(μN)
+    // kept within ±1 (the previous force was capped at the previous μN, which may exceed the
+    // present one); μN = 0 leaves T = 0.
+    if (h.slip_dir.dot(ds_t) < 0.0) h.t_star = mu_n > 0.0 ? std::clamp(p / (len * mu_n), -1.0, 1.0) : 0.0;
     // T* scaled with N (Walton & Braun 1986): T* = τ*·μN ≤ μN, so a falling N can no longer leave
-    // T* above μN and the stiffness at exactly 0 below the cap.
-    const double ratio = walton_braun_slip_ratio(mu_n, g, h.t_star * mu_n);
+    // T* above μN and the stiffness at exactly 0 below the cap. μN − T* = 0 (τ* = 1, or μN = 0):
+    // the τ* → 1⁻ limit, 0 below T* and 1 at or above it (walton_braun_slip_ratio).
+    const double t_star = h.t_star * mu_n;
+    const double span = mu_n - t_star;
+    const double excess = p - t_star * len;
+    const double ratio = span > 0.0 ? std::clamp(excess / (span * len), 0.0, 1.0) : (excess < 0.0 ? 0.0 : 1.0);
     // eq. 2-2-4, 2-2-5. The cube root is skipped where it is exact: ratio 0 (first increment,
     // right after a reversal) and 1 (at the Coulomb limit).
     const double kt = ratio == 0.0 ? law.k0 : ratio == 1.0 ? 0.0 : law.k0 * detail::cbrt_unit(1.0 - ratio);
     f -= kt * ds_t;
-    h.slip_dir = s;
+    h.slip_dir = ds_t * (1.0 / len);
   }
   const double mag2 = f.squaredNorm();
   if (mag2 > mu_n * mu_n) {
