@@ -575,6 +575,46 @@ TEST(CvodeStiff, AStallAtAContactEventIsAFaultNamingTheContactAndItsMode) {
   }
 }
 
+// Issue 14: the WRMS norm over the integrated components only. A second, mirrored copy of a
+// frictional head-on impact far away (y → −y) doubles every integrated component's error and
+// the count of integrated components, so the norm √(Σ(e_i w_i)²/N_int) is the same and so is
+// the step sequence. The slot pool (8 slots of 3 forces) did not double: while its free slots
+// counted in N_y, one pair had N_y = 18 + 24 with 21 integrated, two had 36 + 24 with 42, and the
+// two runs took different steps.
+std::string two_head_ons(int copies, const char* method) {
+  std::string s = fmt::format("[[material]]\nname = \"a\"\ndensity = {}\nstiffness = {}\nrestitution = 0.9\nfriction = 0.5\n"
+                              "tangential_stiffness_ratio = 0.773\n", kRho, kK1);
+  const double sep = kD + 2e-5;  // m, between the centres: 2e-5 m apart
+  for (int c = 0; c < copies; ++c) {
+    const double y = c == 0 ? 0.05 : -0.05;  // m: mirrored, so that |y| (the round-off term of the weight) is the same
+    s += fmt::format("[[particle]]\ndiameter = {}\nposition = [{:.17g}, {}, 0]\nvelocity = [0.5, 0, 0]\n", kD, -0.5 * sep, y);
+    s += fmt::format("[[particle]]\ndiameter = {}\nposition = [{:.17g}, {}, 0]\nvelocity = [-0.5, 0, 0]\n", kD, 0.5 * sep, y);
+  }
+  return s + cvode_table(method, 1e-8) + "\n[run]\nduration = 4e-4\n";
+}
+
+TEST(Cvode, ComponentsThatAreNotIntegratedDoNotChangeTheSteps) {
+  // BDF too: its difference-quotient Jacobian divides by the weights (a zero weight gives an
+  // infinite increment to a component that no force reads).
+  for (const char* method : {"adams", "bdf"}) {
+  long rhs[2], steps[2];
+  double u[2];
+  for (int copies = 1; copies <= 2; ++copies) {
+    Simulation sim(parse_scene(two_head_ons(copies, method), "t"));
+    sim.run_until(4e-4, 0.0, nullptr);
+    rhs[copies - 1] = cvode_of(sim).cvode_counters().rhs_evaluations;  // without BDF's Jacobian columns (one per component)
+    steps[copies - 1] = sim.integrator().counters().steps;
+    u[copies - 1] = sim.state().vel()(0, 1) - sim.state().vel()(0, 0);
+  }
+  EXPECT_EQ(steps[1], steps[0]) << method;
+  EXPECT_EQ(rhs[1], rhs[0]) << method;
+  // The norms differ in their last bits (a sum of 42 squares against one of 21), so the steps and
+  // root times do too: u agrees far better than either run's error |u − e| ≈ 2e-7, within rtol.
+  EXPECT_NEAR(u[1], u[0], 1e-8) << method;
+  EXPECT_NEAR(u[0], 0.9, 1e-5) << method;  // e: the impact is resolved (rtol 1e-8; the head-on test holds 1e-6 at 1e-9)
+  }
+}
+
 TEST(Cvode, TheEnergyWatchdogWatchesCvodeToo) {
   // Issue 14: the energy check was off for CVODE, so e = 3.32 (energy ×11) passed. Energy put in
   // from outside mid-run (velocities doubled, no work done by any boundary) now stops the run.

@@ -97,6 +97,7 @@ struct CvodeIntegrator::Impl {
   std::size_t n_pairs = 0, n_bumps = 0;
   std::vector<double> gtrue;
   std::vector<int> rootdir, rootsfound;
+  mutable std::vector<uint8_t> slot_used;  // weights(): the slots that hold a contact's force
   double length_scale = 1, velocity_scale = 1, omega_scale = 1, force_scale = 1, tc_min = 1;
   double scene_speed = 1;  // V_s, m/s: frame-independent velocity scale of the scene (scales())
   // m: the round-off of a coordinate, 16·u·max|x_i| (the position weight's own term, solver.cpp): no

@@ -151,16 +151,34 @@ void CvodeIntegrator::Impl::positions_in(const double* s) {
 // 37 % costlier and the contact time 14–400× less accurate), so both use scene scales,
 // (rtol + atol)·L and rtol·V_s + atol·V. Angular velocities and tangential forces are
 // frame-independent and keep the relative term.
+//
+// The norm is over the integrated components only. CVODE's WRMS norm is √(Σ(e_i·w_i)²/N_y) over
+// all N_y = len() components; the components that are constant by construction — the angular
+// velocities of a scene without torque (no tangential law: ForceField::rotation() is false) and
+// the slots of the pool that hold no contact's force — add no error but counted in N_y, so they
+// loosened the test by √(N_y/N_int) and the step sequence depended on the pool's size (it doubles
+// as contacts start) and on whether ω is in the state. They get the weight 0, and the integrated
+// N_int components w_i·√(N_y/N_int): the norm is then √(Σ_int(e_i·w_i)²/N_int). (A zero weight is
+// safe: the dense difference-quotient Jacobian then perturbs such a component by an infinite
+// increment, which no force reads, so its column is 0.)
 void CvodeIntegrator::Impl::weights(const double* zz, double* w) const {
   const int n3 = 3 * n;
+  const bool rot = dyn->rotation();
+  slot_used.assign(capacity, 0);
+  int used = 0;
+  for (const Contact& c : contacts)
+    if (c.slot >= 0) slot_used[c.slot] = 1, ++used;
+  const int integrated = 2 * n3 + (rot ? n3 : 0) + 3 * used;
+  const double g = integrated > 0 ? std::sqrt(static_cast<double>(len()) / integrated) : 1.0;
   // (rtol + atol)·L plus the round-off of the stored coordinate, a displacement (above): at
   // rtol = 1e-13 and L = 8e-6 m the first term alone is 8e-19 m, one ulp of a coordinate of 0.006 m.
   const double ax = (set.rtol + set.atol) * length_scale, ru = kPositionRoundoffUlps * DBL_EPSILON;
-  const double wv = 1.0 / (set.rtol * scene_speed + set.atol * velocity_scale);
-  for (int k = 0; k < n3; ++k) w[k] = 1.0 / (ax + ru * std::abs(zz[k]));
+  const double wv = g / (set.rtol * scene_speed + set.atol * velocity_scale);
+  for (int k = 0; k < n3; ++k) w[k] = g / (ax + ru * std::abs(zz[k]));
   for (int k = n3; k < 2 * n3; ++k) w[k] = wv;
-  for (int k = 2 * n3; k < 3 * n3; ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * omega_scale);
-  for (int k = 3 * n3; k < len(); ++k) w[k] = 1.0 / (set.rtol * std::abs(zz[k]) + set.atol * force_scale);
+  for (int k = 2 * n3; k < 3 * n3; ++k) w[k] = rot ? g / (set.rtol * std::abs(zz[k]) + set.atol * omega_scale) : 0.0;
+  for (int k = 3 * n3; k < len(); ++k)
+    w[k] = slot_used[(k - 3 * n3) / 3] ? g / (set.rtol * std::abs(zz[k]) + set.atol * force_scale) : 0.0;
 }
 
 // ---- callbacks ----
