@@ -31,14 +31,33 @@
 //    (i) placed at its static overlap mg/K1 at rest: it stays there (max |α/α_s − 1| ≤ 1e-3 for
 //    CVODE at rtol = 1e-8: positions are held to (rtol + atol)·L = 2e-13 m, 5e-6 α_s; 1e-9 for the
 //    fixed steps: round-off); (ii) dropped from 0.1 mm: after the bounces die out it oscillates on the
-//    unloading line, which dissipates nothing below α_max: the peak-to-peak overlap in the last
-//    0.05 s (about 125 oscillations) equals the one in the 0.05 s before to 1e-2, and the overlap
-//    stays above zero (no more separation). A law that dissipated on each cycle would lose 1 − e² =
-//    19 % of it per oscillation; what CVODE loses or gains is its integration error (≈ 1e-3 at
-//    rtol = 1e-8 over 0.05 s), the fixed steps' 1e-6.
+//    unloading line, which dissipates nothing below α_max: the peak-to-peak overlap p2 in the last
+//    0.05 s (n_osc = 0.05·ω/2π ≈ 139 oscillations, ω = √(K2/m)) equals p1 in the 0.05 s before
+//    to within the integration error B, and the overlap stays above zero (no more separation).
+//    B (derived, not fitted). An accepted step's local error has WRMS norm ≤ 1 over the N_int
+//    integrated components (n_y = 6 here: n = 1, μ = 0, so ω and the slot pool are weighted out),
+//    so |δα| ≤ √N_int·tol_x and |δv| ≤ √N_int·tol_v, tol_x = (rtol + atol)L + 16u|y| (the position
+//    weight) and tol_v = rtol·V_s + atol·V (V_s = √(g d), L and V the integrator's scales). The
+//    motion is conservative, E = ½mv² + V(α), so a step changes E by ≤ m·v_max|δv| + F_max|δα|,
+//    relative (harmonic on the unloading branch: F_max = mω²A, E = ½mω²A², A = p/2) by
+//    ≤ 2√N_int(tol_x + tol_v/ω)/A; the flow does not amplify it (the energy is exact), so over the
+//    N steps from 0.10 to 0.20 s the errors add, and p moves by at most the relative energy change
+//    (d ln p / d ln E ≤ 1: ½ on the harmonic branch, 1 on the free-flight one below α0):
+//      |p2/p1 − 1| ≤ B = 4N√N_int(tol_x + tol_v/ω)/p1 + Σ ω²h_k²/16,
+//    the sum over the four sampled extremes (the overlap at step points): a true extreme lies
+//    within h_k/2 of its sample (h_k the longer step beside it) and the curvature is ≤ ω²A, so the
+//    sample falls short by ≤ ω²A·h_k²/8. The fixed steps are symplectic: no drift, the energy
+//    error (ωh)²/8 relative oscillates; their B is the sampling term plus (ωh)²/8 per window.
+//    Power: a law that dissipated on every cycle would lose 1 − e² = 19 % of the energy per
+//    oscillation, so p2/p1 ≤ e^n_osc and the change is ≥ 1 − e^n_osc ≈ 1; the check requires
+//    B < 1 − e^n_osc. (The linear sum of local errors at the full tolerance is the worst case:
+//    at rtol = 1e-8, B = 0.7 (Adams) and 0.9 (BDF), the measured change 4e-4 and 2e-2. A B below
+//    1 − e = 0.1, one dissipating oscillation in a window, needs rtol ≈ 3e-10.)
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -62,7 +81,8 @@ using namespace sievedem;
 constexpr double kRho = 1200.0, kK1 = 1.55e5, kRatk = 0.773, kG = 9.81;
 constexpr double kOverlapScale = 1e-3;  // L = 1e-3 d_min (cvode.hpp)
 constexpr double kOwnError = 1e-7;      // CVODE's own error at rtol = 1e-9, relative (B_e of part 1)
-constexpr double kNoDecay = 1e-2;       // drop: allowed change of the oscillation (a loading cycle loses 1 − e² = 19 %)
+double drop_rtol = 1e-8;                // section 3's CVODE rtol = atol (--drop-rtol: exploration)
+std::string drop_methods = "adams,bdf";  // section 3's CVODE methods (--drop-methods: exploration)
 
 double mass(double d) { return kRho * M_PI * d * d * d / 6.0; }
 
@@ -236,12 +256,34 @@ class Overlap : public Observer {
     if (sim.time() >= next_) t.push_back(sim.time()), a.push_back(alpha), next_ += every_;
   }
   std::vector<double> all_t, all_a;
-  double range(double t0, double t1, double& lo) const {
+  // The steps taken in [t0, t1].
+  long steps(double t0, double t1) const {
+    long k_n = 0;
+    for (std::size_t k = 1; k < all_t.size(); ++k)
+      if (all_t[k] >= t0 && all_t[k - 1] <= t1) ++k_n;
+    return k_n;
+  }
+  // The sampled peak-to-peak overlap in [t0, t1], its lowest sample lo, and h2 = h_hi² + h_lo²,
+  // h the longer of the two steps beside each extreme sample (the true extreme lies within h/2).
+  double range(double t0, double t1, double& lo, double& h2) const {
     double hi = -HUGE_VAL;
     lo = HUGE_VAL;
+    std::size_t k_hi = 0, k_lo = 0;
     for (std::size_t k = 0; k < all_t.size(); ++k)
-      if (all_t[k] >= t0 && all_t[k] <= t1) lo = std::min(lo, all_a[k]), hi = std::max(hi, all_a[k]);
+      if (all_t[k] >= t0 && all_t[k] <= t1) {
+        if (all_a[k] < lo) lo = all_a[k], k_lo = k;
+        if (all_a[k] > hi) hi = all_a[k], k_hi = k;
+      }
+    const auto beside = [&](std::size_t k) {
+      const double before = k > 0 ? all_t[k] - all_t[k - 1] : 0, after = k + 1 < all_t.size() ? all_t[k + 1] - all_t[k] : 0;
+      return std::max(before, after);
+    };
+    h2 = beside(k_hi) * beside(k_hi) + beside(k_lo) * beside(k_lo);
     return hi - lo;
+  }
+  double range(double t0, double t1, double& lo) const {
+    double h2;
+    return range(t0, t1, lo, h2);
   }
 
  private:
@@ -249,7 +291,7 @@ class Overlap : public Observer {
 };
 
 void rest_drop(const std::string& dir) {
-  constexpr double d = 0.01, T = 0.2;
+  constexpr double d = 0.01, T = 0.2, e = 0.9;
   const double alpha_s = mass(d) * kG / kK1;
   std::ofstream csv = open_output(dir + "/rest_drop.csv"), series = open_output(dir + "/rest_drop_series.csv");
   // One row an integrator, one column a check (max |α/α_s − 1| at rest; the relative change of the
@@ -258,14 +300,16 @@ void rest_drop(const std::string& dir) {
          "drop_lowest_overlap_ratio [1]\n";
   series << "case [text],integrator [text],t [s],overlap [m]\n";
   std::printf("\n3. a sphere on a plane under gravity (α_s = mg/K1 = %.4e m)\n", alpha_s);
-  const std::vector<std::pair<std::string, std::string>> integrators = {
-      {"cvode_adams", cvode("adams", 1e-8)}, {"cvode_bdf", cvode("bdf", 1e-8)},
-      {"velocity_verlet", fixed("velocity_verlet", 50)}, {"symplectic_euler", fixed("symplectic_euler", 50)}};
+  std::vector<std::pair<std::string, std::string>> integrators;
+  for (const std::string m : {"adams", "bdf", "erk"})
+    if (("," + drop_methods + ",").find("," + m + ",") != std::string::npos) integrators.push_back({"cvode_" + m, cvode(m, drop_rtol)});
+  integrators.push_back({"velocity_verlet", fixed("velocity_verlet", 50)});
+  integrators.push_back({"symplectic_euler", fixed("symplectic_euler", 50)});
   for (const auto& [name, table] : integrators) {
-    double rest_dev = NAN, rest_allowed = NAN, drop_change = NAN, drop_lowest = NAN;
+    double rest_dev = NAN, rest_allowed = NAN, drop_change = NAN, drop_bound = NAN, drop_lowest = NAN;
     for (const std::string which : {"rest", "drop"}) {
       const double y0 = which == "rest" ? 0.5 * d - alpha_s : 0.5 * d + 1e-4;
-      const std::string text = "gravity = [0, -9.81, 0]\n\n" + material(0.9, 0) + "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n" +
+      const std::string text = "gravity = [0, -9.81, 0]\n\n" + material(e, 0) + "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n" +
                                particle(d, {0, y0, 0}, {0, 0, 0}) + table;
       Overlap obs(2e-5);
       const auto sim = simulate(text, T, &obs);
@@ -281,17 +325,36 @@ void rest_drop(const std::string& dir) {
                     sim->integrator().counters().steps);
         require(dev <= allowed, name + ": the resting sphere moved");
       } else {
-        double lo1, lo2;
-        const double p1 = obs.range(0.10, 0.15, lo1), p2 = obs.range(0.15, 0.20, lo2);
+        double lo1, lo2, h2_1, h2_2;
+        const double p1 = obs.range(0.10, 0.15, lo1, h2_1), p2 = obs.range(0.15, 0.20, lo2, h2_2);
         const double change = std::abs(p2 / p1 - 1);
-        drop_change = change, drop_lowest = std::min(lo1, lo2) / alpha_s;
-        std::printf("  dropped  %-17s peak-to-peak %.4e → %.4e m (change %.2e), lowest α %.3f α_s, %ld steps\n", name.c_str(), p1, p2,
-                    change, std::min(lo1, lo2) / alpha_s, sim->integrator().counters().steps);
-        require(change <= kNoDecay, name + ": the oscillation on the unloading line decays or grows");
+        const long N = obs.steps(0.10, 0.20);
+        const double omega = std::sqrt(kK1 / (e * e) / mass(d));  // the unloading branch, K2 = K1/e²
+        const double n_osc = 0.05 * omega / (2 * M_PI);
+        // The sampled extremes fall short of the true ones by ≤ κh²/8, κ = ω²A = ω²p/2 the largest
+        // |α̈| (g < ω²A in free flight): relative to p, ω²h²/16 each.
+        const double sampling = omega * omega * (h2_1 + h2_2) / 16;
+        // The fixed steps' energy error, (ωh)²/8 a window (h2 = 2h² there: one fixed h).
+        double bound = sampling + (fixed_step ? omega * omega * (h2_1 + h2_2) / 16 : 0);
+        if (!fixed_step) {
+          const double L = std::min(kOverlapScale * d, std::sqrt(kG * d) * std::sqrt(mass(d) / kK1));
+          const double V = L * std::sqrt(kK1 / mass(d)), Vs = std::sqrt(kG * d);
+          const double tol_x = 2 * drop_rtol * L + 16 * DBL_EPSILON * 0.5 * d, tol_v = drop_rtol * (Vs + V);
+          const double n_int = 6;  // positions and velocities of one sphere (μ = 0: no ω, no slots)
+          bound += 4 * N * std::sqrt(n_int) * (tol_x + tol_v / omega) / p1;
+        }
+        drop_change = change, drop_bound = bound, drop_lowest = std::min(lo1, lo2) / alpha_s;
+        std::printf("  dropped  %-17s peak-to-peak %.4e → %.4e m (change %.2e, bound B %.2e, %ld steps in 0.1–0.2 s), lowest α %.3f α_s, "
+                    "%ld steps\n", name.c_str(), p1, p2, change, bound, N, std::min(lo1, lo2) / alpha_s,
+                    sim->integrator().counters().steps);
+        require(change <= bound, fmt::format("{}: the oscillation on the unloading line decays or grows: {:.3e}, bound {:.3e}", name,
+                                              change, bound));
+        require(bound < 1 - std::pow(e, n_osc), fmt::format("{}: the bound B = {:.3e} cannot tell a law that dissipates on every cycle "
+                                                             "(change 1 − e^n_osc = {:.3f}) apart", name, bound, 1 - std::pow(e, n_osc)));
         require(std::min(lo1, lo2) > 0, name + ": the dropped sphere still leaves the plane after 0.1 s");
       }
     }
-    csv << fmt::format("{},{:.3e},{:.1e},{:.3e},{:.0e},{:.3e}\n", name, rest_dev, rest_allowed, drop_change, kNoDecay, drop_lowest);
+    csv << fmt::format("{},{:.3e},{:.1e},{:.3e},{:.3e},{:.3e}\n", name, rest_dev, rest_allowed, drop_change, drop_bound, drop_lowest);
   }
 }
 
@@ -299,20 +362,26 @@ void rest_drop(const std::string& dir) {
 
 int main(int argc, char** argv) {
   std::string out = ".";
+  std::string sections = "123";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--sections" && i + 1 < argc) sections = argv[++i];
+    else if (a == "--drop-rtol" && i + 1 < argc) drop_rtol = std::atof(argv[++i]);
+    else if (a == "--drop-methods" && i + 1 < argc) drop_methods = argv[++i];
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: verify_cvode [--out DIR]\n  writes head_on.csv, oblique.csv, gross_sliding.csv, rest_drop.csv, rest_drop_series.csv into DIR\n");
+      std::printf("usage: verify_cvode [--out DIR] [--sections 123] [--drop-rtol R] [--drop-methods adams,bdf,erk]\n"
+                  "  writes head_on.csv, oblique.csv, gross_sliding.csv, rest_drop.csv, rest_drop_series.csv into DIR;\n"
+                  "  --sections runs only those sections, --drop-rtol and --drop-methods set section 3's CVODE runs (exploration)\n");
       return 0;
     } else {
       std::fprintf(stderr, "verify_cvode: unknown argument '%s' (try --help)\n", a.c_str());
       return 2;
     }
   }
-  head_on(out);
-  oblique(out);
-  rest_drop(out);
+  if (sections.find('1') != std::string::npos) head_on(out);
+  if (sections.find('2') != std::string::npos) oblique(out);
+  if (sections.find('3') != std::string::npos) rest_drop(out);
   std::printf("\n%s\n", failures.empty() ? "all checks passed" : "FAILED:");
   for (const auto& f : failures) std::printf("  %s\n", f.c_str());
   return failures.empty() ? 0 : 1;
