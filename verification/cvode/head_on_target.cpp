@@ -1,6 +1,6 @@
 // Verification case cvode_head_on: the CVODE head-on target of issue 14 (item 5). Writes
 // head_on_target.csv (every run) and head_on_floor.csv (the sweep of |x| at a fixed gap), prints
-// both, exits 1 when the error grows with the position in the box (the round-off floor is back),
+// both, exits 1 when an Adams or erk run far out (|x| = 30 m) exceeds a displacement state's bound (the round-off floor is back),
 // with --strict also when an Adams run misses the issue's target (ctest verification.cvode_head_on
 // and, label `target`, verification.cvode_head_on_target: not met, see the README), 2 on a usage
 // error.
@@ -35,15 +35,27 @@
 // state cannot hold absolute coordinates: CvodeIntegrator (Adams) integrates each coordinate's
 // displacement from its value at setup (cvode/impl.hpp, "local origins"), and |x| above becomes
 // the displacement, ≤ 5 m/s × (gap/u0 + 1.2 t_c) = 6e-4 m in the fastest frame here: a floor of
-// 8e-14. head_on_floor.csv shows where the error meets the floor: the pair at |x| from 0 to 1 m at
+// 8e-14. head_on_floor.csv shows where the error meets the floor: the pair at |x| from 0 to 30 m at
 // one gap, beside the floor an absolute state would have.
 //
-// Checks. Exit 1 when Adams's (or erk's) worst error anywhere in the box exceeds kPlaceRatio × its worst at
-// the origin (the floor is back; an absolute state fails it by 4–6×). BDF keeps absolute
-// coordinates (its difference-quotient Jacobian needs them, cvode/solver.cpp) and is reported. The issue's target is checked with
-// --strict: it is NOT met at rtol = 100·u (README): what is left is the integration error, which
-// falls in proportion to rtol (median |Δe| 4.3e-11 at 1e-12, 8.3e-12 at 1e-13, 4.6e-13 at 2.2e-14)
-// and needs about rtol = 1e-14 for every run to reach 1e-12, below what the reader accepts.
+// Checks. Exit 1 when an Adams or erk run at |x| = 30 m (8 gaps, no drift) exceeds what a state of
+// displacements allows there; an absolute state adds its floor, far above that (the power,
+// checked too). A displacement state's error is the integration error, bounded as in
+// verify_cvode section 1 with the N_int = 12 integrated components (n = 2, μ = 0: ω and the slot
+// pool weighted out; WRMS ≤ 1 gives each |δv_i| ≤ √N_int·tol_v, |δx_i| ≤ √N_int·tol_x, both
+// spheres add to the relative motion, errors add over the N steps, the oscillator does not
+// amplify them):
+//   |Δe|   ≤ B_e = 2N√N_int·(tol_v/u0 + tol_x/(e·A)) + u·|x|/(e·A),
+//   |Δt_c| ≤ B_t = 2N√N_int·(tol_x + tol_v·t_c)/(e·u0) + u·|x|/(e·u0) + 2·100u·(t_end + h),
+// tol_v = rtol·u0 + atol·V, tol_x = (rtol + atol)·L + 16u·|z| (the weights; L, V the scales,
+// |z| ≤ gap + A + |w|·t_end the displacement, w the drift); the u·|x| terms are the force and the root seeing the absolute
+// separation xref + z rounded once at each evaluation (not accumulated), the last CVODE's root
+// tolerance at both roots. An absolute state adds the random walk of its stored coordinates,
+// σ_e = √N_c·u·|x|/(e·A) and σ_t = √N_c·u·|x|/(e·u0) (N_c = N/2 in contact): a run falls
+// below B with probability ≈ 2Φ(B/σ) − 1, all 8 with its 8th power; the check requires
+// σ ≥ 3B for both (an absolute state passes all 8 with probability < 0.26^8 = 2e-5). At the
+// places of the box (|x| ≤ 0.09 m) the floor, 6e-12 at 0.05 m, is below B (≈ 4e-11 here), so the
+// box runs test the target (--strict), not the floor.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -72,11 +84,8 @@ using namespace sievedem;
 constexpr double kRho = 1200.0, kK1 = 4e4, kE = 0.6, kD1 = 0.004, kD2 = 0.007, kU0 = 1.0;
 constexpr double kTarget = 1e-12;  // |Δe| and |Δt_c|/t_c (issue 14, item 5)
 constexpr long kMaxRhs = 400;      // RHS evaluations per run (issue 14, item 5)
-// The worst error anywhere in the box over the worst at the origin (all frames, all gaps). An
-// absolute state adds the floor √N_c·u·|x|/(e·A) ≈ 6e-12 at |x| = 0.05 m (header) to the ≈ 4e-12
-// of the truncation error at the origin: a ratio ≥ 2.5. A state of displacements adds nothing, so
-// its ratio is 1 up to how the worst of 8 gaps scatters between step sequences (1.2–1.4 measured).
-constexpr double kPlaceRatio = 2.0;
+constexpr double kFarPlace = 30.0;  // m: the floor check's |x| (header: where an absolute state's floor is ≥ 3 B)
+constexpr double kOverlapScale = 1e-3;  // L = 1e-3 d_min (cvode.hpp)
 double kTol = kCvodeMinTolerance;  // the tightest rtol = atol the reader accepts (--tol: exploration)
 
 double mass(double d) { return kRho * M_PI * d * d * d / 6.0; }
@@ -84,6 +93,7 @@ double mass(double d) { return kRho * M_PI * d * d * d / 6.0; }
 struct Result {
   double de, dtc_rel;
   long rhs, roots, steps;
+  double be, bt_rel, sigma_e, sigma_t_rel;  // the bounds of a displacement state and an absolute state's floor (header)
 };
 
 // One head-on run: the contact point at p, the relative velocity u0 along x, a drift w of both.
@@ -122,6 +132,16 @@ Result run(const std::string& method, double gap, const Vec3& p, const Vec3& w, 
   r.rhs = sim.integrator().counters().force_evaluations;
   r.roots = cv.cvode_counters().root_evaluations;
   r.steps = sim.integrator().counters().steps;
+  // The bounds (header). L = min(1e-3 d_min, V_s·√(m*/K1)), V = L·√(K1/m*), V_s = u0 (the scene's
+  // velocity spread), as CvodeIntegrator's scales.
+  const double A = kU0 * std::sqrt(ms / kK1), L = std::min(kOverlapScale * std::min(kD1, kD2), kU0 * std::sqrt(ms / kK1));
+  const double V = L * std::sqrt(kK1 / ms), n_int = 12, x_abs = p.norm() + r2 + gap;
+  const double tol_v = tol * kU0 + tol * V, tol_x = 2 * tol * L + 16 * DBL_EPSILON * (gap + A + w.norm() * duration);
+  const double N = static_cast<double>(r.steps), round_x = DBL_EPSILON * x_abs;
+  r.be = 2 * N * std::sqrt(n_int) * (tol_v / kU0 + tol_x / (kE * A)) + round_x / (kE * A);
+  r.bt_rel = (2 * N * std::sqrt(n_int) * (tol_x + tol_v * tc) / (kE * kU0) + round_x / (kE * kU0) + 2 * 100 * DBL_EPSILON * 2 * duration) / tc;
+  r.sigma_e = std::sqrt(N / 2) * round_x / (kE * A);
+  r.sigma_t_rel = std::sqrt(N / 2) * round_x / (kE * kU0) / tc;
   return r;
 }
 
@@ -137,7 +157,7 @@ int main(int argc, char** argv) {
     else if (a == "--strict") strict = true;
     else if (a == "--help" || a == "-h") {
       std::printf("usage: verify_cvode_head_on [--out DIR] [--strict] [--tol RTOL]\n"
-                  "  writes head_on_target.csv and head_on_floor.csv into DIR; exits 1 when the error grows with the position,\n"
+                  "  writes head_on_target.csv and head_on_floor.csv into DIR; exits 1 when the round-off floor of absolute coordinates is back,\n"
                   "  with --strict also when a run misses the issue's target; --tol sets rtol = atol (exploration)\n");
       return 0;
     } else {
@@ -197,17 +217,37 @@ int main(int argc, char** argv) {
         worst_rhs = std::max(worst_rhs, wr), worst_roots = std::max(worst_roots, wg);
       }
     std::printf("%s worst: |Δe| = %.3e, |Δt_c|/t_c = %.3e, %ld RHS, %ld root evaluations (target %.0e, %ld RHS); "
-                "worst in the box / worst at the origin: %.2f (|Δe|), %.2f (|Δt_c|/t_c), allowed %.0f\n\n",
-                method.c_str(), worst_e, worst_t, worst_rhs, worst_roots, kTarget, kMaxRhs, worst_e / origin_e, worst_t / origin_t,
-                kPlaceRatio);
-    // The fix (a state of displacements, no absolute coordinates): the error does not grow with
-    // the position in the box (header; an absolute state exceeds the ratio, measured 3–8).
-    // BDF keeps absolute coordinates (cvode/solver.cpp, "local origins"): reported, not checked.
-    if (method != "bdf" && (worst_e > kPlaceRatio * origin_e || worst_t > kPlaceRatio * origin_t))
-      failures.push_back(fmt::format("{}: the error grows with the position in the box: worst |Δe| {:.3e} against {:.3e} at the origin, "
-                                     "worst |Δt_c|/t_c {:.3e} against {:.3e}",
-                                     method, worst_e, origin_e, worst_t, origin_t));
+                "worst in the box / worst at the origin (reported): %.2f (|Δe|), %.2f (|Δt_c|/t_c)\n\n",
+                method.c_str(), worst_e, worst_t, worst_rhs, worst_roots, kTarget, kMaxRhs, worst_e / origin_e, worst_t / origin_t);
   }
+
+  // ---- the floor check: |x| = 10 m, 8 gaps, no drift (header) ----
+  // BDF keeps absolute coordinates (cvode/solver.cpp, "local origins"): reported, not checked.
+  std::printf("floor check at |x| = %g m (8 gaps, no drift): error against the bound B of a state of displacements, and an\n"
+              "absolute state's floor sigma (must be >= 3 B: the check's power)\n", kFarPlace);
+  for (const std::string method : {"adams", "erk", "bdf"}) {
+    double we = 0, wt = 0, be = HUGE_VAL, bt = HUGE_VAL, se = HUGE_VAL, st = HUGE_VAL, over_e = 0, over_t = 0;
+    for (double gap : gaps) {
+      const Result r = run(method, gap, Vec3(kFarPlace, 0, 0), Vec3::Zero(), kTol);
+      csv << fmt::format("{},far,{},0,0,0,{:.6e},{:.3e},{:.3e},{:.3e},{},{},{},{}\n", method, kFarPlace, gap, kTol, r.de, r.dtc_rel, r.rhs,
+                         r.roots, r.steps, r.de <= kTarget && r.dtc_rel <= kTarget && r.rhs <= kMaxRhs ? "yes" : "no");
+      we = std::max(we, r.de), wt = std::max(wt, std::isnan(r.dtc_rel) ? HUGE_VAL : r.dtc_rel);
+      over_e = std::max(over_e, r.de / r.be), over_t = std::max(over_t, std::isnan(r.dtc_rel) ? HUGE_VAL : r.dtc_rel / r.bt_rel);
+      be = std::min(be, r.be), bt = std::min(bt, r.bt_rel), se = std::min(se, r.sigma_e / r.be), st = std::min(st, r.sigma_t_rel / r.bt_rel);
+    }
+    std::printf("  %-6s worst |Δe| = %.3e (worst |Δe|/B_e %.3f, B_e >= %.2e, sigma_e/B_e >= %.1f), worst |Δt_c|/t_c = %.3e "
+                "(worst/B_t %.3f, B_t/t_c >= %.2e, sigma_t/B_t >= %.1f)\n",
+                method.c_str(), we, over_e, be, se, wt, over_t, bt, st);
+    if (method == "bdf") continue;
+    if (over_e > 1 || over_t > 1)
+      failures.push_back(fmt::format("{}: the error at |x| = {} m exceeds a state of displacements' bound (|Δe|/B_e {:.3f}, "
+                                     "|Δt_c|/B_t {:.3f}): the round-off floor of absolute coordinates is back", method, kFarPlace,
+                                     over_e, over_t));
+    if (se < 3 || st < 3)
+      failures.push_back(fmt::format("{}: at |x| = {} m an absolute state's floor is not 3 B (sigma_e/B_e {:.2f}, sigma_t/B_t {:.2f}): "
+                                     "the floor check has no power", method, kFarPlace, se, st));
+  }
+  std::printf("\n");
 
   // ---- where the error meets the floor: |x| swept at one gap, no drift, Adams ----
   std::ofstream fl = open_output(out + "/head_on_floor.csv");
@@ -215,7 +255,7 @@ int main(int argc, char** argv) {
         "root_evaluations [1]\n";
   std::printf("floor sweep (Adams, gap %.3e m, contact point at (x, 0, 0)): |Δe| against sqrt(N_c)·u·|x|/(e·A) of an absolute state\n",
               gaps[3]);
-  for (double x : {0.0, 1e-3, 3e-3, 1e-2, 3e-2, 5e-2, 0.1, 0.3, 1.0}) {
+  for (double x : {0.0, 1e-3, 3e-3, 1e-2, 3e-2, 5e-2, 0.1, 0.3, 1.0, 3.0, 30.0}) {
     const Result r = run("adams", gaps[3], Vec3(x, 0, 0), Vec3::Zero(), kTol);
     const double floor = std::sqrt(static_cast<double>(r.steps) / 2) * DBL_EPSILON * x / (kE * A);  // ~half the steps in contact
     fl << fmt::format("adams,{},0,{:.6e},{:.3e},{:.3e},{:.3e},{},{}\n", x, gaps[3], r.de, r.dtc_rel, floor, r.rhs, r.roots);
@@ -229,7 +269,7 @@ int main(int argc, char** argv) {
                                                                : fmt::format("NOT met by {} of {} runs", erk_misses, 8 * places.size() * 3).c_str());
   if (strict)
     for (const auto& f : misses) std::printf("  %s\n", f.c_str());
-  std::printf("\n%s\n", failures.empty() ? "position and frame independence: passed" : "FAILED:");
+  std::printf("\n%s\n", failures.empty() ? "the round-off floor of absolute coordinates: absent (passed)" : "FAILED:");
   for (const auto& f : failures) std::printf("  %s\n", f.c_str());
   return failures.empty() && (!strict || misses.empty()) ? 0 : 1;
 }
