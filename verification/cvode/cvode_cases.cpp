@@ -35,7 +35,7 @@
 //    0.05 s (n_osc = 0.05·ω/2π ≈ 139 oscillations, ω = √(K2/m)) equals p1 in the 0.05 s before
 //    to within the integration error B, and the overlap stays above zero (no more separation).
 //    B (derived, not fitted). An accepted step's local error has WRMS norm ≤ 1 over the N_int
-//    integrated components (n_y = 6 here: n = 1, μ = 0, so ω and the slot pool are weighted out),
+//    integrated components (N_int = 6 here: n = 1, μ = 0, so ω and the slot pool are weighted out),
 //    so |δα| ≤ √N_int·tol_x and |δv| ≤ √N_int·tol_v, tol_x = (rtol + atol)L + 16u|y| (the position
 //    weight) and tol_v = rtol·V_s + atol·V (V_s = √(g d), L and V the integrator's scales). The
 //    motion is conservative, E = ½mv² + V(α), so a step changes E by ≤ m·v_max|δv| + F_max|δα|,

@@ -164,6 +164,9 @@ void CvodeIntegrator::Impl::positions_in(const double* s) {
 void CvodeIntegrator::Impl::weights(const double* zz, double* w) const {
   const int n3 = 3 * n;
   const bool rot = dyn->rotation();
+  // Rebuilt at every call (weights() runs once a step): capacity bytes and one pass over the
+  // contacts, less than the 3·capacity weights written below; weights() as a whole is 0.7 % of the
+  // samples of a 611-sphere frictional Adams run (perf), so it is not cached across slot changes.
   slot_used.assign(capacity, 0);
   int used = 0;
   for (const Contact& c : contacts)
