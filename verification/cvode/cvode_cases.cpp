@@ -29,7 +29,7 @@
 //    the impulse to μ·m·(v_n + v_n') lies in [1 − that − 1e-7, 1 + 1e-7].
 // 3. A sphere on a plane under gravity (K1 = 1.55e5, e = 0.9, μ = 0), 0.2 s, both integrators:
 //    (i) placed at its static overlap mg/K1 at rest: it stays there (max |α/α_s − 1| ≤ 1e-3 for
-//    CVODE at rtol = 1e-8: positions are held to (rtol + atol)·L = 2e-13 m, 5e-6 α_s; 1e-9 for the
+//    CVODE at rtol = 3e-10: positions are held to (rtol + atol)·L = 6e-15 m, 1.5e-7 α_s; 1e-9 for the
 //    fixed steps: round-off); (ii) dropped from 0.1 mm: after the bounces die out it oscillates on the
 //    unloading line, which dissipates nothing below α_max: the peak-to-peak overlap p2 in the last
 //    0.05 s (n_osc = 0.05·ω/2π ≈ 139 oscillations, ω = √(K2/m)) equals p1 in the 0.05 s before
@@ -50,9 +50,11 @@
 //    error (ωh)²/8 relative oscillates; their B is the sampling term plus (ωh)²/8 per window.
 //    Power: a law that dissipated on every cycle would lose 1 − e² = 19 % of the energy per
 //    oscillation, so p2/p1 ≤ e^n_osc and the change is ≥ 1 − e^n_osc ≈ 1; the check requires
-//    B < 1 − e^n_osc. (The linear sum of local errors at the full tolerance is the worst case:
-//    at rtol = 1e-8, B = 0.7 (Adams) and 0.9 (BDF), the measured change 4e-4 and 2e-2. A B below
-//    1 − e = 0.1, one dissipating oscillation in a window, needs rtol ≈ 3e-10.)
+//    B < 1 − e^n_osc. B ∝ rtol·N plus the sampling term, so the rtol is 3e-10: B = 0.25 (Adams,
+//    mostly sampling: its long free-flight steps beside the lowest overlap) and 0.09 (BDF, below
+//    1 − e = 0.1, one dissipating oscillation in a window); at 1e-8 B is 0.7 and 0.9, and a decay
+//    of 20 % would pass. (--drop-normal-model walton_thesis_reset, which reloads from α0 and so
+//    dissipates on every cycle that passes it: the change 0.19 against B 0.03–0.05, failed.)
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -81,8 +83,11 @@ using namespace sievedem;
 constexpr double kRho = 1200.0, kK1 = 1.55e5, kRatk = 0.773, kG = 9.81;
 constexpr double kOverlapScale = 1e-3;  // L = 1e-3 d_min (cvode.hpp)
 constexpr double kOwnError = 1e-7;      // CVODE's own error at rtol = 1e-9, relative (B_e of part 1)
-double drop_rtol = 1e-8;                // section 3's CVODE rtol = atol (--drop-rtol: exploration)
+double drop_rtol = 3e-10;               // section 3's CVODE rtol = atol (--drop-rtol: exploration)
 std::string drop_methods = "adams,bdf";  // section 3's CVODE methods (--drop-methods: exploration)
+// Section 3's normal model (--drop-normal-model: walton_thesis_reset dissipates on every cycle that
+// passes α0, the law the check must tell apart; it then fails, as it should).
+std::string drop_normal_model;
 
 double mass(double d) { return kRho * M_PI * d * d * d / 6.0; }
 
@@ -309,7 +314,10 @@ void rest_drop(const std::string& dir) {
     double rest_dev = NAN, rest_allowed = NAN, drop_change = NAN, drop_bound = NAN, drop_lowest = NAN;
     for (const std::string which : {"rest", "drop"}) {
       const double y0 = which == "rest" ? 0.5 * d - alpha_s : 0.5 * d + 1e-4;
-      const std::string text = "gravity = [0, -9.81, 0]\n\n" + material(e, 0) + "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n" +
+      const std::string text = "gravity = [0, -9.81, 0]\n\n" + (drop_normal_model.empty() ? material(e, 0)
+                                                                          : material(e, 0).insert(std::string("[[material]]\n").size(),
+                                                                                                  "normal_model = \"" + drop_normal_model + "\"\n")) +
+                               "[[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n" +
                                particle(d, {0, y0, 0}, {0, 0, 0}) + table;
       Overlap obs(2e-5);
       const auto sim = simulate(text, T, &obs);
@@ -344,8 +352,8 @@ void rest_drop(const std::string& dir) {
           bound += 4 * N * std::sqrt(n_int) * (tol_x + tol_v / omega) / p1;
         }
         drop_change = change, drop_bound = bound, drop_lowest = std::min(lo1, lo2) / alpha_s;
-        std::printf("  dropped  %-17s peak-to-peak %.4e → %.4e m (change %.2e, bound B %.2e, %ld steps in 0.1–0.2 s), lowest α %.3f α_s, "
-                    "%ld steps\n", name.c_str(), p1, p2, change, bound, N, std::min(lo1, lo2) / alpha_s,
+        std::printf("  dropped  %-17s peak-to-peak %.4e → %.4e m (change %.2e, bound B %.2e of which sampling %.2e, %ld steps in 0.1–0.2 s), "
+                    "lowest α %.3f α_s, %ld steps\n", name.c_str(), p1, p2, change, bound, sampling, N, std::min(lo1, lo2) / alpha_s,
                     sim->integrator().counters().steps);
         require(change <= bound, fmt::format("{}: the oscillation on the unloading line decays or grows: {:.3e}, bound {:.3e}", name,
                                               change, bound));
@@ -369,10 +377,11 @@ int main(int argc, char** argv) {
     else if (a == "--sections" && i + 1 < argc) sections = argv[++i];
     else if (a == "--drop-rtol" && i + 1 < argc) drop_rtol = std::atof(argv[++i]);
     else if (a == "--drop-methods" && i + 1 < argc) drop_methods = argv[++i];
+    else if (a == "--drop-normal-model" && i + 1 < argc) drop_normal_model = argv[++i];
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: verify_cvode [--out DIR] [--sections 123] [--drop-rtol R] [--drop-methods adams,bdf,erk]\n"
+      std::printf("usage: verify_cvode [--out DIR] [--sections 123] [--drop-rtol R] [--drop-methods adams,bdf,erk] [--drop-normal-model M]\n"
                   "  writes head_on.csv, oblique.csv, gross_sliding.csv, rest_drop.csv, rest_drop_series.csv into DIR;\n"
-                  "  --sections runs only those sections, --drop-rtol and --drop-methods set section 3's CVODE runs (exploration)\n");
+                  "  --sections runs only those sections, --drop-rtol, --drop-methods and --drop-normal-model set section 3's runs (exploration)\n");
       return 0;
     } else {
       std::fprintf(stderr, "verify_cvode: unknown argument '%s' (try --help)\n", a.c_str());
