@@ -1,6 +1,6 @@
 # Writes OUT (io/build_info.hpp in the build tree): the version, the git commit of SOURCE_DIR
 # (`git describe --always --dirty`, "unknown" without git or outside a checkout), the build type and
-# the compiler. Run at every build; the file is rewritten only when its text changes, so an unchanged
+# the compiler and the instruction set it compiles for (TARGET, top-level CMakeLists.txt). Run at every build; the file is rewritten only when its text changes, so an unchanged
 # commit recompiles nothing.
 set(commit "unknown")
 find_package(Git QUIET)
@@ -18,6 +18,7 @@ inline constexpr const char* kVersion = \"${VERSION}\";
 inline constexpr const char* kCommit = \"${commit}\";
 inline constexpr const char* kBuildType = \"${BUILD_TYPE}\";
 inline constexpr const char* kCompiler = \"${COMPILER}\";
+inline constexpr const char* kTarget = \"${TARGET}\";
 }  // namespace sievedem::io::build_info
 ")
 set(old "")

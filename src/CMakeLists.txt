@@ -40,16 +40,17 @@ if(MPI_CXX_FOUND)
   target_compile_definitions(sievedem_cli PRIVATE SIEVEDEM_HAVE_MPI=1)
 endif()
 
-# io/build_info.hpp (version, git commit, build type, compiler for the outputs' provenance), made at
+# io/build_info.hpp (version, git commit, build type, compiler, target for the outputs' provenance), made at
 # configure time and brought up to date at every build (cmake/build_info.cmake).
 set(SIEVEDEM_BUILD_INFO_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(SIEVEDEM_BUILD_INFO_ARGS -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${SIEVEDEM_BUILD_INFO_DIR}/io/build_info.hpp
     -DVERSION=${PROJECT_VERSION} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
-    "-DCOMPILER=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+    "-DCOMPILER=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}" "-DTARGET=${SIEVEDEM_TARGET}")
 execute_process(COMMAND ${CMAKE_COMMAND} ${SIEVEDEM_BUILD_INFO_ARGS} -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake)
 add_custom_target(sievedem_build_info
   COMMAND ${CMAKE_COMMAND} ${SIEVEDEM_BUILD_INFO_ARGS} -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
   BYPRODUCTS ${SIEVEDEM_BUILD_INFO_DIR}/io/build_info.hpp
-  COMMENT "provenance: git describe")
+  COMMENT "provenance: git describe"
+  VERBATIM)
 add_dependencies(sievedem sievedem_build_info)
 target_include_directories(sievedem PRIVATE ${SIEVEDEM_BUILD_INFO_DIR})

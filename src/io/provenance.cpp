@@ -14,6 +14,7 @@ Provenance build_provenance() {
   p.commit = build_info::kCommit;
   p.build_type = build_info::kBuildType;
   p.compiler = build_info::kCompiler;
+  p.target = build_info::kTarget;
   return p;
 }
 
@@ -53,7 +54,7 @@ Provenance process_provenance(const std::vector<std::string>& argv) {
 
 nlohmann::ordered_json provenance_json(const Provenance& p) {
   return {{"version", p.version},       {"commit", p.commit},         {"build_type", p.build_type},
-          {"compiler", p.compiler},     {"command_line", p.command_line}, {"started_utc", p.started_utc},
+          {"compiler", p.compiler},     {"target", p.target},         {"command_line", p.command_line}, {"started_utc", p.started_utc},
           {"host", p.host},             {"scene_file", p.scene_file}};
 }
 

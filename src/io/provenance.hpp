@@ -1,5 +1,5 @@
 // Where a run's outputs came from (issue 17 item 8): the program (version, git commit, build type,
-// compiler, fixed when it was built), the command line, the UTC start and the host, and the scene
+// compiler, target instruction set, fixed when it was built), the command line, the UTC start and the host, and the scene
 // twice: the text of the scene file exactly as given and the scene as resolved (--set overrides
 // applied, file paths absolute). run.h5 holds it in /provenance (RunFile::write_provenance),
 // summary.json under "provenance" (provenance_json). Values that differ between an uninterrupted and
@@ -17,6 +17,7 @@ struct Provenance {
   std::string commit;        // `git describe --always --dirty` when built; "unknown" without git
   std::string build_type;    // CMAKE_BUILD_TYPE ("" when none was set)
   std::string compiler;      // id and version
+  std::string target;        // the instruction set compiled for: GCC's -march, e.g. "x86-64" (SIEVEDEM_NATIVE: the processor's)
   std::string command_line;  // argv joined by spaces, each argument shell-quoted where it needs it
   std::string started_utc;   // ISO 8601, e.g. 2026-12-17T13:47:31Z
   std::string host;          // gethostname()
@@ -25,7 +26,7 @@ struct Provenance {
   std::string scene_resolved;  // the scene as run: overrides applied, paths absolute
 };
 
-// The program's part (version, commit, build type, compiler), fixed at build time.
+// The program's part (version, commit, build type, compiler, target), fixed at build time.
 Provenance build_provenance();
 // build_provenance() with the command line of argv, the UTC time now and this host.
 Provenance process_provenance(const std::vector<std::string>& argv);

@@ -102,7 +102,8 @@ void RunFile::write_provenance(const Provenance& p) {
   Group g = create_group(file_.get(), "provenance", path_);
   const std::pair<const char*, const std::string*> attributes[] = {
       {"version", &p.version},           {"commit", &p.commit},           {"build_type", &p.build_type},
-      {"compiler", &p.compiler},         {"command_line", &p.command_line}, {"started_utc", &p.started_utc},
+      {"compiler", &p.compiler},         {"target", &p.target},           {"command_line", &p.command_line},
+      {"started_utc", &p.started_utc},
       {"host", &p.host},                 {"scene_file", &p.scene_file}};
   for (const auto& [name, value] : attributes) write_string_attribute(g.get(), name, *value, path_);
   write_string_dataset(g.get(), "scene_as_given", p.scene_as_given, path_);

@@ -225,6 +225,8 @@ TEST(Provenance, RunH5AndSummaryJsonSayWhoWroteThemFromWhichScene) {
   EXPECT_FALSE(p["compiler"].get<std::string>().empty());
   EXPECT_EQ(p["compiler"], io::build_provenance().compiler);
   EXPECT_EQ(p["build_type"], io::build_provenance().build_type);
+  EXPECT_FALSE(p["target"].get<std::string>().empty());
+  EXPECT_EQ(p["target"], io::build_provenance().target);
   EXPECT_EQ(p["commit"], io::build_provenance().commit);
   EXPECT_EQ(p["command_line"], expected_command);
   check_time(p["started_utc"]);
@@ -235,7 +237,8 @@ TEST(Provenance, RunH5AndSummaryJsonSayWhoWroteThemFromWhichScene) {
   const io::File f = io::open_run_file((out / "run.h5").string(), &sealed);
   EXPECT_TRUE(sealed);
   const io::Group g = io::open_group(f.get(), "provenance", "run.h5");
-  for (const char* key : {"version", "commit", "build_type", "compiler", "command_line", "started_utc", "host", "scene_file"})
+  for (const char* key : {"version", "commit", "build_type", "compiler", "target", "command_line", "started_utc", "host",
+                          "scene_file"})
     EXPECT_EQ(io::read_string_attribute(g.get(), key, "run.h5"), p[key].get<std::string>()) << key;
   EXPECT_EQ(io::read_string_dataset(g.get(), "scene_as_given", "run.h5"), slurp(scene));  // byte for byte
   const std::string resolved = io::read_string_dataset(g.get(), "scene_resolved", "run.h5");

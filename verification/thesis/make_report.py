@@ -73,7 +73,7 @@ def one_build(sweep_dir, rows, check_settings=True):
 
 
 # What names a build across studies of different scenes (scene_file differs between them).
-BUILD_KEYS = ("version", "commit", "build_type", "compiler")
+BUILD_KEYS = ("version", "commit", "build_type", "compiler", "target")
 
 
 def build_of(sweep_dir, rows):
@@ -83,7 +83,7 @@ def build_of(sweep_dir, rows):
         if os.path.exists(p):
             with open(p) as f:
                 prov = json.load(f).get("provenance", {})
-            return ", ".join(f"{k} {prov.get(k)}" for k in BUILD_KEYS)
+            return ", ".join(f"{k} {prov[k]}" for k in BUILD_KEYS if k in prov)
     return "no provenance recorded"
 
 
