@@ -152,25 +152,32 @@ restart_and_compare "SIGTERM" "$dir" "$dir"
 # progress bar shows t and the spheres left ("N left") about every 0.1 s of wall time; the reference's series.csv
 # has the spheres left at each row (column 12, particles_remaining).
 dir=$work/sigINT
-"$bin" shake "$scene" --from "$packing" -o "$dir" --set run.duration=$duration --set output.checkpoint_interval=0.01 \
-  --progress bar --no-plot > "$dir.log" 2> "$dir.progress" &
-pid=$!
-sent=""
-while kill -0 "$pid" 2> /dev/null; do
-  sleep 0.02
-  read -r t left < <(tr '\r' '\n' < "$dir.progress" | grep -o 't = [0-9.]* s, m_t = [0-9.]*, N_on [0-9]*, [0-9]* left' | tail -1 |
-    awk '{print $3, $10}') || continue
-  [ -n "${left:-}" ] || continue
-  at_row=$(awk -F, -v t="$t" -v dt=$interval 'NR > 1 && $1 <= t + 1e-9 { n = $12 } END { print n }' "$work/ref/series.csv")
-  next_row=$(awk -v t="$t" -v dt=$interval 'BEGIN { printf "%.6f", (int(t / dt + 1e-9) + 1) * dt }')
-  if [ -n "$at_row" ] && [ "$left" -lt "${at_row%.*}" ] && awk -v t="$t" -v n="$next_row" 'BEGIN { exit !(n - t > 0.003) }'; then
-    kill -INT "$pid" 2> /dev/null
-    sent="at t ~ $t s, $((${at_row%.*} - left)) sphere(s) passed since the row before"
-    break
-  fi
+# The progress line lags the run by up to 0.1 s of wall time (its refresh) plus the loop's sleep, so a
+# signal sent near the end can arrive after the run has finished (exit 0): then try again, at most 3 times.
+for attempt in 1 2 3; do
+  rm -rf "$dir" "$dir.log" "$dir.progress"
+  "$bin" shake "$scene" --from "$packing" -o "$dir" --set run.duration=$duration --set output.checkpoint_interval=0.01 \
+    --progress bar --no-plot > "$dir.log" 2> "$dir.progress" &
+  pid=$!
+  sent=""
+  while kill -0 "$pid" 2> /dev/null; do
+    sleep 0.02
+    read -r t left < <(tr '\r' '\n' < "$dir.progress" | grep -o 't = [0-9.]* s, m_t = [0-9.]*, N_on [0-9]*, [0-9]* left' | tail -1 |
+      awk '{print $3, $10}') || continue
+    [ -n "${left:-}" ] || continue
+    at_row=$(awk -F, -v t="$t" -v dt=$interval 'NR > 1 && $1 <= t + 1e-9 { n = $12 } END { print n }' "$work/ref/series.csv")
+    next_row=$(awk -v t="$t" -v dt=$interval 'BEGIN { printf "%.6f", (int(t / dt + 1e-9) + 1) * dt }')
+    if [ -n "$at_row" ] && [ "$left" -lt "${at_row%.*}" ] && awk -v t="$t" -v n="$next_row" 'BEGIN { exit !(n - t > 0.003) }'; then
+      kill -INT "$pid" 2> /dev/null
+      sent="at t ~ $t s, $((${at_row%.*} - left)) sphere(s) passed since the row before"
+      break
+    fi
+  done
+  wait "$pid" 2> /dev/null
+  rc=$?
+  [ -n "$sent" ] && [ "$rc" -eq 0 ] && grep -q "done in" "$dir.progress" "$dir.log" || break
+  echo "  note  SIGINT attempt $attempt arrived after the run had ended (exit 0): again"
 done
-wait "$pid" 2> /dev/null
-rc=$?
 tr '\r' '\n' < "$dir.progress" >> "$dir.log"  # the error line went to stderr with the bar
 faults=$((faults + 1))
 if [ -z "$sent" ]; then
