@@ -262,6 +262,11 @@ void CvodeIntegrator::Impl::create_solver(double t) {
     create_cvode(t);
   }
   register_roots();
+  // ARKODE's arkRootInit allocates its root memory without setting the root-evaluation count (nge;
+  // SUNDIALS 6.4.1: arkInit zeroes it only when the memory already exists), which harvest() then
+  // reads (found by UBSan: a garbage count). A ReInit at the same t and z, with every counter still
+  // 0, zeroes it and leaves the problem as created.
+  if (erk() && set.events) check(ERKStepReInit(mem, rhs_cb, t, y), "ERKStepReInit");
   ++ctr.reinitialisations;
 }
 
