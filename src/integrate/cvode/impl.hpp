@@ -79,6 +79,10 @@ struct CvodeIntegrator::Impl {
   struct Raw {
     long nst = 0, nfe = 0, nfels = 0, nje = 0, nni = 0, netf = 0, ncfn = 0, nge = 0;
   } raw;
+  // Root-function calls since the last harvest(), counted in root_cb: ERK's count. SUNDIALS 6.4.1's
+  // arkRootInit mallocs the root memory without setting its count (nge), so ERKStepGetNumGEvals can
+  // return garbage (UBSan: a signed overflow in harvest()).
+  long root_calls = 0;
 
   // The problem.
   ForceField* dyn = nullptr;

@@ -201,6 +201,7 @@ int CvodeIntegrator::Impl::rhs_cb(realtype t, N_Vector yv, N_Vector ydot, void* 
 
 int CvodeIntegrator::Impl::root_cb(realtype t, N_Vector yv, realtype* gout, void* user) {
   auto* self = static_cast<Impl*>(user);
+  ++self->root_calls;
   try {
     self->root_values(t, N_VGetArrayPointer(yv), gout);
     for (std::size_t k = 0; k < self->contacts.size(); ++k)
@@ -364,7 +365,7 @@ void CvodeIntegrator::Impl::harvest() {
     check(ERKStepGetNumSteps(mem, &r.nst), "ERKStepGetNumSteps");
     check(ERKStepGetNumRhsEvals(mem, &r.nfe), "ERKStepGetNumRhsEvals");
     check(ERKStepGetNumErrTestFails(mem, &r.netf), "ERKStepGetNumErrTestFails");
-    if (set.events) check(ERKStepGetNumGEvals(mem, &r.nge), "ERKStepGetNumGEvals");
+    r.nge = raw.nge + root_calls;  // counted here, not by ARKODE (impl.hpp)
   } else {
     check(CVodeGetNumSteps(mem, &r.nst), "CVodeGetNumSteps");
     check(CVodeGetNumRhsEvals(mem, &r.nfe), "CVodeGetNumRhsEvals");
@@ -388,6 +389,7 @@ void CvodeIntegrator::Impl::harvest() {
   cc.root_evaluations += r.nge - raw.nge;
   cc.nonlinear_iterations += r.nni - raw.nni;
   raw = r;
+  root_calls = 0;
 }
 
 bool CvodeIntegrator::Impl::needs_setup(const State& s, double t) const {
