@@ -67,6 +67,12 @@ struct ContactHistory {
   double alpha_max = 0.0;  // m
   TangentialHistory tangential;
   bool touching = false;
+  // The same contact seen from the other body (a sort that swaps a pair's i and j): the force on
+  // the other body is −f, its slip direction −ŝ, and τ*, signed in the frame of ŝ, and k_t stay.
+  void swap_bodies() {
+    tangential.force = -tangential.force;
+    tangential.slip_dir = -tangential.slip_dir;
+  }
 };
 
 struct ContactResult {

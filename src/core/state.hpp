@@ -1,5 +1,6 @@
 // Per-particle constants (structure of arrays) and the one dynamic state vector.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -10,6 +11,11 @@ namespace sievedem {
 // Constants of each particle: everything but position, velocity and angular velocity.
 struct Particles {
   std::vector<int64_t> id;
+  // The contact lists' order key, increasing with the index (lists sorted by it walk the arrays
+  // in memory order; pair keys and checkpointed histories are made of it): the id while ids
+  // increase with the index (every scene and packing), and the index at the last spatial sort
+  // after one (ForceField::sort_particles). A new particle gets max(its id, the last rank + 1).
+  std::vector<int64_t> rank;
   std::vector<int> material;
   std::vector<double> radius;       // m
   std::vector<double> mass;         // kg
@@ -18,7 +24,10 @@ struct Particles {
 
   std::size_t size() const { return id.size(); }
   void add(int64_t pid, int mat, double diameter, double density);
+  int64_t next_rank(int64_t pid) const { return rank.empty() ? pid : std::max(pid, rank.back() + 1); }
   void remove(std::size_t k);  // swaps nothing: keeps order of the others
+  // Reorders every array: new particle k is old particle order[k]; ranks become 0..n−1.
+  void permute(const std::vector<int>& order);
   double min_radius() const;
   double max_radius() const;
 };
@@ -51,6 +60,7 @@ class State {
 
   void remove(std::size_t k);  // drops particle k from all three blocks, keeping order
   void append(const Vec3& x, const Vec3& v, const Vec3& w);  // a new last particle (a feed)
+  void permute(const std::vector<int>& order);  // new particle k is old particle order[k]
 
  private:
   std::size_t n_ = 0;

@@ -111,6 +111,10 @@ ForceField::ForceField(Model model, Particles particles, NeighborSettings neighb
     bump_margin_ = model_.sieve->motion.max_excursion();
   }
   wall_hist_.assign(particles_.size() * model_.walls.size(), ContactHistory{});
+  if (particles_.rank.size() != particles_.id.size()) {  // built field by field: ranks as add() gives them
+    particles_.rank.clear();
+    for (int64_t pid : particles_.id) particles_.rank.push_back(particles_.next_rank(pid));
+  }
   wall_point_.resize(model_.walls.size());
   wall_velocity_.resize(model_.walls.size());
   shifts_ = ImageShifts(model_.box);
@@ -224,6 +228,107 @@ void ForceField::rebuild_neighbors(State& s, double t) {
   x_at_build_.assign(s.pos_ptr(), s.pos_ptr() + 3 * n);
   last_build_t_ = t;
   ++rebuilds_;
+}
+
+namespace {
+
+// Spreads the low 21 bits of v to every third bit (Morton interleave).
+uint64_t spread3(uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffull;
+  v = (v | v << 16) & 0x1f0000ff0000ffull;
+  v = (v | v << 8) & 0x100f00f00f00f00full;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+  v = (v | v << 2) & 0x1249249249249249ull;
+  return v;
+}
+
+}  // namespace
+
+// Reorders the particles along a Morton (Z-order) curve of cells of one largest diameter plus
+// the skin, ties in the present order, so that a particle's partners lie near it in memory:
+// a bed mixed by its motion (or fed in id order) otherwise loads most partners from far apart
+// (issue 15, item 1; LAMMPS's atom_modify sort does the same with bins of half the cutoff).
+// Histories are carried by the new ranks (the new indices): a pair whose bodies change order
+// is seen from the other body (ContactHistory::swap_bodies). Only touching histories carry
+// anything; the others are cleared ones.
+void ForceField::sort_particles(State& s) {
+  const int n = static_cast<int>(s.size());
+  if (n < 2) return;
+  const double* x = s.pos_ptr();
+  const double cell = 2.0 * particles_.max_radius() + skin_;
+  double lo[3];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = x[k];
+    for (int i = 1; i < n; ++i) lo[k] = std::min(lo[k], x[3 * i + k]);
+  }
+  std::vector<std::pair<uint64_t, int>> key(n);
+  for (int i = 0; i < n; ++i) {
+    uint64_t code = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double c = std::clamp(std::floor((x[3 * i + k] - lo[k]) / cell), 0.0, double(0x1fffff));
+      code |= spread3(static_cast<uint64_t>(c)) << k;
+    }
+    key[i] = {code, i};
+  }
+  std::sort(key.begin(), key.end());
+  sort_order_.resize(n);
+  bool same = true;
+  for (int k = 0; k < n; ++k) sort_order_[k] = key[k].second, same = same && key[k].second == k;
+  if (same) return;
+  sort_inverse_.resize(n);
+  for (int k = 0; k < n; ++k) sort_inverse_[sort_order_[k]] = k;
+
+  s.permute(sort_order_);
+  particles_.permute(sort_order_);
+  const std::size_t nw = model_.walls.size();
+  if (nw > 0) {
+    std::vector<ContactHistory> w(wall_hist_.size());
+    for (int k = 0; k < n; ++k)
+      std::copy_n(wall_hist_.begin() + sort_order_[k] * nw, nw, w.begin() + k * nw);
+    wall_hist_.swap(w);
+  }
+  // The lists as the build will carry them from: touching entries, new indices, by new key.
+  auto renumber_list = [&](std::vector<IndexPair>& list, std::vector<ContactHistory>& hist, bool pairs) {
+    std::vector<std::pair<IndexPair, ContactHistory>> kept;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      if (!hist[k].touching) continue;
+      int a = sort_inverse_[list[k].i], b = pairs ? sort_inverse_[list[k].j] : list[k].j;
+      ContactHistory h = hist[k];
+      if (pairs && a > b) std::swap(a, b), h.swap_bodies();
+      kept.push_back({IndexPair{a, b, pair_key(a, b)}, h});
+    }
+    std::sort(kept.begin(), kept.end(), [](const auto& p, const auto& q) { return p.first.key < q.first.key; });
+    list.resize(kept.size());
+    hist.resize(kept.size());
+    for (std::size_t k = 0; k < kept.size(); ++k) list[k] = kept[k].first, hist[k] = kept[k].second;
+  };
+  renumber_list(pairs_, pair_hist_, true);
+  renumber_list(bump_pairs_, bump_hist_, false);
+  ++sorts_;
+}
+
+void ForceField::reorder(Forces& f) const {
+  for (auto* v : {&f.force, &f.torque}) {
+    if (v->size() != 3 * sort_order_.size()) continue;
+    std::vector<double> out(v->size());
+    for (std::size_t k = 0; k < sort_order_.size(); ++k)
+      for (int c = 0; c < 3; ++c) out[3 * k + c] = (*v)[3 * sort_order_[k] + c];
+    v->swap(out);
+  }
+}
+
+void ForceField::renumber(EvaluationStats& st) const {
+  auto to = [&](int i) { return i >= 0 && i < static_cast<int>(sort_inverse_.size()) ? sort_inverse_[i] : i; };
+  for (ContactEvent& e : st.started) {
+    e.i = to(e.i);
+    if (e.kind == ContactEvent::pair) e.j = to(e.j);
+  }
+  st.max_overlap_particle = to(st.max_overlap_particle);
+  for (int kind = 0; kind < 3; ++kind) {
+    st.overlap[kind].particle = to(st.overlap[kind].particle);
+    if (kind == ContactEvent::pair) st.overlap[kind].partner = to(st.overlap[kind].partner);
+  }
 }
 
 void ForceField::restore_neighbors(const State& s, const std::vector<double>& x_at_build, double t_build) {
@@ -341,7 +446,13 @@ bool ForceField::maintain_neighbors(State& s, double t, double dt) {
     const double dtup = std::min(vmax > 0 ? skin_ / (2.0 * vmax) : HUGE_VAL, 200.0 * dt);
     rebuild = t - last_build_t_ >= dtup * (1.0 - 1e-12);
   }
-  if (rebuild) rebuild_neighbors(s, t);
+  if (rebuild) {
+    // The first rebuild of a run (its last build the one at t = 0) and the first after each
+    // multiple of the interval: decided from t and the last build's time only.
+    if (sort_interval_ > 0 && (last_build_t_ <= 0 || std::floor(t / sort_interval_) > std::floor(last_build_t_ / sort_interval_)))
+      sort_particles(s);
+    rebuild_neighbors(s, t);
+  }
   return rebuild;
 }
 

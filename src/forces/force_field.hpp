@@ -98,6 +98,17 @@ class ForceField {
   void restore_neighbors(const State& s, const std::vector<double>& x_at_build, double t_build);
   const std::vector<double>& positions_at_build() const { return x_at_build_; }
 
+  // Spatial sort (issue 15, item 1): the first rebuild of a run and the first after each multiple
+  // of `seconds` (0 = never) reorder state, constants and histories along a Morton curve of
+  // cells, ids and histories carried along (sort_particles). The decision reads only t and the
+  // last build's time, which a checkpoint keeps: a restarted run sorts where an uninterrupted one did.
+  void set_sort_interval(double seconds) { sort_interval_ = seconds; }
+  double sort_interval() const { return sort_interval_; }
+  long sorts() const { return sorts_; }
+  // After a sort: per-particle arrays and indices from before it, in the new order.
+  void reorder(Forces& f) const;
+  void renumber(EvaluationStats& st) const;
+
   // Removes particle k (state, constants, contact histories), keeping the others' order.
   void remove_particle(State& s, std::size_t k);
   // Appends a particle (a feed's insertion; id unused so far) with no contact history.
@@ -139,6 +150,10 @@ class ForceField {
   std::vector<ContactHistory> bump_hist_;
   std::vector<ContactHistory> wall_hist_;  // particles × walls
   void build_lists(const State& s);
+  void sort_particles(State& s);
+  double sort_interval_ = 0.0;
+  long sorts_ = 0;
+  std::vector<int> sort_order_, sort_inverse_;  // the last sort: new k = old order[k]; inverse
   std::vector<double> x_at_build_;
   double last_build_t_ = 0.0;
   long rebuilds_ = 0;

@@ -68,7 +68,12 @@ void FixedStep::step(ForceField& dyn, State& s, double& t, EvaluationStats& stat
     drift(s, dt);
     t += dt;
     ++counters_.force_evaluations;
+    const long sorts = dyn.sorts();
     if (dyn.maintain_neighbors(s, t, dt)) ++counters_.neighbor_rebuilds;
+    if (dyn.sorts() != sorts) {  // this step's forces and stats name particles by their old indices
+      dyn.reorder(forces_);
+      dyn.renumber(stats);
+    }
   } else {
     if (!primed_) {
       dyn.evaluate(t, t, 0.0, s, forces_, &stats);
@@ -78,7 +83,7 @@ void FixedStep::step(ForceField& dyn, State& s, double& t, EvaluationStats& stat
     kick(dyn, s, 0.5 * dt);
     drift(s, dt);
     t += dt;
-    if (dyn.maintain_neighbors(s, t, dt)) ++counters_.neighbor_rebuilds;
+    if (dyn.maintain_neighbors(s, t, dt)) ++counters_.neighbor_rebuilds;  // (a sort: forces and stats are made below)
     // The springs advance by v_{n+½}·dt, exactly the drift just made.
     dyn.evaluate(t, t - 0.5 * dt, dt, s, forces_, &stats);
     ++counters_.force_evaluations;

@@ -16,8 +16,8 @@ void sort_by_key(std::vector<IndexPair>& v) {
 }
 
 IndexPair make_pair(const Particles& p, int i, int j) {
-  if (p.id[i] > p.id[j]) std::swap(i, j);
-  return {i, j, pair_key(p.id[i], p.id[j])};
+  if (p.rank[i] > p.rank[j]) std::swap(i, j);
+  return {i, j, pair_key(p.rank[i], p.rank[j])};
 }
 
 }  // namespace
@@ -130,7 +130,7 @@ void cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box,
   w.xs.resize(3 * n);
   w.rs.resize(n);
   w.index_of_slot.resize(n);
-  w.id_of_slot.resize(n);
+  w.rank_of_slot.resize(n);
   {
     std::vector<int>& fill = w.cell_count;  // reused as the fill pointer of each bin
     for (int c = 0; c < total; ++c) fill[c] = w.cell_start[c];
@@ -139,7 +139,7 @@ void cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box,
       for (int k = 0; k < 3; ++k) w.xs[3 * slot + k] = x[3 * i + k];
       w.rs[slot] = p.radius[i];
       w.index_of_slot[slot] = i;
-      w.id_of_slot[slot] = p.id[i];
+      w.rank_of_slot[slot] = p.rank[i];
     }
   }
   // The distinct neighbour cells of each cell (a periodic axis with fewer than three cells maps
@@ -172,7 +172,7 @@ void cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box,
   threads = std::max(1, std::min(threads, n / 256 + 1));
   w.pairs.resize(threads);
   w.images.resize(threads);
-  // Each particle i emits its pairs with larger-id partners, in partner-id order; particles are
+  // Each particle i emits its pairs with larger-rank partners, in partner-rank order; particles are
   // visited in index order, in `threads` contiguous ranges whose outputs are joined in order.
 #if defined(SIEVEDEM_HAVE_OPENMP)
 #pragma omp parallel num_threads(threads) if (threads > 1)
@@ -191,13 +191,13 @@ void cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box,
     for (int i = i0; i < i1; ++i) {
       const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
       const double ri = p.radius[i] + skin;
-      const int64_t idi = p.id[i];
+      const int64_t rank_i = p.rank[i];
       const std::size_t first = mine.size();
       const int* nb = &w.cell_neighbors[27 * static_cast<std::size_t>(w.particle_cell[i])];
       for (int u = 0; u < 27 && nb[u] >= 0; ++u) {
         const int cid = nb[u];
         for (int slot = w.cell_start[cid]; slot < w.cell_start[cid + 1]; ++slot) {
-          if (w.id_of_slot[slot] <= idi) continue;
+          if (w.rank_of_slot[slot] <= rank_i) continue;
           double d[3] = {w.xs[3 * slot] - xi0, w.xs[3 * slot + 1] - xi1, w.xs[3 * slot + 2] - xi2};
           int code = 0;
           for (int k = 0; k < 3; ++k) {
@@ -211,7 +211,7 @@ void cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box,
           const double cut = ri + w.rs[slot];
           if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut) {
             const int j = w.index_of_slot[slot];
-            mine.push_back({i, j, pair_key(idi, w.id_of_slot[slot])});
+            mine.push_back({i, j, pair_key(rank_i, w.rank_of_slot[slot])});
             mine_img.push_back(static_cast<uint8_t>(code));
           }
         }
@@ -232,7 +232,7 @@ void cell_list_pairs(const State& s, const Particles& p, const PeriodicBox& box,
     out.insert(out.end(), w.pairs[t].begin(), w.pairs[t].end());
     out_img.insert(out_img.end(), w.images[t].begin(), w.images[t].end());
   }
-  // Sorted already when ids increase with the index (every scene and packing): else sort.
+  // Sorted already: ranks increase with the index (core/state.hpp).
   sort_with_images(out, out_img);
 }
 
@@ -314,7 +314,7 @@ void bump_pairs(const State& s, const Particles& p, const PeriodicBox& box, cons
       box.min_image(d);
       const double cut = p.radius[i] + bump_radius + skin;
       if (d.squaredNorm() < cut * cut) {
-        out.push_back({i, b, pair_key(p.id[i], static_cast<int64_t>(b))});
+        out.push_back({i, b, pair_key(p.rank[i], static_cast<int64_t>(b))});
         out_img.push_back(code);
       }
     };
@@ -364,7 +364,7 @@ std::vector<IndexPair> bump_pairs(const State& s, const Particles& p, const Peri
       box.min_image(d);
       const double cut = p.radius[i] + bump_radius + skin;
       if (d.squaredNorm() < cut * cut)
-        out.push_back({i, b, pair_key(p.id[i], static_cast<int64_t>(b))});
+        out.push_back({i, b, pair_key(p.rank[i], static_cast<int64_t>(b))});
     }
   }
   sort_by_key(out);

@@ -12,7 +12,8 @@ namespace sievedem {
 
 struct IndexPair {
   int i, j;       // particle indices (for bumps, j is the bump index)
-  uint64_t key;   // (id_i << 32) | id_j with id_i < id_j; stable across rebuilds and removals
+  uint64_t key;   // (rank_i << 32) | rank_j with rank_i < rank_j (core/state.hpp's Particles::rank):
+                  // stable across rebuilds and removals, renumbered by a spatial sort
 };
 
 inline uint64_t pair_key(int64_t a, int64_t b) {
@@ -43,7 +44,7 @@ struct CellListWork {
   std::vector<int> particle_cell;
   std::vector<double> xs, rs;          // positions and radii in cell order
   std::vector<int> index_of_slot;
-  std::vector<int64_t> id_of_slot;
+  std::vector<int64_t> rank_of_slot;
   std::vector<std::vector<IndexPair>> pairs;    // per thread
   std::vector<std::vector<uint8_t>> images;     // per thread
 };
@@ -73,7 +74,7 @@ std::vector<IndexPair> brute_force_pairs(const State& s, const Particles& p,
                                          const PeriodicBox& box, double skin);
 
 // Particle–fixed-sphere candidates (the sieve's bumps), gap < skin + margin (the bumps' largest
-// excursion), sorted by key = (id << 32) | bump.
+// excursion), sorted by key = (rank << 32) | bump.
 std::vector<IndexPair> bump_pairs(const State& s, const Particles& p, const PeriodicBox& box,
                                   const std::vector<Vec3>& bump_centre, double bump_radius,
                                   double skin);

@@ -11,10 +11,18 @@ namespace sievedem {
 
 enum class NeighborRule { safe, thesis };
 
+constexpr int kSortParticles = 2000;
+constexpr int kDefaultSortEvery = 1000;  // steps, as LAMMPS's atom_modify sort default
+
 struct NeighborSettings {
   double skin = 0.0;              // m; 0 = one tenth of the smallest diameter
   NeighborRule rule = NeighborRule::safe;
   bool brute_force = false;       // all-pairs build (small N, and the reference in tests)
+  // Steps between spatial sorts of the particle arrays (at a run's first rebuild and the first
+  // after each multiple of sort_every·dt: ForceField::sort_particles); 0 = never; −1 = 1000 for a fixed step on a bed
+  // of at least kSortParticles spheres (a smaller bed's arrays stay in cache in any order), never
+  // for an adaptive integrator (its history is in the arrays' order).
+  int sort_every = -1;
 };
 
 }  // namespace sievedem

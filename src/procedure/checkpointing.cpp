@@ -71,6 +71,7 @@ io::Checkpoint make_checkpoint(const Simulation& sim, const SieveMonitor& mon) {
   c.scalar["time"] = sim.time();
   c.real["state"] = sim.state().data();
   c.integer["id"] = p.id;
+  c.integer["rank"] = p.rank;  // the contact lists' order and the keys below (core/state.hpp)
   c.integer["material"] = std::vector<int64_t>(p.material.begin(), p.material.end());
   c.real["radius"] = p.radius;
   const auto& k = sim.integrator().counters();
@@ -185,6 +186,13 @@ Scene scene_from_checkpoint(const io::Checkpoint& c, const std::string& path, co
       throw io::IoError(path + ": checkpoint names a material the scene lacks");
     pk.particles.add(id[i], static_cast<int>(mat[i]), 2 * radius[i], sc.model.materials[mat[i]].density);
     pk.particles.radius[i] = radius[i];  // bit for bit, not via the diameter
+  }
+  // The ranks of a sorted bed (a checkpoint without them predates sorting: ranks from the ids).
+  if (auto r = c.integer.find("rank"); r != c.integer.end()) {
+    if (r->second.size() != id.size()) throw io::IoError(path + ": checkpoint arrays disagree on the particle count");
+    for (std::size_t i = 1; i < id.size(); ++i)
+      if (r->second[i] <= r->second[i - 1]) throw io::IoError(path + ": checkpoint ranks do not increase with the index");
+    pk.particles.rank = r->second;
   }
   pk.state.data() = y;
   install_packing(sc, pk);

@@ -104,6 +104,7 @@ Packing pour(const Scene& scene_in, PourReport& rep,
   // Growth (Findrad) without gravity.
   Scene grow = sc;
   grow.model.gravity.reset();
+  grow.neighbor.sort_every = 0;  // the radii below are set by index
   install_particles(grow, p, s);
   const double t_grow = ps.growth_time > 0 ? ps.growth_time : 0.02;
   {

@@ -14,6 +14,15 @@ namespace sievedem {
 Simulation::Simulation(const SimulationSetup& setup) : setup_(setup), state_(setup.state), watchdog_(setup.watchdog) {
   dyn_ = std::make_unique<ForceField>(setup_.model, setup_.particles, setup_.neighbor);
   integrator_ = make_integrator(setup_.integrator, setup_.model, setup_.path);
+  // The spatial sort (neighbor/rebuild_rule.hpp): a fixed step's arrays only; CVODE and ARKODE
+  // keep their history in the arrays' order.
+  const auto* fixed = dynamic_cast<const FixedStep*>(integrator_.get());
+  int every = setup_.neighbor.sort_every;
+  if (every < 0) every = fixed && static_cast<int>(state_.size()) >= kSortParticles ? kDefaultSortEvery : 0;
+  if (every > 0 && !fixed)
+    throw std::invalid_argument("neighbor.sort_every = " + std::to_string(every) + " with the adaptive integrator " +
+                                integrator_->name() + ": a sort is for a fixed step only (0, or leave it out)");
+  if (every > 0) dyn_->set_sort_interval(every * fixed->dt());
   dyn_->rebuild_neighbors(state_, t_);
   const Model& m = setup_.model;
   for (int k = 0; k < 3; ++k)

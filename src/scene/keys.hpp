@@ -25,7 +25,7 @@ inline const std::vector<std::string> wall = {"kind", "point", "normal", "materi
 inline const std::vector<std::string> box = {"periodic", "lo", "hi"};
 inline const std::vector<std::string> integrator_fixed = {"kind", "scheme", "steps_per_collision", "dt"};
 inline const std::vector<std::string> integrator_cvode = {"kind", "method", "rtol", "atol", "max_step", "events"};
-inline const std::vector<std::string> neighbor = {"skin", "rule", "search"};
+inline const std::vector<std::string> neighbor = {"skin", "rule", "search", "sort_every"};
 inline const std::vector<std::string> run = {"duration", "procedure", "packing"};
 inline const std::vector<std::string> sieve = {"lattice", "pitch", "apertures", "aperture", "bump_diameter",
                                                "floor_y", "material", "motion"};

@@ -66,6 +66,13 @@ void read_neighbor(Table& top, Scene& sc) {
     sc.neighbor.rule = t.choice<NeighborRule>("rule", {{"safe", NeighborRule::safe}, {"thesis", NeighborRule::thesis}},
                                               NeighborRule::safe);
     sc.neighbor.brute_force = t.choice<bool>("search", {{"cells", false}, {"all_pairs", true}}, false);
+    // Steps between spatial sorts; left out: 1000 on a fixed step's bed of ≥ 2000 spheres.
+    if (t.has("sort_every")) {
+      sc.neighbor.sort_every = static_cast<int>(t.integer("sort_every", 0, 1000000000));
+      if (sc.neighbor.sort_every > 0 && sc.integrator.kind != IntegratorKind::fixed)
+        t.fail("sort_every", fmt::format("{} with integrator.kind = \"cvode\"", sc.neighbor.sort_every),
+               "0 or leave it out: CVODE and ARKODE keep their history in the particle arrays' order, which a sort changes");
+    }
     t.finish(keys::neighbor);
   }
 }

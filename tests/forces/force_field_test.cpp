@@ -6,7 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <map>
 #include <random>
+#include <set>
+#include <tuple>
 
 #include "integrate/fixed_step.hpp"
 #include "procedure/packing.hpp"
@@ -357,6 +363,114 @@ TEST(ForceField, ThreadedThesisBedSameBits) {
   // (positions 1e-2 m, speeds 1 m/s, spins 1e2 rad/s).
   EXPECT_LT(worst, 1e-6);
 }
+
+// The spatial sort (ForceField::sort_particles): reordering the arrays changes the physics only by
+// rounding. The dense bed is stepped once with a sort and once without from the same state; the
+// forces, keyed by id, agree within the rounding of sums taken in another order (so the histories,
+// tangential springs, slip directions and τ*, were carried to the right pairs, the right way
+// round), and the step's stats name the same particles.
+void expect_sort_changes_only_rounding(bool hooke, Scheme scheme) {
+  const Bed b = make_bed(hooke);
+  const double dt = 0.05 * stability_bound(b.model, b.particles).dt_max;
+  ForceField ff(b.model, b.particles, NeighborSettings{});
+  State s = b.state;
+  double t = 0;
+  ff.rebuild_neighbors(s, t);
+  FixedStep fs(scheme, dt);
+  EvaluationStats st;
+  // 200 steps unsorted: the contacts build tangential histories (and sliding ones, slip directions).
+  for (int k = 0; k < 200; ++k) fs.step(ff, s, t, st);
+  ff.set_sort_interval(dt);  // every rebuild from now on sorts
+  for (int k = 0; k < 2000 && ff.sorts() == 0; ++k) {
+    ForceField ff0 = ff;
+    State s0 = s;
+    FixedStep fs0 = fs;
+    double t0 = t;
+    EvaluationStats st0;
+    fs.step(ff, s, t, st);
+    if (ff.sorts() == 0) continue;
+    ff0.set_sort_interval(0);
+    fs0.step(ff0, s0, t0, st0);
+    ASSERT_EQ(t, t0);
+
+    const Particles& p = ff.particles();
+    const Particles& p0 = ff0.particles();
+    ASSERT_EQ(p.size(), p0.size());
+    std::map<int64_t, int> at0;
+    for (std::size_t i = 0; i < p0.size(); ++i) at0[p0.id[i]] = static_cast<int>(i);
+    int moved = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) moved += at0.at(p.id[i]) != static_cast<int>(i);
+    EXPECT_GT(moved, 0) << "the sort left every particle in place";
+    for (std::size_t i = 1; i < p.size(); ++i) ASSERT_LT(p.rank[i - 1], p.rank[i]);
+
+    // What each particle's force and torque sum: its touching contacts (the unsorted run's,
+    // recomputed from copies of their histories) and its weight. A sum of m terms taken in
+    // another order differs by at most 2(m−1)·u·Σ|terms|; a swapped pair's law sees negated
+    // inputs, which IEEE arithmetic rounds alike, so its force is −f to within an ulp or two
+    // (a margin of 2 in the bound). A history carried with the wrong orientation would be off
+    // by its tangential force, a sizeable part of Σ|f|.
+    const std::size_t n = p0.size();
+    std::vector<double> sum_f(n, 0.0), sum_t(n, 0.0);
+    std::vector<int> terms(n, 1);
+    const double g = b.model.gravity->norm();
+    for (std::size_t i = 0; i < n; ++i) sum_f[i] = p0.mass[i] * g;
+    for (const ContactReport& c : ff0.touching_contacts(t0, s0)) {
+      const double f = c.force.norm();
+      sum_f[c.i] += f, sum_t[c.i] += p0.radius[c.i] * f, ++terms[c.i];
+      if (c.kind == ContactEvent::pair) sum_f[c.j] += f, sum_t[c.j] += p0.radius[c.j] * f, ++terms[c.j];
+    }
+    const double u = std::numeric_limits<double>::epsilon() / 2;
+    const Forces& F = fs.last_forces();
+    const Forces& F0 = fs0.last_forces();
+    double worst = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int i0 = at0.at(p.id[i]);
+      const double bound_f = 4.0 * terms[i0] * u * sum_f[i0], bound_t = 4.0 * terms[i0] * u * sum_t[i0];
+      for (int c = 0; c < 3; ++c) {
+        const double df = std::abs(F.force[3 * i + c] - F0.force[3 * i0 + c]);
+        const double dq = std::abs(F.torque[3 * i + c] - F0.torque[3 * i0 + c]);
+        ASSERT_LE(df, bound_f) << "force of id " << p.id[i] << " component " << c;
+        ASSERT_LE(dq, bound_t) << "torque of id " << p.id[i] << " component " << c;
+        if (sum_f[i0] > 0) worst = std::max(worst, df / sum_f[i0]);
+      }
+      // Velocity Verlet's second half kick uses these forces; positions moved before the sort.
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(s.pos()(c, i), s0.pos()(c, i0));
+    }
+    int contacts = 0;
+    for (int m : terms) contacts += m - 1;
+    EXPECT_GT(contacts, static_cast<int>(n)) << "a dense bed: sums of several contacts";
+    std::cout << "sorted " << moved << " of " << n << " particles, " << contacts
+              << " contact ends; worst |dF|/sum|f| " << worst << "\n";
+
+    // The step's stats, renumbered: the same contacts and the same deepest pair, named by id.
+    EXPECT_EQ(st.contacts, st0.contacts);
+    EXPECT_NEAR(st.elastic_energy, st0.elastic_energy, 64 * u * st0.elastic_energy);
+    const OverlapKindStats& o = st.overlap[ContactEvent::pair];
+    const OverlapKindStats& o0 = st0.overlap[ContactEvent::pair];
+    ASSERT_GE(o.particle, 0);
+    const std::pair<int64_t, int64_t> deepest{std::min(p.id[o.particle], p.id[o.partner]), std::max(p.id[o.particle], p.id[o.partner])};
+    const std::pair<int64_t, int64_t> deepest0{std::min(p0.id[o0.particle], p0.id[o0.partner]), std::max(p0.id[o0.particle], p0.id[o0.partner])};
+    EXPECT_EQ(deepest, deepest0);
+    // Contacts that began at this step, as (kind, id, id or bump/wall index), in any order.
+    auto began = [](const EvaluationStats& e, const Particles& q) {
+      std::multiset<std::tuple<int, int64_t, int64_t>> out;
+      for (const ContactEvent& c : e.started) {
+        int64_t a = q.id[c.i], b = c.kind == ContactEvent::pair ? q.id[c.j] : c.j;
+        if (c.kind == ContactEvent::pair && a > b) std::swap(a, b);
+        out.insert({static_cast<int>(c.kind), a, b});
+      }
+      return out;
+    };
+    EXPECT_EQ(began(st, p), began(st0, p0));
+    return;
+  }
+  FAIL() << "no sort within 2000 steps";
+}
+
+
+TEST(ForceField, SortChangesOnlyRoundingWaltonBraunVerlet) { expect_sort_changes_only_rounding(false, Scheme::velocity_verlet); }
+TEST(ForceField, SortChangesOnlyRoundingHookeVerlet) { expect_sort_changes_only_rounding(true, Scheme::velocity_verlet); }
+TEST(ForceField, SortChangesOnlyRoundingWaltonBraunEuler) { expect_sort_changes_only_rounding(false, Scheme::symplectic_euler); }
 
 }  // namespace
 }  // namespace sievedem

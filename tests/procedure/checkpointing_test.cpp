@@ -1,5 +1,6 @@
 // Checkpoints: a restarted run continues the uninterrupted one bit for bit (state, series,
 // profiles, run file), and refuses settings that shape the checkpointed state.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,25 +36,29 @@ Scene thesis_bed(const std::vector<std::string>& sets) {
   return sc;
 }
 
-TEST(Checkpointing, RestartFromACheckpointContinuesBitForBit) {
-  const std::vector<std::string> sets = {"run.duration=0.004", "output.interval=0.001", "output.zones=5"};
+// Runs the thesis bed to 4·scale ms, and to 2·scale ms then from a checkpoint on; *sorts gets the
+// restarted run's count of spatial sorts after the checkpoint.
+void expect_restart_bit_for_bit(std::vector<std::string> sets, double scale, long* sorts) {
+  const double out = 0.001 * scale, end = 4 * out;
+  for (const std::string& s : {fmt::format("run.duration={}", end), fmt::format("output.interval={}", out), std::string("output.zones=5")})
+    sets.push_back(s);
   Scene sc = thesis_bed(sets);
   Simulation a(sc);
-  SieveMonitor ma(sc, 0.01, 0.0016, 0.001);
-  a.run_until(0.004, 0.001, &ma);
+  SieveMonitor ma(sc, 0.01, 0.0016, out);
+  a.run_until(end, out, &ma);
 
   Simulation b(sc);
-  SieveMonitor mb(sc, 0.01, 0.0016, 0.001);
-  b.run_until(0.002, 0.001, &mb);
+  SieveMonitor mb(sc, 0.01, 0.0016, out);
+  b.run_until(2 * out, out, &mb);
   const std::string path = ::testing::TempDir() + "/restart_test_checkpoint_" + std::to_string(::getpid()) + ".h5";
   io::write_checkpoint(path, make_checkpoint(b, mb));
 
   const io::Checkpoint c = io::read_checkpoint(path);
   const Scene sc2 = scene_from_checkpoint(c, path);
   Simulation r(sc2);
-  SieveMonitor mr(sc2, 0.01, 0.0016, 0.001);
+  SieveMonitor mr(sc2, 0.01, 0.0016, out);
   restore_checkpoint(c, path, r, mr);
-  r.run_until(0.004, 0.001, &mr);
+  r.run_until(end, out, &mr);
   std::remove(path.c_str());
 
   ASSERT_EQ(r.state().size(), a.state().size());
@@ -64,6 +69,23 @@ TEST(Checkpointing, RestartFromACheckpointContinuesBitForBit) {
   for (std::size_t k = 0; k < ma.rows().size(); ++k) EXPECT_EQ(mr.rows()[k].kinetic_energy, ma.rows()[k].kinetic_energy);
   const auto pa = ma.profiles().long_term().granular_temperature, pr = mr.profiles().long_term().granular_temperature;
   for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_EQ(pr[k], pa[k]);
+  EXPECT_EQ(r.dynamics().particles().id, a.dynamics().particles().id);
+  *sorts = r.dynamics().sorts();
+}
+
+TEST(Checkpointing, RestartFromACheckpointContinuesBitForBit) {
+  long sorts = -1;
+  expect_restart_bit_for_bit({}, 1, &sorts);
+  EXPECT_EQ(sorts, 0);
+}
+
+// A bed sorted in space every 25 steps (neighbor.sort_every): the arrays, ranks and pair keys
+// the checkpoint holds are the sorted ones, and the restarted run sorts where the first did
+// (over 15–30 ms: the bed has landed on the mesh, and its lists are rebuilt).
+TEST(Checkpointing, ASortedBedRestartsBitForBit) {
+  long sorts = -1;
+  expect_restart_bit_for_bit({"neighbor.sort_every=25"}, 7.5, &sorts);
+  EXPECT_GT(sorts, 0);
 }
 
 // An inclined open deck ([deck], no feed) restarts bit for bit: tilted gravity, the back plate, a

@@ -420,6 +420,9 @@ const std::vector<Case>& cases() {
       {"particles", "neighbor", Kind::type, "[neighbor]", "search", "false", "neighbor.search", kNotString},
       {"particles", "neighbor", Kind::range, "[neighbor]", "search", "\"octree\"", "neighbor.search", "\"cells\" | \"all_pairs\""},
       {"particles", "neighbor", Kind::unknown, "[neighbor]", "skn", "0.001", "neighbor.skn", "did you mean 'skin'"},
+      {"particles", "neighbor", Kind::type, "[neighbor]", "sort_every", "10.5", "neighbor.sort_every", kNotInteger},
+      {"particles", "neighbor", Kind::range, "[neighbor]", "sort_every", "-1", "neighbor.sort_every", "integer 0 <= value <= 1000000000"},
+      {"cvode", "neighbor", Kind::consistency, "[neighbor]", "sort_every", "100", "neighbor.sort_every", "integrator.kind = \"cvode\""},
 
       // [run]
       {"particles", "run", Kind::type, "[run]", "duration", "\"1 s\"", "run.duration", kNotNumber},
