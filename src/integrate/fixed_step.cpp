@@ -15,13 +15,17 @@ constexpr long kParallelParticles = 20000;
 namespace {
 
 // x_i += (h·c_i)·f_i for the 3-vectors of n particles (a kick: v += h F/m, or ω += h T/I).
+// The arrays never alias (__restrict): the compiler then keeps c_i in a register and pairs the
+// components in SSE2 registers (the same operations, the same bits).
 // Below the threshold the loop is plain C++, not an OpenMP region with a false if clause: such a
 // region still builds and frees a one-thread team (malloc, futex) at every call, ~1 µs, which was
 // most of a two-sphere step.
-void kick_block(double* x, const double* f, const double* c, long n, double h) {
+void kick_block(double* __restrict x, const double* __restrict f, const double* __restrict c, long n, double h) {
   auto body = [=](long i) {
     const double a = h * c[i];
-    for (int k = 0; k < 3; ++k) x[3 * i + k] += a * f[3 * i + k];
+    x[3 * i] += a * f[3 * i];
+    x[3 * i + 1] += a * f[3 * i + 1];
+    x[3 * i + 2] += a * f[3 * i + 2];
   };
 #if defined(SIEVEDEM_HAVE_OPENMP)
   if (n > kParallelParticles) {

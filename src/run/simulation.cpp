@@ -148,13 +148,22 @@ namespace {
 // 4 % of the thesis bed's step, issue 15).
 bool all_finite(const double* y, std::size_t m) {
   constexpr uint64_t kExp = 0x7ff0000000000000ull, kOne = 0x0010000000000000ull;
-  uint64_t any = 0;
-  for (std::size_t k = 0; k < m; ++k) {
+  // Four accumulators: with one, each element's OR waits on the previous one's (a dependency
+  // chain through the whole array, run every step).
+  uint64_t any[4] = {0, 0, 0, 0};
+  std::size_t k = 0;
+  for (; k + 4 <= m; k += 4)
+    for (int q = 0; q < 4; ++q) {
+      uint64_t b;
+      std::memcpy(&b, y + k + q, sizeof b);
+      any[q] |= (b & kExp) + kOne;
+    }
+  for (; k < m; ++k) {
     uint64_t b;
     std::memcpy(&b, y + k, sizeof b);
-    any |= (b & kExp) + kOne;
+    any[0] |= (b & kExp) + kOne;
   }
-  return (any >> 63) == 0;
+  return ((any[0] | any[1] | any[2] | any[3]) >> 63) == 0;
 }
 
 }  // namespace

@@ -78,6 +78,21 @@ TEST(Watchdog, NonFiniteStateStops) {
   EXPECT_GT(f.time, 1e-5);
 }
 
+// The scan keeps four partial ORs and a tail: a NaN in any of the two spheres' 12 velocity and
+// angular velocity components (array slots 6 … 17, each lane and the tail) is found.
+TEST(Watchdog, NonFiniteInEverySlotStops) {
+  for (int field = 0; field < 2; ++field)
+    for (int i = 0; i < 2; ++i)
+      for (int c = 0; c < 3; ++c) {
+        Simulation sim(parse_scene(two_spheres(0.5), "two.toml"));
+        sim.run_until(1e-5, 0.0, nullptr);
+        (field == 0 ? sim.state().vel() : sim.state().omega())(c, i) = std::nan("");
+        const NumericalFault f = run_to_fault(sim, 2e-5);
+        EXPECT_EQ(f.kind, NumericalFault::Kind::non_finite) << "field " << field << " sphere " << i << " axis " << c;
+        EXPECT_EQ(f.ids, std::vector<int64_t>{i}) << "field " << field << " sphere " << i << " axis " << c;
+      }
+}
+
 // The scan reads exponent bits: −∞ (sign bit set) in an angular velocity stops the run too.
 TEST(Watchdog, NegativeInfinityStops) {
   Simulation sim(parse_scene(two_spheres(0.5), "two.toml"));
