@@ -21,6 +21,10 @@
 #include "procedure/packing.hpp"
 #include "run/simulation.hpp"
 
+#if defined(SIEVEDEM_HAVE_OPENMP)
+#include <omp.h>
+#endif
+
 namespace {
 
 double resident_bytes() {
@@ -70,6 +74,12 @@ int main(int argc, char** argv) {
     if (!packing_path.empty()) install_packing(sc, read_packing(packing_path, sc, 0));
     Simulation sim(sc);
     if (threads > 0) {
+      // The kicks and drifts of a bed over 20000 spheres take OpenMP's default team: without
+      // this a 1-thread run of the 13 x 13 bed used 1.6 CPU s per wall second (a second
+      // thread kicking and then spinning).
+#if defined(SIEVEDEM_HAVE_OPENMP)
+      omp_set_num_threads(threads);
+#endif
       sim.dynamics().set_threads(threads);
       sim.dynamics().rebuild_neighbors(sim.state(), sim.time());
     }
