@@ -601,6 +601,18 @@ void ForceField::evaluate_with(const Law& L, double t, double t_mid, double dt_i
       }
       for (std::size_t q = 0; q < m; ++q) {
         const std::size_t k = buf[q];
+        // The kept pairs reach their partners' arrays and their histories at strides no hardware
+        // prefetcher follows; on a bed larger than the caches, asking six pairs ahead hides part
+        // of that latency (twelve ahead was slower).
+        if (q + 6 < m) {
+          const std::size_t kp = buf[q + 6];
+          const int jp = pr[kp].j;
+          __builtin_prefetch(&hist[kp], 1);
+          __builtin_prefetch(v + 3 * jp);
+          __builtin_prefetch(w + 3 * jp);
+          __builtin_prefetch(F + 3 * jp, 1);
+          __builtin_prefetch(Tq + 3 * jp, 1);
+        }
         if (pr[k].i != i) {
           if (i >= 0) {
             add3(F, i, fi);
