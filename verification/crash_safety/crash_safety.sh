@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Crash safety of a sieving run (issues 8 and 12), on the thesis bed shaken for 0.06 s with an output row
+# Crash safety of a sieving run (issues 8 and 12), on the thesis bed shaken for 0.12 s with an output row
 # and a checkpoint every 0.01 s:
 #   1. an uninterrupted reference run;
 #   2. SIGKILL at a random moment after the first checkpoint, then `sievedem restart` from the last
@@ -25,7 +25,7 @@ work=$3
 digest=$4
 scene=$src/scenes/thesis-sieve.toml
 packing=$src/scenes/thesis-sieve-packing.csv
-duration=0.06
+duration=0.12  # long enough that a SIGINT seen on the progress line lands before the end (below)
 interval=0.01  # the scene's output.interval
 sets=(--set run.duration=$duration --set output.checkpoint_interval=0.01 --progress none --no-plot)
 seed=${CRASH_SEED:-$(( $(date +%s) % 100000 ))}
@@ -153,8 +153,11 @@ restart_and_compare "SIGTERM" "$dir" "$dir"
 # has the spheres left at each row (column 12, particles_remaining).
 dir=$work/sigINT
 # The progress line lags the run by up to 0.1 s of wall time (its refresh) plus the loop's sleep, so a
-# signal sent near the end can arrive after the run has finished (exit 0): then try again, at most 3 times.
-for attempt in 1 2 3; do
+# signal sent near the end can arrive after the run has finished (exit 0). The first passages come
+# after 0.04 s; at 0.06 s, which the run now covers in 0.4 s of wall time (a lag of about 0.015 s of
+# the run), CI had one try arrive late and the next see no moment in time (2026-12-25). Each try that
+# sends nothing, or too late, is repeated, at most 8 times.
+for attempt in 1 2 3 4 5 6 7 8; do
   rm -rf "$dir" "$dir.log" "$dir.progress"
   "$bin" shake "$scene" --from "$packing" -o "$dir" --set run.duration=$duration --set output.checkpoint_interval=0.01 \
     --progress bar --no-plot > "$dir.log" 2> "$dir.progress" &
@@ -175,13 +178,19 @@ for attempt in 1 2 3; do
   done
   wait "$pid" 2> /dev/null
   rc=$?
-  [ -n "$sent" ] && [ "$rc" -eq 0 ] && grep -q "done in" "$dir.progress" "$dir.log" || break
-  echo "  note  SIGINT attempt $attempt arrived after the run had ended (exit 0): again"
+  if [ -z "$sent" ]; then
+    echo "  note  SIGINT attempt $attempt: the run ended (exit $rc) before a moment was seen: again"
+  elif [ "$rc" -eq 0 ] && grep -q "done in" "$dir.progress" "$dir.log"; then
+    echo "  note  SIGINT attempt $attempt arrived after the run had ended (exit 0): again"
+    sent=""
+  else
+    break
+  fi
 done
 tr '\r' '\n' < "$dir.progress" >> "$dir.log"  # the error line went to stderr with the bar
 faults=$((faults + 1))
 if [ -z "$sent" ]; then
-  fail "SIGINT: no moment between two rows with a passage since the last row was seen (the run ended, exit $rc)"
+  fail "SIGINT: in 8 runs no signal landed between two rows after a passage (the last ended with exit $rc)"
 else
   echo "  note  SIGINT sent $sent"
   check_signal_exit INT "$dir" "$rc"
