@@ -16,6 +16,7 @@
 #      shape the checkpointed state are refused with exit 2 naming the key (issue 12 item 2);
 #   5. the SIGKILL test of 2 for a CVODE run (issue 14 item 8), and a SIGTERM one whose restart says
 #      that it is not bit for bit (its checkpoint lies between checkpoint times).
+#   6. a bed sorted in space every 50 steps (neighbor.sort_every): two SIGKILLs, every output as above.
 # Usage: crash_safety.sh SIEVEDEM SOURCE_DIR WORK_DIR H5_DIGEST
 #   CRASH_SEED=n repeats a run's random moments; CRASH_KILLS=n sets the number of SIGKILLs (default 3).
 set -uo pipefail
@@ -368,6 +369,33 @@ for method in adams erk; do
     fail "CVODE $method reference run: $(tail -1 "$ref.log")"
   fi
 done
+
+# A spatially sorted bed (neighbor.sort_every, on by default from 2000 spheres; here forced on the
+# 611 so that every output is checked): the checkpoint holds the sorted arrays and their ranks, and a
+# restart must sort where the uninterrupted run did, so every output stays bit for bit.
+echo "  sorted bed (neighbor.sort_every = 50 steps):"
+scene=$src/scenes/thesis-sieve.toml
+packing=$src/scenes/thesis-sieve-packing.csv
+duration=0.06
+sets=(--set run.duration=$duration --set output.checkpoint_interval=0.01 --set neighbor.sort_every=50 --progress none --no-plot)
+ref=$work/sorted-ref
+if "$bin" shake "$scene" --from "$packing" -o "$ref" "${sets[@]}" > "$ref.log" 2>&1 && "$digest" "$ref/run.h5" > "$ref.digest"; then
+  pass "sorted reference run to t = $duration s"
+  for k in 1 2; do
+    dir=$work/sorted-kill$k
+    start_and_wait "$dir"
+    kill -KILL "$pid" 2> /dev/null
+    wait "$pid" 2> /dev/null
+    rc=$?
+    faults=$((faults + 1))
+    if [ "$rc" -eq 137 ]; then pass "sorted kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  sorted kill $k: the run had ended (exit $rc)"; fi
+    ended=0; [ "$rc" -eq 0 ] && ended=1
+    if [ "$k" -eq 1 ]; then restart_and_compare "sorted kill $k" "$dir" "$dir-restart" $ended
+    else restart_and_compare "sorted kill $k" "$dir" "$dir" $ended; fi
+  done
+else
+  fail "sorted reference run: $(tail -1 "$ref.log")"
+fi
 
 echo "crash_safety: $checks checks, $faults faults injected, $failures failed, $((SECONDS - start)) s"
 [ "$failures" -eq 0 ]
