@@ -111,21 +111,33 @@ restart_and_compare() {
   same_outputs "$label (restart from t = $restart_from s into $( [ "$out" = "$dir" ] && echo the same || echo another ) folder)" "$out"
 }
 
-echo "  ($((SECONDS - start)) s)"
-# 2. SIGKILL.
-for k in $(seq 1 "$kills"); do
-  dir=$work/kill$k
-  start_and_wait "$dir"
+# SIGKILLs a shake into $2 at a random moment after its first checkpoint; sets rc and ended (1: the
+# run had finished before the signal, exit 0).
+sigkill_run() {
+  local label=$1
+  start_and_wait "$2"
   kill -KILL "$pid" 2> /dev/null
   wait "$pid" 2> /dev/null
   rc=$?
   faults=$((faults + 1))
-  if [ "$rc" -eq 137 ]; then pass "kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  kill $k: the run had ended (exit $rc)"; fi
+  if [ "$rc" -eq 137 ]; then pass "$label: SIGKILL mid-run (exit 137)"; else echo "  note  $label: the run had ended (exit $rc)"; fi
+  ended=0; [ "$rc" -eq 0 ] && ended=1
+}
+
+# Restarts kill $3's run in $2 into another folder (odd kills) or the same one (even kills).
+restart_kth() {
+  if [ $(($3 % 2)) -eq 1 ]; then restart_and_compare "$1" "$2" "$2-restart" "$4"
+  else restart_and_compare "$1" "$2" "$2" "$4"; fi
+}
+
+echo "  ($((SECONDS - start)) s)"
+# 2. SIGKILL.
+for k in $(seq 1 "$kills"); do
+  dir=$work/kill$k
+  sigkill_run "kill $k" "$dir"
   ls "$dir"/checkpoint.h5.tmp.* > /dev/null 2>&1 && echo "  note  kill $k: a temporary checkpoint was left (the rename never happened)"
   [ $k -le 3 ] && cp "$dir/run.h5" "$work/killed-run-$k.h5"  # the killed run's own file, for section 4
-  ended=0; [ "$rc" -eq 0 ] && ended=1
-  if [ $((k % 2)) -eq 1 ]; then restart_and_compare "kill $k" "$dir" "$dir-restart" $ended
-  else restart_and_compare "kill $k" "$dir" "$dir" $ended; fi
+  restart_kth "kill $k" "$dir" "$k" $ended
 done
 
 echo "  ($((SECONDS - start)) s)"
@@ -331,15 +343,8 @@ for method in adams erk; do
     pass "CVODE $method reference run to t = $duration s ($(grep -c . "$ref/series.csv") series lines)"
     for k in $(seq 1 "$kills"); do
       dir=$work/cvode-$method-kill$k
-      start_and_wait "$dir"
-      kill -KILL "$pid" 2> /dev/null
-      wait "$pid" 2> /dev/null
-      rc=$?
-      faults=$((faults + 1))
-      if [ "$rc" -eq 137 ]; then pass "CVODE $method kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  CVODE $method kill $k: the run had ended (exit $rc)"; fi
-      ended=0; [ "$rc" -eq 0 ] && ended=1
-      if [ $((k % 2)) -eq 1 ]; then restart_and_compare "CVODE $method kill $k" "$dir" "$dir-restart" $ended
-      else restart_and_compare "CVODE $method kill $k" "$dir" "$dir" $ended; fi
+      sigkill_run "CVODE $method kill $k" "$dir"
+      restart_kth "CVODE $method kill $k" "$dir" "$k" $ended
       grep -q "not bit for bit" "$dir"*.restart.log && fail "CVODE $method kill $k: the restart from a periodic checkpoint says it is not bit for bit"
     done
     dir=$work/cvode-$method-sigTERM
@@ -383,15 +388,8 @@ if "$bin" shake "$scene" --from "$packing" -o "$ref" "${sets[@]}" > "$ref.log" 2
   pass "sorted reference run to t = $duration s"
   for k in 1 2; do
     dir=$work/sorted-kill$k
-    start_and_wait "$dir"
-    kill -KILL "$pid" 2> /dev/null
-    wait "$pid" 2> /dev/null
-    rc=$?
-    faults=$((faults + 1))
-    if [ "$rc" -eq 137 ]; then pass "sorted kill $k: SIGKILL mid-run (exit 137)"; else echo "  note  sorted kill $k: the run had ended (exit $rc)"; fi
-    ended=0; [ "$rc" -eq 0 ] && ended=1
-    if [ "$k" -eq 1 ]; then restart_and_compare "sorted kill $k" "$dir" "$dir-restart" $ended
-    else restart_and_compare "sorted kill $k" "$dir" "$dir" $ended; fi
+    sigkill_run "sorted kill $k" "$dir"
+    restart_kth "sorted kill $k" "$dir" "$k" $ended
   done
 else
   fail "sorted reference run: $(tail -1 "$ref.log")"
